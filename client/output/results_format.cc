@@ -1,0 +1,173 @@
+#include "client/output/results_format.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "sim/geometry/container.h"
+#include "util/format.h"
+
+namespace tapsim::client {
+namespace {
+
+std::string Num(double v) { return std::isnan(v) ? "" : ShortestDouble(v); }
+std::string JsonNum(double v) { return std::isfinite(v) ? ShortestDouble(v) : "null"; }
+
+std::string JsonString(absl::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          absl::StrAppendFormat(&out, "\\u%04x", c);
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::vector<std::string> SummaryFields(const sim::PointSummary& p) {
+  return {absl::StrCat(p.point), Num(p.epsilon.mean), Num(p.epsilon.err), Num(p.expansion),
+          Num(p.gamma), Num(p.phi.mean), Num(p.phi.err), Num(p.phi_half.mean), Num(p.phi_half.err),
+          Num(p.arches.mean), Num(p.arches.err), Num(p.mean_arch_size.mean),
+          Num(p.mean_arch_size.err), Num(p.in_arches.mean), absl::StrCat(p.samples),
+          absl::StrCat(p.capped_taps)};
+}
+
+std::vector<std::string> SampleFields(const sim::Sample& s) {
+  return {absl::StrCat(s.point), absl::StrCat(s.tap), Num(s.epsilon), Num(s.expansion), Num(s.phi),
+          Num(s.phi_half), Num(s.bed_height), Num(s.cm_height), Num(s.arches),
+          Num(s.mean_arch_size), Num(s.in_arches), absl::StrCat(s.deposition_sweeps),
+          s.capped ? "1" : "0"};
+}
+
+std::vector<std::string> Split(const char* header) { return absl::StrSplit(header, ','); }
+
+// Every CSV field is a number or empty, so it is its own JSON value (or null).
+std::string JsonObject(const std::vector<std::string>& keys, const std::vector<std::string>& csv_fields) {
+  std::vector<std::string> parts;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const std::string& v = csv_fields[i];
+    parts.push_back(absl::StrCat(JsonString(keys[i]), ":", v.empty() ? "null" : v));
+  }
+  return absl::StrCat("{", absl::StrJoin(parts, ","), "}");
+}
+
+std::string PlusMinus(const sim::Estimate& e, int digits) {
+  if (std::isnan(e.mean)) return "-";
+  return absl::StrFormat("%.*f +- %.*f", digits, e.mean, digits, e.err);
+}
+
+}  // namespace
+
+const char kSummaryCsvHeader[] =
+    "point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,phi_half_err,arches,arches_err,"
+    "mean_arch_size,mean_arch_size_err,in_arches,samples,capped_taps";
+const char kSamplesCsvHeader[] =
+    "point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,mean_arch_size,in_arches,"
+    "deposition_sweeps,capped";
+
+std::string SummaryCsv(const std::vector<sim::PointSummary>& points) {
+  std::string out = absl::StrCat(kSummaryCsvHeader, "\n");
+  for (const auto& p : points) absl::StrAppend(&out, absl::StrJoin(SummaryFields(p), ","), "\n");
+  return out;
+}
+
+std::string SamplesCsv(const std::vector<sim::Sample>& samples) {
+  std::string out = absl::StrCat(kSamplesCsvHeader, "\n");
+  for (const auto& s : samples) absl::StrAppend(&out, absl::StrJoin(SampleFields(s), ","), "\n");
+  return out;
+}
+
+std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
+  bool arches = false;
+  for (const auto& p : points) arches |= !std::isnan(p.arches.mean);
+  std::string out = absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A", "phi",
+                                    "phi_half", "samples");
+  if (arches) absl::StrAppendFormat(&out, "  %-15s  %-15s", "arches", "mean_arch_size");
+  out += "\n";
+  for (const auto& p : points) {
+    absl::StrAppendFormat(&out, "%5d  %8.4f  %8.4f  %-19s  %-19s  %7d", p.point, p.epsilon.mean,
+                          std::isnan(p.expansion) ? 0.0 : p.expansion, PlusMinus(p.phi, 5),
+                          PlusMinus(p.phi_half, 5), p.samples);
+    if (arches) {
+      absl::StrAppendFormat(&out, "  %-15s  %-15s", PlusMinus(p.arches, 2), PlusMinus(p.mean_arch_size, 3));
+    }
+    if (p.capped_taps > 0) absl::StrAppendFormat(&out, "  (%d capped)", p.capped_taps);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string SpecJson(const sim::SweepSpec& s) {
+  std::vector<std::string> ints;
+  for (double v : s.intensities) ints.push_back(JsonNum(v));
+  std::vector<std::string> params;
+  for (const auto& [k, v] : s.params) params.push_back(absl::StrCat(JsonString(k), ":", JsonNum(v)));
+  return absl::StrCat(
+      "{\"model\":", JsonString(sim::ModelName(s.model)), ",\"dim\":", s.container.dim,
+      ",\"particles\":", s.particles, ",\"width\":", JsonNum(s.container.width),
+      ",\"depth\":", JsonNum(s.container.depth),
+      ",\"boundary\":", JsonString(sim::BoundaryName(s.container.boundary)),
+      ",\"intensity_kind\":", JsonString(sim::IntensityKindName(s.intensity_kind)),
+      ",\"intensities\":[", absl::StrJoin(ints, ","), "],\"equilibrate\":", s.equilibrate,
+      ",\"average\":", s.average, ",\"every\":", s.every, ",\"seed\":", s.seed,
+      ",\"protocol\":", JsonString(sim::ProtocolName(s.protocol)), ",\"params\":{",
+      absl::StrJoin(params, ","), "},\"preset\":", JsonString(s.preset), "}");
+}
+
+std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points,
+                        const std::vector<sim::Sample>* samples) {
+  const std::vector<std::string> pkeys = Split(kSummaryCsvHeader);
+  std::vector<std::string> rows;
+  for (const auto& p : points) rows.push_back(JsonObject(pkeys, SummaryFields(p)));
+  std::string out = absl::StrCat("{\"spec\":", SpecJson(spec), ",\"points\":[", absl::StrJoin(rows, ","), "]");
+  if (samples != nullptr) {
+    const std::vector<std::string> skeys = Split(kSamplesCsvHeader);
+    std::vector<std::string> srows;
+    for (const auto& s : *samples) srows.push_back(JsonObject(skeys, SampleFields(s)));
+    absl::StrAppend(&out, ",\"samples\":[", absl::StrJoin(srows, ","), "]");
+  }
+  return out + "}\n";
+}
+
+Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
+  Figure fig;
+  fig.title = absl::StrCat("model ", sim::ModelName(spec.model), ", ", spec.particles,
+                           spec.container.dim == 2 ? " disks" : " spheres",
+                           spec.preset.empty() ? "" : absl::StrCat(" (", spec.preset, ")"));
+  fig.x_label = "tap intensity epsilon = sqrt(A - 1)";
+  PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
+  PlotSeries arches{"", {}, {}, {}, true}, size{"", {}, {}, {}, true};
+  for (const auto& p : points) {
+    main.x.push_back(p.epsilon.mean);
+    main.y.push_back(p.phi.mean);
+    main.y_err.push_back(p.phi.err);
+    half.x.push_back(p.epsilon.mean);
+    half.y.push_back(p.phi_half.mean);
+    half.y_err.push_back(p.phi_half.err);
+    arches.x.push_back(p.epsilon.mean);
+    arches.y.push_back(p.arches.mean);
+    arches.y_err.push_back(std::isnan(p.arches.err) ? 0 : p.arches.err);
+    size.x.push_back(p.epsilon.mean);
+    size.y.push_back(p.mean_arch_size.mean);
+    size.y_err.push_back(std::isnan(p.mean_arch_size.err) ? 0 : p.mean_arch_size.err);
+  }
+  fig.panels.push_back(PlotPanel{"packing fraction phi", {main, half}});
+  bool has_arches = false;
+  for (double v : arches.y) has_arches |= !std::isnan(v);
+  if (has_arches) {
+    fig.panels.push_back(PlotPanel{"arches per tap", {arches}});
+    fig.panels.push_back(PlotPanel{"mean arch size", {size}});
+  }
+  return fig;
+}
+
+}  // namespace tapsim::client

@@ -1,0 +1,37 @@
+// The SPEC-OPTIONS of the command-line contract (DESIGN.md): flags that
+// describe a sweep, shared by `tapsim run` and (later) `tapsim submit`.
+// Values are taken as text and parsed here, so that every error names the
+// option and its allowed range. The flags themselves are registered in cli.cc
+// (the one translation unit that includes CLI11).
+#ifndef TAPSIM_CLIENT_SPEC_OPTIONS_H_
+#define TAPSIM_CLIENT_SPEC_OPTIONS_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "sim/sweep/sweep_spec.h"
+
+namespace tapsim::client {
+
+struct SpecFlags {
+  std::string preset, model, dim, particles, width, depth, boundary;
+  std::string eps, expansion, gamma;
+  std::string equilibrate, average, every, seed, protocol;
+  std::vector<std::string> params;  // NAME=VALUE
+};
+
+// Builds and validates the spec: preset first (if any), then every option
+// given overrides it. Without a preset, model C in 2D is the default.
+// Errors are INVALID_ARGUMENT and start with the option's name ("--particles: ...").
+absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& flags);
+
+// "0.1,0.5,2" or "START:STOP:STEP" (STOP included when the step lands on it
+// within 1e-9 of a step). `option` names the flag in errors.
+absl::StatusOr<std::vector<double>> ParseList(absl::string_view text, absl::string_view option);
+
+}  // namespace tapsim::client
+
+#endif  // TAPSIM_CLIENT_SPEC_OPTIONS_H_

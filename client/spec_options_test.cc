@@ -1,0 +1,83 @@
+#include "client/spec_options.h"
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace tapsim::client {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+TEST(ParseListTest, ListsAndRanges) {
+  EXPECT_THAT(*ParseList("0.1,0.5,2", "eps"), ElementsAre(0.1, 0.5, 2));
+  auto r = ParseList("0.1:0.5:0.1", "eps");
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->size(), 5u);  // the stop is included despite rounding
+  EXPECT_DOUBLE_EQ(r->back(), 0.5);
+  EXPECT_THAT(*ParseList("2:2:1", "eps"), ElementsAre(2));
+  EXPECT_THAT(std::string(ParseList("1:2", "eps").status().message()), HasSubstr("--eps"));
+  EXPECT_THAT(std::string(ParseList("1:2:0", "eps").status().message()), HasSubstr("STEP must be > 0"));
+  EXPECT_THAT(std::string(ParseList("0.1,x", "eps").status().message()), HasSubstr("'x' is not a finite"));
+  EXPECT_FALSE(ParseList("3:1:0.5", "eps").ok());
+}
+
+TEST(BuildSpecTest, PresetThenOverrides) {
+  SpecFlags f;
+  f.preset = "paper-C2";
+  f.particles = "200";
+  f.eps = "0.5,1";
+  f.params = {"window=50"};
+  auto spec = BuildSpec(f);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->particles, 200);
+  EXPECT_EQ(spec->container.width, 12.39);
+  EXPECT_EQ(spec->average, 900);
+  EXPECT_THAT(spec->intensities, ElementsAre(0.5, 1));
+  EXPECT_EQ(spec->params.at("window"), 50);
+}
+
+TEST(BuildSpecTest, ThreeDimensionsDefaultToPeriodicSquareBox) {
+  SpecFlags f;
+  f.dim = "3";
+  f.width = "5";
+  auto spec = BuildSpec(f);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->container.boundary, sim::Boundary::kPeriodic);
+  EXPECT_EQ(spec->container.depth, 5);
+}
+
+TEST(BuildSpecTest, BadInputNamesTheOption) {
+  struct Case {
+    void (*set)(SpecFlags&);
+    const char* want;
+  } cases[] = {
+      {[](SpecFlags& f) { f.particles = "0"; }, "--particles: must be between 1 and 1000000, got 0"},
+      {[](SpecFlags& f) { f.particles = "-3"; }, "--particles"},
+      {[](SpecFlags& f) { f.particles = "ten"; }, "--particles: 'ten' is not an integer"},
+      {[](SpecFlags& f) { f.width = "0.3"; }, "--width: must be at least 1"},
+      {[](SpecFlags& f) { f.width = "1e"; }, "--width: '1e' is not a finite number"},
+      {[](SpecFlags& f) { f.expansion = "1,2"; }, "--expansion: must be in (1"},
+      {[](SpecFlags& f) { f.expansion = "0.5"; }, "A > 1"},
+      {[](SpecFlags& f) { f.preset = "paper-Z"; }, "--preset: 'paper-Z' is not one of"},
+      {[](SpecFlags& f) { f.model = "E"; }, "--model: 'E' is not one of A, B, C, D"},
+      {[](SpecFlags& f) { f.boundary = "lid"; }, "--boundary"},
+      {[](SpecFlags& f) { f.params = {"window"}; }, "--param: 'window' is not NAME=VALUE"},
+      {[](SpecFlags& f) { f.params = {"nope=1"}; }, "--param: model C has no parameter 'nope'"},
+      {[](SpecFlags& f) { f.params = {"step_z=-1"}; }, "--param step_z: must be in"},
+      {[](SpecFlags& f) { f.eps = "0.5"; f.expansion = "2"; }, "only one of"},
+      {[](SpecFlags& f) { f.seed = "-1"; }, "--seed"},
+      {[](SpecFlags& f) { f.every = "0"; }, "--every"},
+  };
+  for (const Case& c : cases) {
+    SpecFlags f;
+    c.set(f);
+    auto spec = BuildSpec(f);
+    ASSERT_FALSE(spec.ok()) << c.want;
+    EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(spec.status().message()), HasSubstr(c.want));
+  }
+}
+
+}  // namespace
+}  // namespace tapsim::client

@@ -1,0 +1,30 @@
+# tapsim_cc_library(NAME SRCS ... HDRS ... DEPS ...)
+# tapsim_cc_test(NAME SRCS ... DEPS ...)   (registered with CTest through gtest_discover_tests)
+# Every target gets the project's warning flags and, with TAPSIM_SANITIZE, ASan + UBSan.
+
+set(TAPSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
+set(TAPSIM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+
+function(tapsim_apply_flags target)
+  target_compile_options(${target} PRIVATE ${TAPSIM_WARNINGS})
+  if(TAPSIM_SANITIZE)
+    target_compile_options(${target} PRIVATE ${TAPSIM_SANITIZER_FLAGS})
+    target_link_options(${target} PRIVATE ${TAPSIM_SANITIZER_FLAGS})
+  endif()
+endfunction()
+
+function(tapsim_cc_library)
+  cmake_parse_arguments(T "" "NAME" "SRCS;HDRS;DEPS" ${ARGN})
+  add_library(${T_NAME} STATIC ${T_SRCS} ${T_HDRS})
+  target_include_directories(${T_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${T_NAME} PUBLIC ${T_DEPS})
+  tapsim_apply_flags(${T_NAME})
+endfunction()
+
+function(tapsim_cc_test)
+  cmake_parse_arguments(T "" "NAME" "SRCS;DEPS" ${ARGN})
+  add_executable(${T_NAME} ${T_SRCS})
+  target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gmock GTest::gtest_main)
+  tapsim_apply_flags(${T_NAME})
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()

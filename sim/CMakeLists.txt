@@ -1,0 +1,32 @@
+tapsim_cc_library(NAME tapsim_sim
+  SRCS
+    bed.cc
+    checkpoint.cc
+    geometry/container.cc
+    rng/philox.cc
+    spatial/cell_list.cc
+    analysis/packing_fraction.cc
+    models/initial_column.cc
+    models/model_params.cc
+    models/tapping_model.cc
+    models/monte_carlo/mc_deposition.cc
+    models/monte_carlo/monte_carlo_model.cc
+    sweep/presets.cc
+    sweep/statistics.cc
+    sweep/sweep_spec.cc
+    sweep/task_run.cc
+  DEPS tapsim_util Eigen3::Eigen absl::status absl::statusor absl::strings absl::flat_hash_map)
+
+if(TAPSIM_BUILD_TESTS)
+  tapsim_cc_test(NAME tapsim_sim_test
+    SRCS
+      checkpoint_test.cc
+      rng/philox_test.cc
+      spatial/cell_list_test.cc
+      analysis/packing_fraction_test.cc
+      models/monte_carlo/mc_deposition_test.cc
+      sweep/statistics_test.cc
+      sweep/sweep_spec_test.cc
+      sweep/task_run_test.cc
+    DEPS tapsim_sim)
+endif()

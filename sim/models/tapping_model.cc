@@ -1,0 +1,18 @@
+#include "sim/models/tapping_model.h"
+
+#include "absl/strings/str_cat.h"
+#include "sim/models/monte_carlo/monte_carlo_model.h"
+
+namespace tapsim::sim {
+
+absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, int task) {
+  switch (spec.model) {
+    case ModelKind::kC:
+      return std::unique_ptr<TappingModel>(new MonteCarloModel(spec, task));
+    default:
+      return absl::UnimplementedError(
+          absl::StrCat("model ", ModelName(spec.model), " is not available in this build yet; model C is"));
+  }
+}
+
+}  // namespace tapsim::sim

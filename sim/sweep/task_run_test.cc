@@ -1,0 +1,124 @@
+#include "sim/sweep/task_run.h"
+
+#include <cmath>
+#include <vector>
+
+#include "gtest/gtest.h"
+
+namespace tapsim::sim {
+namespace {
+
+SweepSpec Small(Protocol protocol, int dim) {
+  SweepSpec s;
+  s.model = ModelKind::kC;
+  s.container = dim == 2 ? Container{2, 5, 0, Boundary::kWalls} : Container{3, 3.5, 3.5, Boundary::kPeriodic};
+  s.particles = 30;
+  s.intensities = {0.5, 1.5};
+  s.equilibrate = 2;
+  s.average = 4;
+  s.every = 2;
+  s.seed = 77;
+  s.protocol = protocol;
+  return s;
+}
+
+struct Collected {
+  std::vector<Sample> samples;
+  std::vector<PointSummary> summaries;
+  SweepSink sink() {
+    return {[this](const Sample& s) { samples.push_back(s); },
+            [this](const PointSummary& p) { summaries.push_back(p); }};
+  }
+};
+
+void ExpectSameBits(const std::vector<Sample>& a, const std::vector<Sample>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].point, b[i].point);
+    EXPECT_EQ(a[i].tap, b[i].tap);
+    EXPECT_EQ(a[i].phi, b[i].phi);
+    EXPECT_EQ(a[i].phi_half, b[i].phi_half);
+    EXPECT_EQ(a[i].bed_height, b[i].bed_height);
+    EXPECT_EQ(a[i].cm_height, b[i].cm_height);
+    EXPECT_EQ(a[i].deposition_sweeps, b[i].deposition_sweeps);
+  }
+}
+
+TEST(TaskRunTest, EmitsTheMeasuredTapsAndOneSummaryPerPoint) {
+  const SweepSpec spec = Small(Protocol::kAnnealing, 2);
+  Collected got;
+  ASSERT_TRUE(RunTask(spec, 0, got.sink()).ok());
+  ASSERT_EQ(got.samples.size(), 4u);
+  EXPECT_EQ(got.samples[0].tap, 4);  // equilibrate 2, then every 2nd of 4
+  EXPECT_EQ(got.samples[1].tap, 6);
+  EXPECT_EQ(got.samples[2].point, 1);
+  ASSERT_EQ(got.summaries.size(), 2u);
+  EXPECT_EQ(got.summaries[1].samples, 2);
+  EXPECT_EQ(got.summaries[1].epsilon.mean, 1.5);
+  EXPECT_EQ(got.summaries[1].epsilon.err, 0.0);
+  EXPECT_TRUE(std::isnan(got.summaries[0].arches.mean));  // model C: no arches
+  for (const Sample& s : got.samples) {
+    EXPECT_GT(s.phi, 0.4);
+    EXPECT_LT(s.phi, 0.9069);
+    EXPECT_TRUE(std::isnan(s.arches));
+  }
+}
+
+TEST(TaskRunTest, SameSpecSameSeedBitIdentical) {
+  for (int dim : {2, 3}) {
+    const SweepSpec spec = Small(Protocol::kIndependent, dim);
+    Collected a, b;
+    ASSERT_TRUE(RunTask(spec, 1, a.sink()).ok());
+    ASSERT_TRUE(RunTask(spec, 1, b.sink()).ok());
+    ExpectSameBits(a.samples, b.samples);
+    SweepSpec other = spec;
+    other.seed = 78;
+    Collected c;
+    ASSERT_TRUE(RunTask(other, 1, c.sink()).ok());
+    EXPECT_NE(a.samples[0].phi, c.samples[0].phi);
+  }
+}
+
+TEST(TaskRunTest, ResumedFromCheckpointContinuesBitIdentically) {
+  for (int dim : {2, 3}) {
+    const SweepSpec spec = Small(Protocol::kAnnealing, dim);
+    Collected whole;
+    ASSERT_TRUE(RunTask(spec, 0, whole.sink()).ok());
+    for (int k : {0, 1, 3, 5, 6, 9}) {
+      Collected part;
+      auto run = TaskRun::Start(spec, 0);
+      ASSERT_TRUE(run.ok());
+      for (int i = 0; i < k; ++i) ASSERT_TRUE(run->Step(part.sink()).ok());
+      const std::string bytes = run->Checkpoint();
+      auto resumed = TaskRun::Resume(spec, 0, bytes);
+      ASSERT_TRUE(resumed.ok()) << resumed.status();
+      EXPECT_EQ(resumed->taps_done(), k);
+      EXPECT_EQ(resumed->Checkpoint(), bytes);
+      while (!resumed->done()) ASSERT_TRUE(resumed->Step(part.sink()).ok());
+      ExpectSameBits(whole.samples, part.samples);
+      ASSERT_EQ(part.summaries.size(), 2u);
+      EXPECT_EQ(part.summaries[1].phi.mean, whole.summaries[1].phi.mean);
+    }
+  }
+}
+
+TEST(TaskRunTest, CorruptCheckpointIsRefused) {
+  const SweepSpec spec = Small(Protocol::kAnnealing, 2);
+  auto run = TaskRun::Start(spec, 0);
+  ASSERT_TRUE(run.ok());
+  std::string bytes = run->Checkpoint();
+  EXPECT_FALSE(TaskRun::Resume(spec, 0, bytes.substr(0, bytes.size() / 2)).ok());
+  EXPECT_FALSE(TaskRun::Resume(spec, 0, "garbage").ok());
+}
+
+TEST(TaskRunTest, CancellationStopsTheTask) {
+  const SweepSpec spec = Small(Protocol::kAnnealing, 2);
+  int taps = 0;
+  const absl::Status st = RunTask(
+      spec, 0, {}, [&](const TaskRun&) { ++taps; }, [&] { return taps >= 3; });
+  EXPECT_EQ(st.code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(taps, 3);
+}
+
+}  // namespace
+}  // namespace tapsim::sim
