@@ -37,6 +37,13 @@ struct Container {
   static double MinImage(double delta, double period) {
     return delta - period * std::nearbyint(delta / period);
   }
+  // Wraps a coordinate that is at most one period outside [0, period):
+  // the cheap form for small moves.
+  static double WrapNear(double v, double period) {
+    if (v < 0) v += period;
+    else if (v >= period) v -= period;
+    return v >= 0 && v < period ? v : Wrap(v, period);
+  }
   // Wraps a coordinate into [0, period).
   static double Wrap(double v, double period) {
     double w = v - period * std::floor(v / period);

@@ -4,6 +4,11 @@
 #include <cmath>
 
 namespace tapsim::sim {
+namespace {
+// Inline entries per cell: enough for hard particles in cells about one
+// diameter wide; a crowded cell (soft or small particles) spills over.
+constexpr int kInline2D = 4, kInline3D = 6;
+}  // namespace
 
 CellList::CellList(const Container& container, double cell_size)
     : container_(container), cell_size_(cell_size) {
@@ -11,6 +16,7 @@ CellList::CellList(const Container& container, double cell_size)
   ny_ = container.dim == 3 ? std::max(1, static_cast<int>(std::floor(container.depth / cell_size)))
                            : 1;
   dirs_ = container.dim == 3 ? 27 : 9;
+  inline_ = container.dim == 3 ? kInline3D : kInline2D;
   inv_cx_ = nx_ / container.width;
   inv_cy_ = container.dim == 3 ? ny_ / container.depth : 0.0;
   inv_cz_ = 1.0 / cell_size;
@@ -30,13 +36,33 @@ std::array<int32_t, 3> CellList::CellOf(const Vec3& p) const {
   const int iy = container_.dim == 3
                      ? std::clamp(static_cast<int>(std::floor(y * inv_cy_)), 0, ny_ - 1)
                      : 0;
-  // Heights are bounded in practice; clamp keeps the key well defined anyway.
+  // Heights are bounded in practice; the clamp keeps the key well defined anyway.
   const double zc = std::clamp(std::floor(p.z() * inv_cz_), -2.0e9, 2.0e9);
   return {ix, iy, static_cast<int32_t>(zc)};
 }
 
+std::array<int32_t, 3> CellList::CellOfNear(const Vec3& p, const std::array<int32_t, 3>& c) const {
+  // Most moves stay in their cell; their cell index is that of the old one
+  // plus or minus one, found without floor() where possible.
+  const auto axis = [](double v, double inv, int32_t i) {
+    const double u = v * inv;
+    return u >= i && u < i + 1 ? i : static_cast<int32_t>(std::floor(u));
+  };
+  double x = p.x(), y = p.y();
+  if (container_.periodic_x()) x = Container::WrapNear(x, container_.width);
+  if (container_.periodic_y()) y = Container::WrapNear(y, container_.depth);
+  const int ix = std::clamp(axis(x, inv_cx_, c[0]), 0, nx_ - 1);
+  const int iy = container_.dim == 3 ? std::clamp(axis(y, inv_cy_, c[1]), 0, ny_ - 1) : 0;
+  const double uz = p.z() * inv_cz_;
+  const int32_t iz = uz >= c[2] && uz < c[2] + 1 ? c[2] : CellOf(p)[2];
+  return {ix, iy, iz};
+}
+
 void CellList::Rebuild(const std::vector<Vec3>& pos) {
-  slots_.clear();
+  count_.clear();
+  cell_.clear();
+  entries_.clear();
+  overflow_.clear();
   links_.clear();
   index_.clear();
   free_slots_ = 0;
@@ -56,14 +82,13 @@ int CellList::Insert(const Vec3& p) {
 int32_t CellList::SlotFor(const std::array<int32_t, 3>& c) {
   auto [it, inserted] = index_.try_emplace(Key(c[0], c[1], c[2]), 0);
   if (!inserted) return it->second;
-  const int32_t s = static_cast<int32_t>(slots_.size());
+  const int32_t s = static_cast<int32_t>(count_.size());
   it->second = s;
-  Slot slot;
-  slot.ix = c[0];
-  slot.iy = c[1];
-  slot.iz = c[2];
-  slots_.push_back(std::move(slot));
-  links_.resize(links_.size() + dirs_);
+  count_.push_back(0);
+  cell_.push_back(c);
+  entries_.resize(entries_.size() + inline_);
+  overflow_.emplace_back();
+  links_.resize(links_.size() + dirs_, 0);
   ++free_slots_;  // empty until Add
   LinkSlot(s);
   return s;
@@ -75,12 +100,16 @@ int32_t CellList::SlotFor(const std::array<int32_t, 3>& c) {
 void CellList::LinkSlot(int32_t s) {
   const bool three_d = container_.dim == 3;
   const int dy_lo = three_d ? -1 : 0, dy_hi = three_d ? 1 : 0;
+  auto pack = [](int32_t slot, int kx, int ky) {
+    return static_cast<Link>(slot + 1) | (static_cast<Link>(kx + 1) << kSlotBits) |
+           (static_cast<Link>(ky + 1) << (kSlotBits + 2));
+  };
   int d = 0;
   for (int dz = -1; dz <= 1; ++dz) {
     for (int dy = dy_lo; dy <= dy_hi; ++dy) {
       for (int dx = -1; dx <= 1; ++dx, ++d) {
-        int ix = slots_[s].ix + dx, iy = slots_[s].iy + dy;
-        int8_t kx = 0, ky = 0;
+        int ix = cell_[s][0] + dx, iy = cell_[s][1] + dy;
+        int kx = 0, ky = 0;
         if (container_.periodic_x()) {
           if (ix < 0) { ix += nx_; kx = -1; }
           if (ix >= nx_) { ix -= nx_; kx = 1; }
@@ -91,51 +120,47 @@ void CellList::LinkSlot(int32_t s) {
           if (iy < 0) { iy += ny_; ky = -1; }
           if (iy >= ny_) { iy -= ny_; ky = 1; }
         }
-        auto it = index_.find(Key(ix, iy, slots_[s].iz + dz));
+        auto it = index_.find(Key(ix, iy, cell_[s][2] + dz));
         if (it == index_.end()) continue;
         const int32_t t = it->second;
-        links_[static_cast<size_t>(s) * dirs_ + d] = Link{t, kx, ky};
+        links_[static_cast<size_t>(s) * dirs_ + d] = pack(t, kx, ky);
         // Seen from t, s lies in the opposite direction at the opposite shift.
-        links_[static_cast<size_t>(t) * dirs_ + (dirs_ - 1 - d)] =
-            Link{s, static_cast<int8_t>(-kx), static_cast<int8_t>(-ky)};
+        links_[static_cast<size_t>(t) * dirs_ + (dirs_ - 1 - d)] = pack(s, -kx, -ky);
       }
     }
   }
 }
 
 void CellList::Add(int id, const Vec3& p, int32_t s) {
-  Slot& slot = slots_[s];
-  if (slot.count == 0) --free_slots_;
+  const int k = count_[s];
+  if (k == 0) --free_slots_;
   const Entry e{p.x(), p.y(), p.z(), id};
-  if (slot.count < kInline) {
-    slot.entries[slot.count] = e;
+  if (k < inline_) {
+    entries_[static_cast<size_t>(s) * inline_ + k] = e;
   } else {
-    slot.overflow.push_back(e);
+    overflow_[s].push_back(e);
   }
-  where_[id] = Where{s, slot.count};
-  ++slot.count;
+  where_[id] = Where{s, k};
+  ++count_[s];
 }
 
 void CellList::RemoveFromSlot(int id) {
   const Where w = where_[id];
-  Slot& slot = slots_[w.slot];
-  const int last = slot.count - 1;
+  const int last = count_[w.slot] - 1;
   if (w.index != last) {
-    slot.at(w.index) = slot.at(last);
-    where_[slot.at(w.index).id].index = w.index;
+    At(w.slot, w.index) = At(w.slot, last);
+    where_[At(w.slot, w.index).id].index = w.index;
   }
-  if (last >= kInline) slot.overflow.pop_back();
-  --slot.count;
-  if (slot.count == 0) ++free_slots_;
+  if (last >= inline_) overflow_[w.slot].pop_back();
+  if (--count_[w.slot] == 0) ++free_slots_;
   where_[id] = Where{};
 }
 
 void CellList::Move(int id, const Vec3& p) {
   const Where w = where_[id];
-  const auto c = CellOf(p);
-  const Slot& slot = slots_[w.slot];
-  if (slot.ix == c[0] && slot.iy == c[1] && slot.iz == c[2]) {
-    Entry& e = slots_[w.slot].at(w.index);
+  const auto c = CellOfNear(p, cell_[w.slot]);
+  if (cell_[w.slot] == c) {
+    Entry& e = At(w.slot, w.index);
     e.x = p.x();
     e.y = p.y();
     e.z = p.z();
@@ -149,9 +174,9 @@ void CellList::Move(int id, const Vec3& p) {
 void CellList::CompactIfSparse() {
   if (free_slots_ <= std::max(64, 2 * occupied_cells())) return;
   std::vector<Vec3> pos(where_.size());
-  for (const Slot& slot : slots_) {
-    for (int k = 0; k < slot.count; ++k) {
-      const Entry& e = slot.at(k);
+  for (size_t s = 0; s < count_.size(); ++s) {
+    for (int k = 0; k < count_[s]; ++k) {
+      const Entry& e = At(static_cast<int32_t>(s), k);
       pos[e.id] = Vec3(e.x, e.y, e.z);
     }
   }
@@ -161,10 +186,10 @@ void CellList::CompactIfSparse() {
 std::vector<std::pair<int, int>> CellList::PairsWithin(double range) const {
   std::vector<std::pair<int, int>> pairs;
   const double r2 = range * range;
-  for (const Slot& slot : slots_) {
-    for (int k = 0; k < slot.count; ++k) {
-      const Entry& a = slot.at(k);
-      ScanAround(where_[a.id].slot, [&](int j, double x, double y, double z) {
+  for (size_t s = 0; s < count_.size(); ++s) {
+    for (int k = 0; k < count_[s]; ++k) {
+      const Entry& a = At(static_cast<int32_t>(s), k);
+      ScanAround(static_cast<int32_t>(s), [&](int j, double x, double y, double z) {
         if (j <= a.id) return true;
         const double dx = x - a.x, dy = y - a.y, dz = z - a.z;
         if (dx * dx + dy * dy + dz * dz < r2) pairs.emplace_back(a.id, j);
@@ -179,10 +204,11 @@ std::vector<std::pair<int, int>> CellList::PairsWithin(double range) const {
 }
 
 size_t CellList::MemoryBytes() const {
-  size_t bytes = slots_.capacity() * sizeof(Slot) + links_.capacity() * sizeof(Link) +
-                 where_.capacity() * sizeof(Where) +
+  size_t bytes = count_.capacity() * sizeof(int32_t) + cell_.capacity() * sizeof(cell_[0]) +
+                 entries_.capacity() * sizeof(Entry) + overflow_.capacity() * sizeof(overflow_[0]) +
+                 links_.capacity() * sizeof(Link) + where_.capacity() * sizeof(Where) +
                  index_.capacity() * (sizeof(uint64_t) + sizeof(int32_t) + 1);
-  for (const Slot& s : slots_) bytes += s.overflow.capacity() * sizeof(Entry);
+  for (const auto& o : overflow_) bytes += o.capacity() * sizeof(Entry);
   return bytes;
 }
 

@@ -64,34 +64,40 @@ class CellList {
   // `range`. REQUIRES: range <= cell_size.
   std::vector<std::pair<int, int>> PairsWithin(double range) const;
 
-  int occupied_cells() const { return static_cast<int>(slots_.size()) - free_slots_; }
+  int occupied_cells() const { return static_cast<int>(count_.size()) - free_slots_; }
   // Bytes held by the structure (for benchmarks of the expanded-bed case).
   size_t MemoryBytes() const;
 
  private:
-  static constexpr int kInline = 8;
-  struct Slot {
-    int32_t ix = 0, iy = 0, iz = 0;
-    int32_t count = 0;
-    std::array<Entry, kInline> entries{};
-    std::vector<Entry> overflow;  // entries past kInline (soft or tiny particles)
-    const Entry& at(int k) const { return k < kInline ? entries[k] : overflow[k - kInline]; }
-    Entry& at(int k) { return k < kInline ? entries[k] : overflow[k - kInline]; }
-  };
-  struct Link {
-    int32_t slot = -1;   // -1: that neighbour cell is empty
-    int8_t kx = 0, ky = 0;  // image shift in units of the period
-  };
+  // Slots are stored column-wise, so a scan touches little memory: the
+  // counts are one small array, the first few entries of each slot sit in
+  // one flat array, and the rare extra entries of a crowded cell live
+  // outside.
   struct Where {
     int32_t slot = -1, index = -1;
   };
+  // A link packs the neighbour's slot + 1 (0: no such cell) in the low 28
+  // bits and its periodic image shift + 1 in x and y in the top four.
+  using Link = uint32_t;
+  static constexpr int kSlotBits = 28;
+
+  const Entry& At(int32_t s, int k) const {
+    return k < inline_ ? entries_[static_cast<size_t>(s) * inline_ + k] : overflow_[s][k - inline_];
+  }
+  Entry& At(int32_t s, int k) {
+    return k < inline_ ? entries_[static_cast<size_t>(s) * inline_ + k] : overflow_[s][k - inline_];
+  }
 
   std::array<int32_t, 3> CellOf(const Vec3& p) const;
+  // CellOf(p) for a point known to be near cell c (the same result).
+  std::array<int32_t, 3> CellOfNear(const Vec3& p, const std::array<int32_t, 3>& c) const;
   static uint64_t Key(int32_t ix, int32_t iy, int32_t iz);
   int32_t SlotFor(const std::array<int32_t, 3>& c);  // finds or creates (and links)
   void LinkSlot(int32_t s);
   void Add(int id, const Vec3& p, int32_t s);
   void RemoveFromSlot(int id);
+  template <class F>
+  bool ScanSlot(int32_t s, double sx, double sy, F&& f) const;
   template <class F>
   bool ScanAround(int32_t s, F&& f) const;
   // Drops empty slots once they outnumber the occupied ones, so a bed that
@@ -100,28 +106,40 @@ class CellList {
 
   Container container_;
   double cell_size_;
-  int nx_, ny_, dirs_;
+  int nx_, ny_, dirs_, inline_;
   double inv_cx_, inv_cy_, inv_cz_;
-  std::vector<Slot> slots_;
-  std::vector<Link> links_;  // dirs_ per slot
-  std::vector<Where> where_;
+  std::vector<int32_t> count_;                 // per slot
+  std::vector<std::array<int32_t, 3>> cell_;   // per slot: its cell
+  std::vector<Entry> entries_;                 // inline_ per slot
+  std::vector<std::vector<Entry>> overflow_;   // per slot: entries past inline_
+  std::vector<Link> links_;                    // dirs_ per slot
+  std::vector<Where> where_;                   // per particle
   absl::flat_hash_map<uint64_t, int32_t> index_;
   int free_slots_ = 0;  // slots with no particle (kept linked until compaction)
 };
+
+template <class F>
+bool CellList::ScanSlot(int32_t s, double sx, double sy, F&& f) const {
+  const int n = count_[s];
+  for (int k = 0; k < n; ++k) {
+    const Entry& e = At(s, k);
+    if (!f(static_cast<int>(e.id), e.x + sx, e.y + sy, e.z)) return false;
+  }
+  return true;
+}
 
 template <class F>
 bool CellList::ScanAround(int32_t s, F&& f) const {
   const Link* links = &links_[static_cast<size_t>(s) * dirs_];
   const double wx = container_.width, wy = container_.depth;
   for (int d = 0; d < dirs_; ++d) {
-    const Link& l = links[d];
-    if (l.slot < 0) continue;
-    const Slot& slot = slots_[l.slot];
-    const double sx = l.kx * wx, sy = l.ky * wy;
-    for (int k = 0; k < slot.count; ++k) {
-      const Entry& e = slot.at(k);
-      if (!f(static_cast<int>(e.id), e.x + sx, e.y + sy, e.z)) return false;
-    }
+    const Link l = links[d];
+    if (l == 0) continue;
+    const int32_t t = static_cast<int32_t>(l & ((1u << kSlotBits) - 1)) - 1;
+    if (count_[t] == 0) continue;
+    const int kx = static_cast<int>((l >> kSlotBits) & 3) - 1;
+    const int ky = static_cast<int>(l >> (kSlotBits + 2)) - 1;
+    if (!ScanSlot(t, kx * wx, ky * wy, f)) return false;
   }
   return true;
 }
@@ -153,12 +171,7 @@ bool CellList::ForEachNear(const Vec3& p, F&& f) const {
         }
         auto it = index_.find(Key(ix, iy, c[2] + dz));
         if (it == index_.end()) continue;
-        const Slot& slot = slots_[it->second];
-        const double sx = kx * container_.width, sy = ky * container_.depth;
-        for (int k = 0; k < slot.count; ++k) {
-          const Entry& e = slot.at(k);
-          if (!f(static_cast<int>(e.id), e.x + sx, e.y + sy, e.z)) return false;
-        }
+        if (!ScanSlot(it->second, kx * container_.width, ky * container_.depth, f)) return false;
       }
     }
   }

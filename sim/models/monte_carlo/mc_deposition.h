@@ -7,9 +7,9 @@
 // particle's own acceptance ratio over the last `window` sweeps is below
 // `threshold`, or at `max_sweeps` (reported as capped).
 //
-// Speed: the kernel tries the particle that blocked this particle's last
-// rejected move first (in a dense bed it usually blocks again), and scans the
-// sparse cell list, whose cells hold coordinates, only when that one does not.
+// Speed: trial moves are tested against Verlet lists (exact, see the .cc),
+// trying first the one or two particles that blocked this particle last (in
+// a dense bed they usually block again).
 #ifndef TAPSIM_SIM_MODELS_MONTE_CARLO_MC_DEPOSITION_H_
 #define TAPSIM_SIM_MODELS_MONTE_CARLO_MC_DEPOSITION_H_
 
