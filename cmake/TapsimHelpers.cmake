@@ -1,5 +1,6 @@
 # tapsim_cc_library(NAME SRCS ... HDRS ... DEPS ...)
-# tapsim_cc_test(NAME SRCS ... DEPS ...)   (registered with CTest through gtest_discover_tests)
+# tapsim_cc_test(NAME SRCS ... DEPS ... [LABEL unit|integration|physics])
+#   (registered with CTest through gtest_discover_tests; label defaults to unit)
 # Every target gets the project's warning flags and, with TAPSIM_SANITIZE, ASan + UBSan.
 
 set(TAPSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
@@ -22,9 +23,12 @@ function(tapsim_cc_library)
 endfunction()
 
 function(tapsim_cc_test)
-  cmake_parse_arguments(T "" "NAME" "SRCS;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;LABEL" "SRCS;DEPS" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${T_NAME} ${T_SRCS})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gmock GTest::gtest_main)
   tapsim_apply_flags(${T_NAME})
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()

@@ -39,7 +39,7 @@ void Progress::Advance(int64_t n) {
 void Progress::Finish() {
   if (!enabled_) return;
   absl::MutexLock lock(&mu_);
-  Render(true);
+  if (tty_ || last_rendered_done_ != done_) Render(true);
   if (tty_) std::fputc('\n', out_);
   std::fflush(out_);
 }
@@ -52,6 +52,7 @@ void Progress::Render(bool force) {
   if (!force && !due && (tty_ || decile == last_decile_)) return;
   last_render_ = now;
   last_decile_ = decile;
+  last_rendered_done_ = done_;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? done_ / elapsed : 0;
   const std::string eta = rate > 0 ? FormatDuration((total_ - done_) / rate) : "?";

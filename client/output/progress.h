@@ -38,6 +38,7 @@ class Progress {
   int64_t done_ ABSL_GUARDED_BY(mu_) = 0;
   std::chrono::steady_clock::time_point last_render_ ABSL_GUARDED_BY(mu_);
   int last_decile_ ABSL_GUARDED_BY(mu_) = -1;
+  int64_t last_rendered_done_ ABSL_GUARDED_BY(mu_) = -1;
 };
 
 }  // namespace tapsim::client

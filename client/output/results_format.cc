@@ -140,9 +140,11 @@ std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::Point
 
 Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
   Figure fig;
-  fig.title = absl::StrCat("model ", sim::ModelName(spec.model), ", ", spec.particles,
-                           spec.container.dim == 2 ? " disks" : " spheres",
-                           spec.preset.empty() ? "" : absl::StrCat(" (", spec.preset, ")"));
+  const sim::Container& c = spec.container;
+  fig.title = absl::StrCat(
+      "model ", sim::ModelName(spec.model), ": ", spec.particles, c.dim == 2 ? " disks, W = " : " spheres, ",
+      c.dim == 2 ? ShortestDouble(c.width) : absl::StrCat(ShortestDouble(c.width), " x ", ShortestDouble(c.depth)),
+      ", ", sim::BoundaryName(c.boundary), spec.preset.empty() ? "" : absl::StrCat(" (from ", spec.preset, ")"));
   fig.x_label = "tap intensity epsilon = sqrt(A - 1)";
   PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
   PlotSeries arches{"", {}, {}, {}, true}, size{"", {}, {}, {}, true};

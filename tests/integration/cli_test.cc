@@ -1,0 +1,127 @@
+// The real `tapsim` binary, as a user's script runs it.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_split.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "tests/testing/subprocess.h"
+
+namespace tapsim {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+using testing::ProcessResult;
+using testing::RunProcess;
+
+ProcessResult Tapsim(std::vector<std::string> args) {
+  args.insert(args.begin(), TAPSIM_BINARY);
+  return RunProcess(args);
+}
+
+// A sweep small enough for CI: 40 disks, two points, a few taps.
+std::vector<std::string> Tiny(std::vector<std::string> extra) {
+  std::vector<std::string> args = {"run",         "--particles", "40", "--width",   "5",
+                                   "--eps",       "0.5,2",       "--equilibrate",   "1",
+                                   "--average",   "3",           "--seed",          "3"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST(CliTest, HelpExplainsTheOptions) {
+  const ProcessResult top = Tapsim({"--help"});
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_THAT(top.out, HasSubstr("run"));
+  const ProcessResult run = Tapsim({"run", "--help"});
+  EXPECT_EQ(run.exit_code, 0);
+  for (const char* option : {"--preset", "--particles", "--width", "--eps", "--expansion", "--equilibrate",
+                             "--average", "--every", "--seed", "--protocol", "--param", "--format",
+                             "--plot", "--workers", "step_xy", "paper-C2"}) {
+    EXPECT_THAT(run.out, HasSubstr(option));
+  }
+}
+
+TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string option;
+  } cases[] = {
+      {{"run", "--particles", "0"}, "--particles"},
+      {{"run", "--particles", "-4"}, "--particles"},
+      {{"run", "--particles", "many"}, "--particles"},
+      {{"run", "--width", "0.4"}, "--width"},
+      {{"run", "--expansion", "1"}, "--expansion"},
+      {{"run", "--expansion", "0.9,2"}, "--expansion"},
+      {{"run", "--preset", "paper-Q"}, "--preset"},
+      {{"run", "--eps", "0.1:x:0.1"}, "--eps"},
+      {{"run", "--average", "2.5"}, "--average"},
+      {{"run", "--param", "window=0"}, "--param window"},
+      {{"run", "--format", "xml"}, "--format"},
+      {{"run", "--plot", "phi.jpg"}, "--plot"},
+      {{"run", "--no-such-option"}, "--no-such-option"},
+      {{"run", "--particles"}, "--particles"},
+  };
+  for (const Case& c : cases) {
+    const ProcessResult r = Tapsim(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.option << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.option));
+    // One line of error (plus the hint for parse errors), nothing on stdout.
+    EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    EXPECT_EQ(r.out, "");
+  }
+}
+
+TEST(CliTest, CsvHasTheContractHeaderAndOneRowPerPoint) {
+  const ProcessResult r = Tapsim(Tiny({"--format", "csv", "--quiet"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::string> lines = absl::StrSplit(r.out, '\n', absl::SkipEmpty());
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_THAT(lines[0], StartsWith("point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,"
+                                   "phi_half_err,arches,arches_err,mean_arch_size,mean_arch_size_err,"
+                                   "in_arches,samples"));
+  EXPECT_THAT(lines[1], StartsWith("0,0.5,0,1.25,,0."));
+  EXPECT_THAT(lines[2], StartsWith("1,2,0,5,,0."));
+  EXPECT_EQ(r.err, "");
+}
+
+TEST(CliTest, SameSeedSameBytesWhateverTheWorkers) {
+  const ProcessResult one = Tapsim(Tiny({"--format", "csv", "--samples", "--workers", "1", "-q"}));
+  const ProcessResult two = Tapsim(Tiny({"--format", "csv", "--samples", "--workers", "2", "-q"}));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  EXPECT_EQ(one.out, two.out);
+  EXPECT_THAT(one.out, StartsWith("point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,"
+                                  "mean_arch_size,in_arches"));
+  std::vector<std::string> lines = absl::StrSplit(one.out, '\n', absl::SkipEmpty());
+  EXPECT_EQ(lines.size(), 1u + 2 * 3);
+  const ProcessResult other = Tapsim(Tiny({"--format", "csv", "--samples", "--seed", "4", "-q"}));
+  EXPECT_NE(one.out, other.out);
+}
+
+TEST(CliTest, TableJsonAndPlotFiles) {
+  const std::string dir = testing::MakeTempDir("cli");
+  const std::string json = dir + "/results.json", png = dir + "/phi.png", svg = dir + "/phi.svg";
+  const ProcessResult r = Tapsim(Tiny({"--format", "json", "--out", json, "--plot", png}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("phi_half"));  // the table still goes to stdout
+  EXPECT_THAT(r.out, HasSubstr(" +- "));
+  EXPECT_THAT(r.err, HasSubstr("progress: "));  // not a terminal: plain progress lines
+  const std::string text = testing::ReadFileOrEmpty(json);
+  EXPECT_THAT(text, StartsWith("{\"spec\":{\"model\":\"C\""));
+  EXPECT_THAT(text, HasSubstr("\"points\":[{\"point\":0,"));
+  EXPECT_EQ(testing::ReadFileOrEmpty(png).substr(1, 3), "PNG");
+  const ProcessResult s = Tapsim(Tiny({"-q", "--plot", svg}));
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_THAT(testing::ReadFileOrEmpty(svg), HasSubstr("<svg"));
+}
+
+TEST(CliTest, UnavailableModelFailsWithExitOne) {
+  const ProcessResult r = Tapsim({"run", "--preset", "paper-B", "-q"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.err, HasSubstr("model B is not available"));
+}
+
+}  // namespace
+}  // namespace tapsim
