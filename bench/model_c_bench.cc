@@ -56,7 +56,8 @@ void BM_TrialMoves(benchmark::State& state, const std::string& preset, double ex
     trials += stats.trials;
     accepted += stats.accepted;
   }
-  state.counters["moves_per_s"] = benchmark::Counter(static_cast<double>(trials), benchmark::Counter::kIsRate);
+  state.counters["moves_per_s"] =
+      benchmark::Counter(static_cast<double>(trials), benchmark::Counter::kIsRate);
   state.counters["acceptance"] = static_cast<double>(accepted) / trials;
 }
 
@@ -77,18 +78,35 @@ void BM_SecondsPerTap(benchmark::State& state, const std::string& preset, double
     trials += stats.trials;
   }
   state.counters["sweeps_per_tap"] = static_cast<double>(sweeps) / state.iterations();
-  state.counters["moves_per_s"] = benchmark::Counter(static_cast<double>(trials), benchmark::Counter::kIsRate);
+  state.counters["moves_per_s"] =
+      benchmark::Counter(static_cast<double>(trials), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK_CAPTURE(BM_TrialMoves, disks_settled, std::string("paper-C2"), 1.0)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrialMoves, disks_expanded_eps2, std::string("paper-C2"), 5.0)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrialMoves, spheres_settled, std::string("paper-C3"), 1.0)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_TrialMoves, spheres_expanded_eps2, std::string("paper-C3"), 5.0)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialMoves, disks_settled, std::string("paper-C2"), 1.0)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialMoves, disks_expanded_eps2, std::string("paper-C2"), 5.0)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialMoves, spheres_settled, std::string("paper-C3"), 1.0)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_TrialMoves, spheres_expanded_eps2, std::string("paper-C3"), 5.0)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond);
 
-BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C2_eps0_5, std::string("paper-C2"), 0.5)->Unit(benchmark::kSecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C2_eps2, std::string("paper-C2"), 2.0)->Unit(benchmark::kSecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C3_eps0_5, std::string("paper-C3"), 0.5)->Unit(benchmark::kSecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C3_eps2, std::string("paper-C3"), 2.0)->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C2_eps0_5, std::string("paper-C2"), 0.5)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C2_eps2, std::string("paper-C2"), 2.0)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C3_eps0_5, std::string("paper-C3"), 0.5)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_SecondsPerTap, paper_C3_eps2, std::string("paper-C3"), 2.0)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(2);
 
 }  // namespace
 }  // namespace tapsim::sim

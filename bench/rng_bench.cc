@@ -12,7 +12,8 @@ void BM_NextU32(benchmark::State& state) {
     for (int i = 0; i < 1024; ++i) acc += rng.NextU32();
   }
   benchmark::DoNotOptimize(acc);
-  state.counters["words_per_s"] = benchmark::Counter(1024.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["words_per_s"] =
+      benchmark::Counter(1024.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_NextU32);
 
@@ -23,7 +24,8 @@ void BM_Below(benchmark::State& state) {
     for (uint32_t i = 1; i <= 1024; ++i) acc += rng.Below(i);
   }
   benchmark::DoNotOptimize(acc);
-  state.counters["draws_per_s"] = benchmark::Counter(1024.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["draws_per_s"] =
+      benchmark::Counter(1024.0 * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Below);
 

@@ -18,20 +18,23 @@ absl::StatusOr<SweepResults> RunSweepLocally(const sim::SweepSpec& spec, int wor
   SweepResults results;
   absl::Status first_error;
 
-  const sim::SweepSink sink{
-      [&](const sim::Sample& s) {
-        absl::MutexLock lock(&mu);
-        results.samples.push_back(s);
-      },
-      [&](const sim::PointSummary& p) {
-        absl::MutexLock lock(&mu);
-        results.points.push_back(p);
-      }};
+  const sim::SweepSink sink{[&](const sim::Sample& s) {
+                              absl::MutexLock lock(&mu);
+                              results.samples.push_back(s);
+                            },
+                            [&](const sim::PointSummary& p) {
+                              absl::MutexLock lock(&mu);
+                              results.points.push_back(p);
+                            }};
   auto stop = [&] { return failed.load() || (cancel != nullptr && cancel->load()); };
   auto work = [&] {
     for (int task = next++; task < tasks && !stop(); task = next++) {
       absl::Status st = sim::RunTask(
-          spec, task, sink, [&](const sim::TaskRun&) { if (on_tap) on_tap(); }, stop);
+          spec, task, sink,
+          [&](const sim::TaskRun&) {
+            if (on_tap) on_tap();
+          },
+          stop);
       if (!st.ok()) {
         absl::MutexLock lock(&mu);
         if (first_error.ok() && !(st.code() == absl::StatusCode::kCancelled && failed.load())) {

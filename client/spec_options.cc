@@ -83,7 +83,8 @@ absl::Status ApplyScalars(const SpecFlags& f, sim::SweepSpec& spec) {
   }
   if (!f.dim.empty()) {
     TAPSIM_ASSIGN_OR_RETURN(spec.container.dim, Integer("dim", f.dim));
-    if (spec.container.dim == 3 && f.boundary.empty()) spec.container.boundary = sim::Boundary::kPeriodic;
+    if (spec.container.dim == 3 && f.boundary.empty())
+      spec.container.boundary = sim::Boundary::kPeriodic;
   }
   if (!f.particles.empty()) {
     TAPSIM_ASSIGN_OR_RETURN(spec.particles, Integer("particles", f.particles));
@@ -109,7 +110,8 @@ absl::Status ApplyScalars(const SpecFlags& f, sim::SweepSpec& spec) {
   }
   if (!f.seed.empty()) {
     auto seed = ParseInt(f.seed);
-    if (!seed.ok() || *seed < 0) return Bad("seed", absl::StrCat("'", f.seed, "' is not an integer >= 0"));
+    if (!seed.ok() || *seed < 0)
+      return Bad("seed", absl::StrCat("'", f.seed, "' is not an integer >= 0"));
     spec.seed = static_cast<uint64_t>(*seed);
   }
   if (!f.protocol.empty()) {
@@ -148,7 +150,8 @@ absl::StatusOr<std::vector<double>> ParseList(absl::string_view text, absl::stri
     if (!(step > 0)) return Bad(option, absl::StrCat("STEP must be > 0, got ", parts[2]));
     if (stop < start) return Bad(option, "STOP must not be below START");
     const double count = std::floor((stop - start) / step + 1e-9) + 1;
-    if (count > kMaxListLength) return Bad(option, absl::StrCat("more than ", kMaxListLength, " values"));
+    if (count > kMaxListLength)
+      return Bad(option, absl::StrCat("more than ", kMaxListLength, " values"));
     for (int i = 0; i < static_cast<int>(count); ++i) out.push_back(start + i * step);
     return out;
   }
@@ -156,7 +159,8 @@ absl::StatusOr<std::vector<double>> ParseList(absl::string_view text, absl::stri
     TAPSIM_ASSIGN_OR_RETURN(double v, Number(option, absl::StripAsciiWhitespace(item)));
     out.push_back(v);
   }
-  if (out.size() > kMaxListLength) return Bad(option, absl::StrCat("more than ", kMaxListLength, " values"));
+  if (out.size() > kMaxListLength)
+    return Bad(option, absl::StrCat("more than ", kMaxListLength, " values"));
   return out;
 }
 

@@ -17,8 +17,10 @@ TEST(ParseListTest, ListsAndRanges) {
   EXPECT_DOUBLE_EQ(r->back(), 0.5);
   EXPECT_THAT(*ParseList("2:2:1", "eps"), ElementsAre(2));
   EXPECT_THAT(std::string(ParseList("1:2", "eps").status().message()), HasSubstr("--eps"));
-  EXPECT_THAT(std::string(ParseList("1:2:0", "eps").status().message()), HasSubstr("STEP must be > 0"));
-  EXPECT_THAT(std::string(ParseList("0.1,x", "eps").status().message()), HasSubstr("'x' is not a finite"));
+  EXPECT_THAT(std::string(ParseList("1:2:0", "eps").status().message()),
+              HasSubstr("STEP must be > 0"));
+  EXPECT_THAT(std::string(ParseList("0.1,x", "eps").status().message()),
+              HasSubstr("'x' is not a finite"));
   EXPECT_FALSE(ParseList("3:1:0.5", "eps").ok());
 }
 
@@ -52,7 +54,8 @@ TEST(BuildSpecTest, BadInputNamesTheOption) {
     void (*set)(SpecFlags&);
     const char* want;
   } cases[] = {
-      {[](SpecFlags& f) { f.particles = "0"; }, "--particles: must be between 1 and 1000000, got 0"},
+      {[](SpecFlags& f) { f.particles = "0"; },
+       "--particles: must be between 1 and 1000000, got 0"},
       {[](SpecFlags& f) { f.particles = "-3"; }, "--particles"},
       {[](SpecFlags& f) { f.particles = "ten"; }, "--particles: 'ten' is not an integer"},
       {[](SpecFlags& f) { f.width = "0.3"; }, "--width: must be at least 1"},
@@ -65,7 +68,11 @@ TEST(BuildSpecTest, BadInputNamesTheOption) {
       {[](SpecFlags& f) { f.params = {"window"}; }, "--param: 'window' is not NAME=VALUE"},
       {[](SpecFlags& f) { f.params = {"nope=1"}; }, "--param: model C has no parameter 'nope'"},
       {[](SpecFlags& f) { f.params = {"step_z=-1"}; }, "--param step_z: must be in"},
-      {[](SpecFlags& f) { f.eps = "0.5"; f.expansion = "2"; }, "only one of"},
+      {[](SpecFlags& f) {
+         f.eps = "0.5";
+         f.expansion = "2";
+       },
+       "only one of"},
       {[](SpecFlags& f) { f.seed = "-1"; }, "--seed"},
       {[](SpecFlags& f) { f.every = "0"; }, "--every"},
   };

@@ -28,7 +28,10 @@ class ByteWriter {
   void F64(double v);
   void Str(absl::string_view s);
   void F64s(const std::vector<double>& v);
-  void Header(uint32_t tag, uint32_t version) { U32(tag); U32(version); }
+  void Header(uint32_t tag, uint32_t version) {
+    U32(tag);
+    U32(version);
+  }
   void Rng(const RandomStream::State& s);
   void WriteBed(const Bed& bed);
 

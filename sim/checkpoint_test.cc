@@ -24,7 +24,8 @@ TEST(CheckpointTest, BedRoundTripsBitExactly) {
   EXPECT_EQ(back->container.boundary, Boundary::kPeriodic);
   ASSERT_EQ(back->size(), 2);
   for (int i = 0; i < 2; ++i) {
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(std::signbit(back->pos[i][k]), std::signbit(bed.pos[i][k]));
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(std::signbit(back->pos[i][k]), std::signbit(bed.pos[i][k]));
     EXPECT_EQ(back->pos[i], bed.pos[i]);
   }
   EXPECT_TRUE(std::isnan(*r.F64()));

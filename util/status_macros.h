@@ -8,9 +8,9 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-#define TAPSIM_RETURN_IF_ERROR(expr)                \
-  do {                                              \
-    const ::absl::Status tapsim_status_ = (expr);   \
+#define TAPSIM_RETURN_IF_ERROR(expr)                 \
+  do {                                               \
+    const ::absl::Status tapsim_status_ = (expr);    \
     if (!tapsim_status_.ok()) return tapsim_status_; \
   } while (0)
 

@@ -40,9 +40,10 @@ std::string Describe(const sim::SweepSpec& s, int workers) {
   int64_t taps = 0;
   for (int t = 0; t < sim::TaskCount(s); ++t) taps += sim::TapsPerTask(s, t);
   return absl::StrFormat(
-      "model %s, %d %s, W=%g%s %s, %d points x (%d + %d) taps, %s protocol, seed %d, %d worker%s; %d taps in all",
-      sim::ModelName(s.model), s.particles, s.container.dim == 2 ? "disks" : "spheres", s.container.width,
-      s.container.dim == 3 ? absl::StrFormat(" D=%g", s.container.depth) : "",
+      "model %s, %d %s, W=%g%s %s, %d points x (%d + %d) taps, %s protocol, seed %d, %d worker%s; "
+      "%d taps in all",
+      sim::ModelName(s.model), s.particles, s.container.dim == 2 ? "disks" : "spheres",
+      s.container.width, s.container.dim == 3 ? absl::StrFormat(" D=%g", s.container.depth) : "",
       sim::BoundaryName(s.container.boundary), sim::PointCount(s), s.equilibrate, s.average,
       sim::ProtocolName(s.protocol), s.seed, workers, workers == 1 ? "" : "s", taps);
 }
@@ -53,7 +54,8 @@ int RunCommand(const RunOptions& o) {
   if (o.format != "table" && o.format != "csv" && o.format != "json") {
     return BadInput(absl::StrCat("--format: '", o.format, "' is not one of table, csv, json"));
   }
-  if (o.workers < 0 || o.workers > 4096) return BadInput("--workers: must be between 0 (one per core) and 4096");
+  if (o.workers < 0 || o.workers > 4096)
+    return BadInput("--workers: must be between 0 (one per core) and 4096");
   if (!o.plot.empty()) {
     const std::string ext = o.plot.size() >= 4 ? o.plot.substr(o.plot.size() - 4) : "";
     if (ext != ".png" && ext != ".svg" && ext != ".PNG" && ext != ".SVG") {
@@ -75,7 +77,8 @@ int RunCommand(const RunOptions& o) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   Progress progress(taps, "taps", stderr, isatty(STDERR_FILENO) != 0, !o.quiet);
-  auto results = RunSweepLocally(*spec, workers, [&] { progress.Advance(); }, &g_interrupted);
+  auto results = RunSweepLocally(
+      *spec, workers, [&] { progress.Advance(); }, &g_interrupted);
   progress.Finish();
   if (!results.ok()) {
     absl::FPrintF(stderr, "tapsim run: %s\n", results.status().ToString());
@@ -110,8 +113,9 @@ int RunCommand(const RunOptions& o) {
   int capped = 0;
   for (const auto& p : results->points) capped += p.capped_taps;
   if (capped > 0) {
-    absl::FPrintF(stderr, "tapsim run: warning: %d measured taps hit the deposition sweep cap (max_sweeps)\n",
-                  capped);
+    absl::FPrintF(
+        stderr, "tapsim run: warning: %d measured taps hit the deposition sweep cap (max_sweeps)\n",
+        capped);
   }
   return kExitOk;
 }

@@ -10,12 +10,12 @@ namespace tapsim::client {
 
 struct RunOptions {
   SpecFlags spec;
-  int workers = 0;        // 0: one per core
-  bool samples = false;   // per-tap rows instead of per-point summaries
+  int workers = 0;               // 0: one per core
+  bool samples = false;          // per-tap rows instead of per-point summaries
   std::string format = "table";  // table | csv | json
-  std::string out;        // write the formatted results here (the table still goes to stdout)
-  std::string plot;       // .png or .svg
-  bool quiet = false;     // no progress
+  std::string out;     // write the formatted results here (the table still goes to stdout)
+  std::string plot;    // .png or .svg
+  bool quiet = false;  // no progress
 };
 
 // Returns the process exit status: 0 done, 1 failure, 2 bad input.

@@ -13,7 +13,7 @@
 namespace tapsim::client {
 
 struct PlotSeries {
-  std::string label;          // legend text; empty = no legend entry
+  std::string label;  // legend text; empty = no legend entry
   std::vector<double> x;
   std::vector<double> y;
   std::vector<double> y_err;  // empty, or one non-negative half-width per point

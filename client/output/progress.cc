@@ -58,12 +58,12 @@ void Progress::Render(bool force) {
   const std::string eta = rate > 0 ? FormatDuration((total_ - done_) / rate) : "?";
   if (tty_) {
     const int filled = static_cast<int>(frac * kBarWidth);
-    absl::FPrintF(out_, "\r[%s%s] %3d%%  %d/%d %s  %.3g %s/s  ETA %s   ",
-                  std::string(filled, '#'), std::string(kBarWidth - filled, '.'),
-                  static_cast<int>(frac * 100), done_, total_, unit_, rate, unit_, eta);
+    absl::FPrintF(out_, "\r[%s%s] %3d%%  %d/%d %s  %.3g %s/s  ETA %s   ", std::string(filled, '#'),
+                  std::string(kBarWidth - filled, '.'), static_cast<int>(frac * 100), done_, total_,
+                  unit_, rate, unit_, eta);
   } else {
-    absl::FPrintF(out_, "progress: %d/%d %s (%.1f%%), %.3g %s/s, elapsed %s, ETA %s\n", done_, total_,
-                  unit_, 100 * frac, rate, unit_, FormatDuration(elapsed), eta);
+    absl::FPrintF(out_, "progress: %d/%d %s (%.1f%%), %.3g %s/s, elapsed %s, ETA %s\n", done_,
+                  total_, unit_, 100 * frac, rate, unit_, FormatDuration(elapsed), eta);
   }
   std::fflush(out_);
 }

@@ -19,9 +19,15 @@ std::string JsonString(absl::string_view s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           absl::StrAppendFormat(&out, "\\u%04x", c);
@@ -34,24 +40,37 @@ std::string JsonString(absl::string_view s) {
 }
 
 std::vector<std::string> SummaryFields(const sim::PointSummary& p) {
-  return {absl::StrCat(p.point), Num(p.epsilon.mean), Num(p.epsilon.err), Num(p.expansion),
-          Num(p.gamma), Num(p.phi.mean), Num(p.phi.err), Num(p.phi_half.mean), Num(p.phi_half.err),
-          Num(p.arches.mean), Num(p.arches.err), Num(p.mean_arch_size.mean),
-          Num(p.mean_arch_size.err), Num(p.in_arches.mean), absl::StrCat(p.samples),
+  return {absl::StrCat(p.point),
+          Num(p.epsilon.mean),
+          Num(p.epsilon.err),
+          Num(p.expansion),
+          Num(p.gamma),
+          Num(p.phi.mean),
+          Num(p.phi.err),
+          Num(p.phi_half.mean),
+          Num(p.phi_half.err),
+          Num(p.arches.mean),
+          Num(p.arches.err),
+          Num(p.mean_arch_size.mean),
+          Num(p.mean_arch_size.err),
+          Num(p.in_arches.mean),
+          absl::StrCat(p.samples),
           absl::StrCat(p.capped_taps)};
 }
 
 std::vector<std::string> SampleFields(const sim::Sample& s) {
-  return {absl::StrCat(s.point), absl::StrCat(s.tap), Num(s.epsilon), Num(s.expansion), Num(s.phi),
-          Num(s.phi_half), Num(s.bed_height), Num(s.cm_height), Num(s.arches),
-          Num(s.mean_arch_size), Num(s.in_arches), absl::StrCat(s.deposition_sweeps),
+  return {absl::StrCat(s.point), absl::StrCat(s.tap), Num(s.epsilon),
+          Num(s.expansion),      Num(s.phi),          Num(s.phi_half),
+          Num(s.bed_height),     Num(s.cm_height),    Num(s.arches),
+          Num(s.mean_arch_size), Num(s.in_arches),    absl::StrCat(s.deposition_sweeps),
           s.capped ? "1" : "0"};
 }
 
 std::vector<std::string> Split(const char* header) { return absl::StrSplit(header, ','); }
 
 // Every CSV field is a number or empty, so it is its own JSON value (or null).
-std::string JsonObject(const std::vector<std::string>& keys, const std::vector<std::string>& csv_fields) {
+std::string JsonObject(const std::vector<std::string>& keys,
+                       const std::vector<std::string>& csv_fields) {
   std::vector<std::string> parts;
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string& v = csv_fields[i];
@@ -89,8 +108,8 @@ std::string SamplesCsv(const std::vector<sim::Sample>& samples) {
 std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
   bool arches = false;
   for (const auto& p : points) arches |= !std::isnan(p.arches.mean);
-  std::string out = absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A", "phi",
-                                    "phi_half", "samples");
+  std::string out = absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A",
+                                    "phi", "phi_half", "samples");
   if (arches) absl::StrAppendFormat(&out, "  %-15s  %-15s", "arches", "mean_arch_size");
   out += "\n";
   for (const auto& p : points) {
@@ -98,7 +117,8 @@ std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::Poin
                           std::isnan(p.expansion) ? 0.0 : p.expansion, PlusMinus(p.phi, 5),
                           PlusMinus(p.phi_half, 5), p.samples);
     if (arches) {
-      absl::StrAppendFormat(&out, "  %-15s  %-15s", PlusMinus(p.arches, 2), PlusMinus(p.mean_arch_size, 3));
+      absl::StrAppendFormat(&out, "  %-15s  %-15s", PlusMinus(p.arches, 2),
+                            PlusMinus(p.mean_arch_size, 3));
     }
     if (p.capped_taps > 0) absl::StrAppendFormat(&out, "  (%d capped)", p.capped_taps);
     out += "\n";
@@ -110,7 +130,8 @@ std::string SpecJson(const sim::SweepSpec& s) {
   std::vector<std::string> ints;
   for (double v : s.intensities) ints.push_back(JsonNum(v));
   std::vector<std::string> params;
-  for (const auto& [k, v] : s.params) params.push_back(absl::StrCat(JsonString(k), ":", JsonNum(v)));
+  for (const auto& [k, v] : s.params)
+    params.push_back(absl::StrCat(JsonString(k), ":", JsonNum(v)));
   return absl::StrCat(
       "{\"model\":", JsonString(sim::ModelName(s.model)), ",\"dim\":", s.container.dim,
       ",\"particles\":", s.particles, ",\"width\":", JsonNum(s.container.width),
@@ -128,7 +149,8 @@ std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::Point
   const std::vector<std::string> pkeys = Split(kSummaryCsvHeader);
   std::vector<std::string> rows;
   for (const auto& p : points) rows.push_back(JsonObject(pkeys, SummaryFields(p)));
-  std::string out = absl::StrCat("{\"spec\":", SpecJson(spec), ",\"points\":[", absl::StrJoin(rows, ","), "]");
+  std::string out =
+      absl::StrCat("{\"spec\":", SpecJson(spec), ",\"points\":[", absl::StrJoin(rows, ","), "]");
   if (samples != nullptr) {
     const std::vector<std::string> skeys = Split(kSamplesCsvHeader);
     std::vector<std::string> srows;
@@ -142,9 +164,12 @@ Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSum
   Figure fig;
   const sim::Container& c = spec.container;
   fig.title = absl::StrCat(
-      "model ", sim::ModelName(spec.model), ": ", spec.particles, c.dim == 2 ? " disks, W = " : " spheres, ",
-      c.dim == 2 ? ShortestDouble(c.width) : absl::StrCat(ShortestDouble(c.width), " x ", ShortestDouble(c.depth)),
-      ", ", sim::BoundaryName(c.boundary), spec.preset.empty() ? "" : absl::StrCat(" (from ", spec.preset, ")"));
+      "model ", sim::ModelName(spec.model), ": ", spec.particles,
+      c.dim == 2 ? " disks, W = " : " spheres, ",
+      c.dim == 2 ? ShortestDouble(c.width)
+                 : absl::StrCat(ShortestDouble(c.width), " x ", ShortestDouble(c.depth)),
+      ", ", sim::BoundaryName(c.boundary),
+      spec.preset.empty() ? "" : absl::StrCat(" (from ", spec.preset, ")"));
   fig.x_label = "tap intensity epsilon = sqrt(A - 1)";
   PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
   PlotSeries arches{"", {}, {}, {}, true}, size{"", {}, {}, {}, true};

@@ -31,12 +31,14 @@ sim::PointSummary Point() {
 
 TEST(ResultsFormatTest, SummaryCsvHeaderIsTheContract) {
   const std::string csv = SummaryCsv({Point()});
-  EXPECT_THAT(csv, StartsWith("point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,phi_half_err,"
-                              "arches,arches_err,mean_arch_size,mean_arch_size_err,in_arches,samples"));
+  EXPECT_THAT(
+      csv, StartsWith("point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,phi_half_err,"
+                      "arches,arches_err,mean_arch_size,mean_arch_size_err,in_arches,samples"));
   std::vector<std::string> lines = absl::StrSplit(csv, '\n');
   ASSERT_GE(lines.size(), 2u);
   // Shortest round-trip numbers; model C has empty arch fields, A-C empty gamma.
-  EXPECT_EQ(lines[1], "1,0.5,0,1.25,,0.30000000000000004,3.3333333333333335e-05,0.8,0.001,,,,,,10,0");
+  EXPECT_EQ(lines[1],
+            "1,0.5,0,1.25,,0.30000000000000004,3.3333333333333335e-05,0.8,0.001,,,,,,10,0");
 }
 
 TEST(ResultsFormatTest, SamplesCsvHeaderIsTheContract) {
@@ -48,8 +50,9 @@ TEST(ResultsFormatTest, SamplesCsvHeaderIsTheContract) {
   s.phi = 0.75;
   s.arches = s.mean_arch_size = s.in_arches = kNaN;
   const std::string csv = SamplesCsv({s});
-  EXPECT_THAT(csv, StartsWith("point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,"
-                              "mean_arch_size,in_arches"));
+  EXPECT_THAT(csv,
+              StartsWith("point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,"
+                         "mean_arch_size,in_arches"));
   EXPECT_THAT(csv, HasSubstr("\n0,7,2,5,0.75,0,0,0,,,,0,0\n"));
 }
 

@@ -48,9 +48,7 @@ constexpr double kCountSlack = 1e-9;
 // ---- Exact 1D and 2D pieces (unit disk) ----
 
 // Integral of 2 sqrt(1 - s^2) ds from 0 to t, t in [-1, 1].
-double UnitChordPrimitive(double t) {
-  return t * std::sqrt((1 - t) * (1 + t)) + std::asin(t);
-}
+double UnitChordPrimitive(double t) { return t * std::sqrt((1 - t) * (1 + t)) + std::asin(t); }
 
 // Area of the upper half of the unit disk left of the line x = t, t in [-1, 1].
 double HalfDiskLeftOf(double t) { return 0.5 * UnitChordPrimitive(t) + 0.25 * pi; }
@@ -64,8 +62,7 @@ double UnitQuadrantArea(double a, double b) {
   const double c = std::sqrt((1 - b) * (1 + b));
   if (b >= 0) {
     // Lower half in full, plus the upper half clipped at z = b.
-    const double upper = HalfDiskLeftOf(std::min(a, -c)) +
-                         b * (std::clamp(a, -c, c) + c) +
+    const double upper = HalfDiskLeftOf(std::min(a, -c)) + b * (std::clamp(a, -c, c) + c) +
                          std::max(0.0, HalfDiskLeftOf(a) - HalfDiskLeftOf(c));
     return HalfDiskLeftOf(a) + upper;
   }
@@ -123,8 +120,8 @@ double GaussOn(const Integrand& f, double a, double b) {
 
 // Adaptive bisection: `whole` is the rule on [a, b]; accept the two halves
 // when they agree with it to `tol` (halved per level, never below `noise`).
-double AdaptiveGauss(const Integrand& f, double a, double b, double whole, double tol,
-                     double noise, int depth) {
+double AdaptiveGauss(const Integrand& f, double a, double b, double whole, double tol, double noise,
+                     int depth) {
   const double mid = 0.5 * (a + b);
   const double left = GaussOn(f, a, mid);
   const double right = GaussOn(f, mid, b);
@@ -136,8 +133,7 @@ double AdaptiveGauss(const Integrand& f, double a, double b, double whole, doubl
 }
 
 // Integral of `area` over [za, zb] through z = za + L (3u^2 - 2u^3), u in [0, 1].
-double IntegratePiece(const Integrand& area, double za, double zb, double tol,
-                      double noise) {
+double IntegratePiece(const Integrand& area, double za, double zb, double tol, double noise) {
   const double length = zb - za;
   const Integrand f = [&](double u) {
     return area(za + length * u * u * (3 - 2 * u)) * length * 6 * u * (1 - u);
@@ -155,24 +151,24 @@ double CrossSectionRadius(double r, double dz) {
 
 // True when the disk (cx, cy, rho) and the rectangle [x0, x1] x [y0, y1] share
 // no area.
-bool DiskMissesRectangle(double cx, double cy, double rho, double x0, double x1,
-                         double y0, double y1) {
+bool DiskMissesRectangle(double cx, double cy, double rho, double x0, double x1, double y0,
+                         double y1) {
   const double dx = std::max({x0 - cx, 0.0, cx - x1});
   const double dy = std::max({y0 - cy, 0.0, cy - y1});
   return dx * dx + dy * dy >= rho * rho;
 }
 
 // True when the rectangle contains the disk.
-bool RectangleContainsDisk(double cx, double cy, double rho, double x0, double x1,
-                           double y0, double y1) {
+bool RectangleContainsDisk(double cx, double cy, double rho, double x0, double x1, double y0,
+                           double y1) {
   return x0 <= cx - rho && cx + rho <= x1 && y0 <= cy - rho && cy + rho <= y1;
 }
 
 // The cuts of [za, zb]: its ends and every height inside where the
 // cross-section circle is tangent to a box edge line or passes through a box
 // corner. Sorted, with near-duplicates merged.
-std::vector<double> KinkHeights(const Vec3& c, double r, const Vec3& lo, const Vec3& hi,
-                                double za, double zb) {
+std::vector<double> KinkHeights(const Vec3& c, double r, const Vec3& lo, const Vec3& hi, double za,
+                                double zb) {
   const double dx[2] = {lo.x() - c.x(), hi.x() - c.x()};
   const double dy[2] = {lo.y() - c.y(), hi.y() - c.y()};
   std::vector<double> distances = {std::abs(dx[0]), std::abs(dx[1]), std::abs(dy[0]),
@@ -190,9 +186,9 @@ std::vector<double> KinkHeights(const Vec3& c, double r, const Vec3& lo, const V
   }
   std::sort(cuts.begin(), cuts.end());
   const double merge = kKinkMergeTol * r;
-  cuts.erase(std::unique(cuts.begin(), cuts.end(),
-                         [merge](double a, double b) { return b - a <= merge; }),
-             cuts.end());
+  cuts.erase(
+      std::unique(cuts.begin(), cuts.end(), [merge](double a, double b) { return b - a <= merge; }),
+      cuts.end());
   if (cuts.back() < zb) cuts.back() = zb;  // the merge may have dropped zb itself
   return cuts;
 }
@@ -262,14 +258,12 @@ double PhiInBand(const Bed& bed, double z0, double z1) {
   double covered = 0;
   for (int i = 0; i < bed.size(); ++i) {
     const double z = bed.pos[i].z(), r = bed.radius[i];
-    covered +=
-        bed.dim() == 2 ? DiskBandArea(z, r, z0, z1) : SphereSlabVolume(z, r, z0, z1);
+    covered += bed.dim() == 2 ? DiskBandArea(z, r, z0, z1) : SphereSlabVolume(z, r, z0, z1);
   }
   return covered / (bed.container.cross_section() * (z1 - z0));
 }
 
-double PhiInBox(const Bed& bed, double x0, double x1, double y0, double y1, double z0,
-                double z1) {
+double PhiInBox(const Bed& bed, double x0, double x1, double y0, double y1, double z0, double z1) {
   const Vec3 lo(x0, y0, z0), hi(x1, y1, z1);
   double covered = 0;
   for (int i = 0; i < bed.size(); ++i) covered += ParticleInBox(bed, i, lo, hi);
@@ -284,8 +278,8 @@ PackingMeasure MeasurePacking(const Bed& bed, HeightRule rule) {
   const Container& box = bed.container;
   const double z0 = m.height / 4, z1 = 3 * m.height / 4;
   m.phi = PhiInBand(bed, z0, z1);
-  m.phi_half = PhiInBox(bed, box.width / 4, 3 * box.width / 4, box.depth / 4,
-                        3 * box.depth / 4, z0, z1);
+  m.phi_half =
+      PhiInBox(bed, box.width / 4, 3 * box.width / 4, box.depth / 4, 3 * box.depth / 4, z0, z1);
   return m;
 }
 
@@ -327,8 +321,8 @@ double SphereBoxVolume(const Vec3& c, double r, const Vec3& lo, const Vec3& hi) 
     return SphereSlabVolume(c.z(), r, za, zb);
   }
   const Integrand area = [&](double z) {
-    return DiskRectangleArea(c.x(), c.y(), CrossSectionRadius(r, z - c.z()), lo.x(),
-                             hi.x(), lo.y(), hi.y());
+    return DiskRectangleArea(c.x(), c.y(), CrossSectionRadius(r, z - c.z()), lo.x(), hi.x(), lo.y(),
+                             hi.y());
   };
   const double volume = 4.0 / 3.0 * pi * r * r * r;
   const std::vector<double> cuts = KinkHeights(c, r, lo, hi, za, zb);

@@ -36,8 +36,7 @@ double PhiInBand(const Bed& bed, double z0, double z1);
 
 // Fraction of the box x0 <= x <= x1 (y0 <= y <= y1 in 3D), z0 <= z <= z1 covered
 // by particles. Periodic axes wrap. REQUIRES: x1 > x0, z1 > z0 (and y1 > y0).
-double PhiInBox(const Bed& bed, double x0, double x1, double y0, double y1, double z0,
-                double z1);
+double PhiInBox(const Bed& bed, double x0, double x1, double y0, double y1, double z0, double z1);
 
 // Both windows for the bed height given by `rule`.
 PackingMeasure MeasurePacking(const Bed& bed, HeightRule rule);

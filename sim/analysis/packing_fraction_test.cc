@@ -18,10 +18,10 @@ using std::numbers::pi;
 constexpr double kR = 0.5;  // monodisperse radius, in d
 
 // Tolerances: absolute (for r = 0.5) unless said otherwise.
-constexpr double kExact = 1e-12;     // closed forms, exact packings, fine references
-constexpr double kTight = 1e-14;     // DiskRectangleArea against closed forms
-constexpr double kHighCount = 1e-9;  // against the midpoint sum over 10^6 columns
-constexpr double kSplitSum = 1e-13;  // relative to the ball: SphereBoxVolume additivity
+constexpr double kExact = 1e-12;        // closed forms, exact packings, fine references
+constexpr double kTight = 1e-14;        // DiskRectangleArea against closed forms
+constexpr double kHighCount = 1e-9;     // against the midpoint sum over 10^6 columns
+constexpr double kSplitSum = 1e-13;     // relative to the ball: SphereBoxVolume additivity
 constexpr double kReference3d = 1e-12;  // relative to the ball: vs ReferenceSphereBox
 
 const double kDiskArea = pi * kR * kR;
@@ -34,9 +34,7 @@ const double kRowSpacing = std::sqrt(3.0) / 2;  // triangular lattice, touching 
 class Uniform {
  public:
   explicit Uniform(uint64_t seed) : gen_(seed) {}
-  double operator()(double a, double b) {
-    return a + (b - a) * ((gen_() >> 11) * 0x1p-53);
-  }
+  double operator()(double a, double b) { return a + (b - a) * ((gen_() >> 11) * 0x1p-53); }
 
  private:
   std::mt19937_64 gen_;
@@ -76,8 +74,8 @@ double ClippedChord(double cz, double s, double z0, double z1) {
 
 // Disk-rectangle area as the integral over x of the clipped vertical chord,
 // split where the chord's clipping changes.
-double ReferenceDiskRectangle(double cx, double cz, double r, double x0, double x1,
-                              double z0, double z1) {
+double ReferenceDiskRectangle(double cx, double cz, double r, double x0, double x1, double z0,
+                              double z1) {
   const double a = std::max(x0, cx - r), b = std::min(x1, cx + r);
   if (b <= a) return 0;
   std::vector<double> cuts;
@@ -86,14 +84,13 @@ double ReferenceDiskRectangle(double cx, double cz, double r, double x0, double 
     cuts.push_back(cx - HalfChord(r, z - cz));
     cuts.push_back(cx + HalfChord(r, z - cz));
   }
-  return Integrate(
-      [&](double x) { return ClippedChord(cz, HalfChord(r, x - cx), z0, z1); }, a, b,
-      cuts, 20000);
+  return Integrate([&](double x) { return ClippedChord(cz, HalfChord(r, x - cx), z0, z1); }, a, b,
+                   cuts, 20000);
 }
 
 // The same area as a plain midpoint sum over `columns` columns (no splitting).
-double MidpointDiskRectangle(double cx, double cz, double r, double x0, double x1,
-                             double z0, double z1, int columns) {
+double MidpointDiskRectangle(double cx, double cz, double r, double x0, double x1, double z0,
+                             double z1, int columns) {
   const double a = std::max(x0, cx - r), b = std::min(x1, cx + r);
   if (b <= a) return 0;
   const double h = (b - a) / columns;
@@ -126,8 +123,7 @@ double ReferenceSphereBox(const Vec3& c, double r, const Vec3& lo, const Vec3& h
     cuts.push_back(c.x() + HalfChord(r, d));
   }
   const auto area = [&](double x) {
-    return DiskRectangleArea(c.y(), c.z(), HalfChord(r, x - c.x()), lo.y(), hi.y(),
-                             lo.z(), hi.z());
+    return DiskRectangleArea(c.y(), c.z(), HalfChord(r, x - c.x()), lo.y(), hi.y(), lo.z(), hi.z());
   };
   return Integrate(area, a, b, cuts, 4000);
 }
@@ -164,8 +160,7 @@ Bed TriangularLattice(int columns, int rows) {
   Bed bed = MakeBed(2, columns, 0, Boundary::kPeriodic);
   for (int j = 0; j < rows; ++j) {
     for (int i = 0; i < columns; ++i) {
-      Add(bed, Container::Wrap(0.5 + i + 0.5 * (j % 2), columns), 0,
-          TriangularRowHeight(j));
+      Add(bed, Container::Wrap(0.5 + i + 0.5 * (j % 2), columns), 0, TriangularRowHeight(j));
     }
   }
   return bed;
@@ -206,8 +201,7 @@ TEST(DiskBandAreaTest, MatchesNumericIntegration) {
     const double z0 = uniform(cz - 1.2 * r, cz + r), z1 = z0 + uniform(0.01, 2 * r);
     const double a = std::max(z0, cz - r), b = std::min(z1, cz + r);
     const double numeric =
-        b > a ? Integrate([&](double z) { return 2 * HalfChord(r, z - cz); }, a, b, {})
-              : 0;
+        b > a ? Integrate([&](double z) { return 2 * HalfChord(r, z - cz); }, a, b, {}) : 0;
     EXPECT_NEAR(DiskBandArea(cz, r, z0, z1), numeric, kExact) << "trial " << trial;
   }
 }
@@ -218,10 +212,9 @@ TEST(SphereSlabVolumeTest, KnownValues) {
   EXPECT_NEAR(SphereSlabVolume(cz, kR, cz, 5), kBallVolume / 2, kExact);
   // Cap of height t: pi t^2 (3r - t) / 3.
   const double t = 0.2;
-  EXPECT_NEAR(SphereSlabVolume(cz, kR, cz + kR - t, 9), pi * t * t * (3 * kR - t) / 3,
+  EXPECT_NEAR(SphereSlabVolume(cz, kR, cz + kR - t, 9), pi * t * t * (3 * kR - t) / 3, kExact);
+  EXPECT_NEAR(SphereSlabVolume(cz, kR, cz - kR / 2, cz + kR / 2), 11.0 / 12.0 * pi * kR * kR * kR,
               kExact);
-  EXPECT_NEAR(SphereSlabVolume(cz, kR, cz - kR / 2, cz + kR / 2),
-              11.0 / 12.0 * pi * kR * kR * kR, kExact);
   EXPECT_EQ(SphereSlabVolume(cz, kR, cz - 3, cz - kR), 0.0);
   EXPECT_EQ(SphereSlabVolume(cz, kR, 1, 1), 0.0);
 }
@@ -244,15 +237,12 @@ TEST(DiskRectangleAreaTest, WholeDiskAndNoDisk) {
   const double cx = 1.2, cz = 0.8;
   EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -3, 3, -3, 3), kDiskArea, kTight);
   // The bounding square itself: all four sides tangent.
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - kR, cx + kR, cz - kR, cz + kR),
-              kDiskArea, kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - kR, cx + kR, cz - kR, cz + kR), kDiskArea, kTight);
   // Touching a side, or beyond a side.
   EXPECT_EQ(DiskRectangleArea(cx, cz, kR, cx + kR, cx + 2, -3, 3), 0.0);
   EXPECT_EQ(DiskRectangleArea(cx, cz, kR, -3, 3, cz - 2, cz - 1), 0.0);
   // Inside the bounding square but outside the disk: the corner region.
-  EXPECT_EQ(
-      DiskRectangleArea(cx, cz, kR, cx + 0.75 * kR, cx + kR, cz + 0.75 * kR, cz + kR),
-      0.0);
+  EXPECT_EQ(DiskRectangleArea(cx, cz, kR, cx + 0.75 * kR, cx + kR, cz + 0.75 * kR, cz + kR), 0.0);
   // Touching at one point: the rectangle's corner lies on the circle.
   const double s = kR / std::sqrt(2.0);
   EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx + s, cx + 3, cz + s, cz + 3), 0.0, kTight);
@@ -271,21 +261,16 @@ TEST(DiskRectangleAreaTest, HalfPlanesQuartersAndSegments) {
   EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -big, cx, -big, cz), kDiskArea / 4, kTight);
   // Segments beyond a chord at r/2 (central angle 2 pi / 3), whole and halved.
   const double segment = kR * kR * (2 * pi / 3 - std::sin(2 * pi / 3)) / 2;
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx + kR / 2, big, -big, big), segment,
-              kTight);
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -big, big, -big, cz - kR / 2), segment,
-              kTight);
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx, big, cz + kR / 2, big), segment / 2,
-              kTight);
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -big, cx, -big, cz - kR / 2), segment / 2,
-              kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx + kR / 2, big, -big, big), segment, kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -big, big, -big, cz - kR / 2), segment, kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx, big, cz + kR / 2, big), segment / 2, kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, -big, cx, -big, cz - kR / 2), segment / 2, kTight);
 }
 
 TEST(DiskRectangleAreaTest, RectangleInsideDiskAndCornerInside) {
   const double cx = 0.3, cz = 0.6;
   // A rectangle inside the disk is its own area.
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - 0.1, cx + 0.2, cz - 0.3, cz + 0.1), 0.12,
-              kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - 0.1, cx + 0.2, cz - 0.3, cz + 0.1), 0.12, kTight);
   // Quadrant beyond the inner corner (b, b), b = r/2: the integral of
   // sqrt(r^2 - x^2) - b over b <= x <= c = sqrt(r^2 - b^2), whose primitive of
   // sqrt(r^2 - x^2) is (x sqrt(r^2 - x^2) + r^2 asin(x / r)) / 2.
@@ -297,10 +282,9 @@ TEST(DiskRectangleAreaTest, RectangleInsideDiskAndCornerInside) {
   // Corners of the rectangle on the circle at 45 degrees: square plus 4 segments.
   const double s = kR / std::sqrt(2.0);
   const double square = 4 * s * s, quarter_segment = (kDiskArea - square) / 4;
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - s, cx + s, cz - s, cz + s), square,
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - s, cx + s, cz - s, cz + s), square, kTight);
+  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - s, cx + s, cz - s, 9), square + quarter_segment,
               kTight);
-  EXPECT_NEAR(DiskRectangleArea(cx, cz, kR, cx - s, cx + s, cz - s, 9),
-              square + quarter_segment, kTight);
 }
 
 TEST(DiskRectangleAreaTest, PartitionsOfThePlaneSumToTheDisk) {
@@ -313,8 +297,7 @@ TEST(DiskRectangleAreaTest, PartitionsOfThePlaneSumToTheDisk) {
     double sum = 0;
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) {
-        sum +=
-            DiskRectangleArea(cx, cz, kR, x_mid[i], x_mid[i + 1], z_mid[j], z_mid[j + 1]);
+        sum += DiskRectangleArea(cx, cz, kR, x_mid[i], x_mid[i + 1], z_mid[j], z_mid[j + 1]);
       }
     }
     EXPECT_NEAR(sum, kDiskArea, kTight) << "trial " << trial;
@@ -331,8 +314,7 @@ TEST(DiskRectangleAreaTest, RandomRectanglesMatchNumericalReferences) {
     EXPECT_NEAR(area, ReferenceDiskRectangle(cx, cz, r, x0, x1, z0, z1), kExact)
         << "trial " << trial;
     if (trial < 10) {
-      EXPECT_NEAR(area, MidpointDiskRectangle(cx, cz, r, x0, x1, z0, z1, 1000000),
-                  kHighCount)
+      EXPECT_NEAR(area, MidpointDiskRectangle(cx, cz, r, x0, x1, z0, z1, 1000000), kHighCount)
           << "trial " << trial;
     }
   }
@@ -344,8 +326,8 @@ TEST(SphereBoxVolumeTest, WholeSphereAndOctants) {
   const Vec3 c(0.3, -0.2, 1.1);
   const Vec3 big(5, 5, 5);
   EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, c + big), kBallVolume, kExact);
-  EXPECT_NEAR(SphereBoxVolume(c, kR, c - Vec3(kR, kR, kR), c + Vec3(kR, kR, kR)),
-              kBallVolume, kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, c - Vec3(kR, kR, kR), c + Vec3(kR, kR, kR)), kBallVolume,
+              kExact);
   // Centre at a corner (each of the 8 octants), on a face, on an edge.
   for (int octant = 0; octant < 8; ++octant) {
     Vec3 lo = c, hi = c;
@@ -358,16 +340,11 @@ TEST(SphereBoxVolumeTest, WholeSphereAndOctants) {
     }
     EXPECT_NEAR(SphereBoxVolume(c, kR, lo, hi), kBallVolume / 8, kExact) << octant;
   }
-  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(c.x(), 9, 9)), kBallVolume / 2,
-              kExact);
-  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(9, c.y(), 9)), kBallVolume / 2,
-              kExact);
-  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(9, 9, c.z())), kBallVolume / 2,
-              kExact);
-  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(c.x(), c.y(), 9)), kBallVolume / 4,
-              kExact);
-  EXPECT_NEAR(SphereBoxVolume(c, kR, Vec3(c.x(), -9, c.z()), c + big), kBallVolume / 4,
-              kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(c.x(), 9, 9)), kBallVolume / 2, kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(9, c.y(), 9)), kBallVolume / 2, kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(9, 9, c.z())), kBallVolume / 2, kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, c - big, Vec3(c.x(), c.y(), 9)), kBallVolume / 4, kExact);
+  EXPECT_NEAR(SphereBoxVolume(c, kR, Vec3(c.x(), -9, c.z()), c + big), kBallVolume / 4, kExact);
   EXPECT_EQ(SphereBoxVolume(c, kR, c + Vec3(kR, -1, -1), c + Vec3(2, 1, 1)), 0.0);
   // Inside the bounding box but outside the ball, around one of its corners.
   const Vec3 corner = c + Vec3(0.7, 0.7, 0.7) * kR;
@@ -381,8 +358,7 @@ TEST(SphereBoxVolumeTest, FullCrossSectionIsASlab) {
     const double z0 = uniform(c.z() - 0.7, c.z() + 0.5), z1 = z0 + uniform(0.01, 1.2);
     const Vec3 lo(c.x() - kR - uniform(0, 1), c.y() - kR, z0);
     const Vec3 hi(c.x() + kR, c.y() + kR + uniform(0, 1), z1);
-    EXPECT_NEAR(SphereBoxVolume(c, kR, lo, hi), SphereSlabVolume(c.z(), kR, z0, z1),
-                kExact);
+    EXPECT_NEAR(SphereBoxVolume(c, kR, lo, hi), SphereSlabVolume(c.z(), kR, z0, z1), kExact);
   }
   // A box narrower than the sphere, but only over a polar cap whose widest
   // cross-section fits inside it.
@@ -405,8 +381,7 @@ TEST(SphereBoxVolumeTest, SplittingABoxConservesVolume) {
     left_hi[axis] = cut;
     right_lo[axis] = cut;
     const double whole = SphereBoxVolume(c, kR, lo, hi);
-    const double parts =
-        SphereBoxVolume(c, kR, lo, left_hi) + SphereBoxVolume(c, kR, right_lo, hi);
+    const double parts = SphereBoxVolume(c, kR, lo, left_hi) + SphereBoxVolume(c, kR, right_lo, hi);
     EXPECT_NEAR(whole, parts, kSplitSum * kBallVolume) << "trial " << trial;
   }
 }
@@ -520,8 +495,7 @@ TEST(PackingTest, SingleDiskCutByTheWindowEdge) {
   EXPECT_NEAR(PhiInBand(bed, 1.25, 3.0), segment / (4.0 * 1.75), kExact);
   EXPECT_NEAR(PhiInBox(bed, 2.0, 3.0, 0, 0, 1.0, 3.0), (kDiskArea / 4) / 2.0, kExact);
   // In 2D the y limits are ignored.
-  EXPECT_EQ(PhiInBox(bed, 2.0, 3.0, 7, 8, 1.0, 3.0),
-            PhiInBox(bed, 2.0, 3.0, 0, 0, 1.0, 3.0));
+  EXPECT_EQ(PhiInBox(bed, 2.0, 3.0, 7, 8, 1.0, 3.0), PhiInBox(bed, 2.0, 3.0, 0, 0, 1.0, 3.0));
   // Centres never count: a disk centred outside still contributes its part.
   EXPECT_NEAR(PhiInBox(bed, 0.0, 4.0, 0, 0, 1.25, 2.0), segment / 3.0, kExact);
 }
@@ -541,11 +515,9 @@ TEST(PackingTest, SingleSphereCutByTheWindowEdge) {
   Bed bed = MakeBed(3, 4.0, 4.0, Boundary::kPeriodic);
   Add(bed, 2.0, 2.0, 1.0);
   EXPECT_NEAR(PhiInBand(bed, 1.0, 3.0), (kBallVolume / 2) / (16.0 * 2.0), kExact);
-  EXPECT_NEAR(PhiInBox(bed, 2.0, 3.0, 2.0, 3.0, 1.0, 3.0), (kBallVolume / 8) / 2.0,
-              kExact);
+  EXPECT_NEAR(PhiInBox(bed, 2.0, 3.0, 2.0, 3.0, 1.0, 3.0), (kBallVolume / 8) / 2.0, kExact);
   const double cap = pi * 0.25 * 0.25 * (3 * kR - 0.25) / 3;  // cap of height r/2
-  EXPECT_NEAR(PhiInBox(bed, 2.25, 4.0, 0.0, 4.0, 0.0, 2.0), cap / (1.75 * 4.0 * 2.0),
-              kExact);
+  EXPECT_NEAR(PhiInBox(bed, 2.25, 4.0, 0.0, 4.0, 0.0, 2.0), cap / (1.75 * 4.0 * 2.0), kExact);
 }
 
 TEST(PackingTest, LooseLatticesStayBelowClosePacking) {
@@ -559,8 +531,7 @@ TEST(PackingTest, LooseLatticesStayBelowClosePacking) {
     }
   }
   for (int layers = 4; layers <= 9; ++layers) {
-    const PackingMeasure m =
-        MeasurePacking(SimpleCubicLattice(4, layers), HeightRule::kHighestTop);
+    const PackingMeasure m = MeasurePacking(SimpleCubicLattice(4, layers), HeightRule::kHighestTop);
     EXPECT_LE(m.phi, bound_3d) << layers;
     EXPECT_LE(m.phi_half, bound_3d) << layers;
     EXPECT_GT(m.phi, 0.45) << layers;
@@ -576,14 +547,12 @@ TEST(PackingTest, LooseLatticesStayBelowClosePacking) {
 TEST(PackingTest, TriangularLatticeWindowIsWithinAPartialRowOfTheBound) {
   const double bound = pi / (2 * std::sqrt(3.0));
   for (int rows = 4; rows <= 16; ++rows) {
-    const PackingMeasure m =
-        MeasurePacking(TriangularLattice(6, rows), HeightRule::kHighestTop);
+    const PackingMeasure m = MeasurePacking(TriangularLattice(6, rows), HeightRule::kHighestTop);
     const double slack = kRowSpacing * std::max(1 - bound, bound) / (m.height / 2);
     EXPECT_NEAR(m.phi, bound, slack) << rows;
     EXPECT_NEAR(m.phi_half, m.phi, kExact) << rows;  // the half width is 3 whole columns
   }
-  const PackingMeasure five_rows =
-      MeasurePacking(TriangularLattice(6, 5), HeightRule::kHighestTop);
+  const PackingMeasure five_rows = MeasurePacking(TriangularLattice(6, 5), HeightRule::kHighestTop);
   EXPECT_GT(five_rows.phi, bound);
   EXPECT_LT(five_rows.phi, bound + (1 - bound) * kRowSpacing / (five_rows.height / 2));
 }
@@ -616,12 +585,10 @@ TEST(PackingTest, PeriodicImagesCountInTheBox3d) {
   Add(bed, 0.1, 0.2, 1.0);  // straddles the corner of the periodic cell
   const double lo_z = 0, hi_z = 2, base = 0.5 * 0.5 * (hi_z - lo_z);
   // The part with x < 0 and y < 0 reappears in [3.6, 4) x [2.7, 3).
-  const double wrapped =
-      SphereBoxVolume(bed.pos[0], kR, Vec3(-1, -1, lo_z), Vec3(0, 0, hi_z));
+  const double wrapped = SphereBoxVolume(bed.pos[0], kR, Vec3(-1, -1, lo_z), Vec3(0, 0, hi_z));
   EXPECT_GT(wrapped, 0.0);
   EXPECT_NEAR(PhiInBox(bed, 3.5, 4.0, 2.5, 3.0, lo_z, hi_z), wrapped / base, kExact);
-  EXPECT_NEAR(PhiInBox(bed, 0.0, 4.0, 0.0, 3.0, lo_z, hi_z), kBallVolume / (12.0 * 2.0),
-              kExact);
+  EXPECT_NEAR(PhiInBox(bed, 0.0, 4.0, 0.0, 3.0, lo_z, hi_z), kBallVolume / (12.0 * 2.0), kExact);
 }
 
 TEST(PackingTest, EmptyBedHasNoHeight) {

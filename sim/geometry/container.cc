@@ -6,9 +6,12 @@ namespace tapsim::sim {
 
 absl::string_view BoundaryName(Boundary b) {
   switch (b) {
-    case Boundary::kWalls: return "walls";
-    case Boundary::kPeriodic: return "periodic";
-    case Boundary::kSoftWalls: return "soft-walls";
+    case Boundary::kWalls:
+      return "walls";
+    case Boundary::kPeriodic:
+      return "periodic";
+    case Boundary::kSoftWalls:
+      return "soft-walls";
   }
   return "walls";
 }

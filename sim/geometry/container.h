@@ -21,9 +21,9 @@ absl::string_view BoundaryName(Boundary b);
 absl::StatusOr<Boundary> ParseBoundary(absl::string_view name);
 
 struct Container {
-  int dim = 2;           // 2 or 3
-  double width = 10.0;   // x extent, in d
-  double depth = 0.0;    // y extent, in d (3D only)
+  int dim = 2;          // 2 or 3
+  double width = 10.0;  // x extent, in d
+  double depth = 0.0;   // y extent, in d (3D only)
   Boundary boundary = Boundary::kWalls;
 
   bool periodic_x() const { return dim == 3 || boundary == Boundary::kPeriodic; }
@@ -40,8 +40,10 @@ struct Container {
   // Wraps a coordinate that is at most one period outside [0, period):
   // the cheap form for small moves.
   static double WrapNear(double v, double period) {
-    if (v < 0) v += period;
-    else if (v >= period) v -= period;
+    if (v < 0)
+      v += period;
+    else if (v >= period)
+      v -= period;
     return v >= 0 && v < period ? v : Wrap(v, period);
   }
   // Wraps a coordinate into [0, period).

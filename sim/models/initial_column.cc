@@ -11,8 +11,9 @@ absl::StatusOr<Bed> PlaceDiluteColumn(const Container& container, int n, double 
                                       double column_phi, RandomStream& rng) {
   constexpr int kMaxTriesPerParticle = 100000;
   const double d = 2 * radius;
-  const double measure = container.dim == 2 ? std::numbers::pi * radius * radius
-                                            : 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  const double measure = container.dim == 2
+                             ? std::numbers::pi * radius * radius
+                             : 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
   const double height = n * measure / (container.cross_section() * column_phi);
   const bool walls = container.has_side_walls();
   const double x_lo = walls ? radius : 0.0;
@@ -26,7 +27,8 @@ absl::StatusOr<Bed> PlaceDiluteColumn(const Container& container, int n, double 
   for (int i = 0; i < n; ++i) {
     for (int tries = 0;; ++tries) {
       if (tries == kMaxTriesPerParticle) {
-        return absl::ResourceExhaustedError("initial column: could not place particles without overlap");
+        return absl::ResourceExhaustedError(
+            "initial column: could not place particles without overlap");
       }
       Vec3 p(x_lo + x_span * rng.Uniform(),
              container.dim == 3 ? container.depth * rng.Uniform() : 0.0,

@@ -7,7 +7,8 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
   // Model C (MODELS.md, "Model C"); the paper's values are the defaults.
   static const auto* const kModelC = new std::vector<ParamDef>{
       {"step_xy", 0.01, 1e-6, 0.5, false, "d",
-       "half-range of the horizontal trial displacement: dx (and dy) uniform in [-step_xy, step_xy]"},
+       "half-range of the horizontal trial displacement: dx (and dy) uniform in [-step_xy, "
+       "step_xy]"},
       {"step_z", 0.01, 1e-6, 0.5, false, "d",
        "range of the vertical trial displacement: dz uniform in [-step_z, 0]"},
       {"window", 100, 1, 100000, true, "sweeps",
@@ -20,8 +21,10 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
        "packing fraction of the dilute random column the first deposit starts from"},
   };
   switch (model) {
-    case ModelKind::kC: return *kModelC;
-    default: return *kNone;
+    case ModelKind::kC:
+      return *kModelC;
+    default:
+      return *kNone;
   }
 }
 
@@ -29,8 +32,10 @@ bool ModelAvailable(ModelKind model) { return model == ModelKind::kC; }
 
 int ModelVersion(ModelKind model) {
   switch (model) {
-    case ModelKind::kC: return 1;
-    default: return 0;
+    case ModelKind::kC:
+      return 1;
+    default:
+      return 0;
   }
 }
 

@@ -10,8 +10,8 @@ absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, i
     case ModelKind::kC:
       return std::unique_ptr<TappingModel>(new MonteCarloModel(spec, task));
     default:
-      return absl::UnimplementedError(
-          absl::StrCat("model ", ModelName(spec.model), " is not available in this build yet; model C is"));
+      return absl::UnimplementedError(absl::StrCat(
+          "model ", ModelName(spec.model), " is not available in this build yet; model C is"));
   }
 }
 

@@ -30,8 +30,8 @@ struct Observation {
   double expansion = 0;   // A of the last tap: applied (A-C) or measured (D)
   bool has_arches = false;
   double arches = 0, mean_arch_size = 0, in_arches = 0;  // only if has_arches
-  int64_t deposition_sweeps = 0;  // model C: sweeps of the last deposition
-  bool capped = false;            // the last deposition hit its sweep cap
+  int64_t deposition_sweeps = 0;                         // model C: sweeps of the last deposition
+  bool capped = false;                                   // the last deposition hit its sweep cap
 };
 
 class TappingModel {

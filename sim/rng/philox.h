@@ -32,7 +32,7 @@ class RandomStream {
   struct State {
     uint64_t seed = 0;
     uint32_t stream = 0;
-    uint32_t task = 0;   // < 2^24
+    uint32_t task = 0;  // < 2^24
     uint32_t tap = 0;
     uint64_t position = 0;  // 32-bit words consumed since the start of the stream
     bool operator==(const State&) const = default;
@@ -62,7 +62,7 @@ class RandomStream {
   static constexpr int kBuffer = 4 * kBlocksPerRefill;
   void Refill();
 
-  State origin_;        // position unused here
+  State origin_;  // position unused here
   uint64_t next_block_ = 0;
   int index_ = kBuffer;
   std::array<uint32_t, kBuffer> buffer_{};

@@ -33,9 +33,8 @@ std::array<int32_t, 3> CellList::CellOf(const Vec3& p) const {
   if (container_.periodic_x()) x = Container::Wrap(x, container_.width);
   if (container_.periodic_y()) y = Container::Wrap(y, container_.depth);
   const int ix = std::clamp(static_cast<int>(std::floor(x * inv_cx_)), 0, nx_ - 1);
-  const int iy = container_.dim == 3
-                     ? std::clamp(static_cast<int>(std::floor(y * inv_cy_)), 0, ny_ - 1)
-                     : 0;
+  const int iy =
+      container_.dim == 3 ? std::clamp(static_cast<int>(std::floor(y * inv_cy_)), 0, ny_ - 1) : 0;
   // Heights are bounded in practice; the clamp keeps the key well defined anyway.
   const double zc = std::clamp(std::floor(p.z() * inv_cz_), -2.0e9, 2.0e9);
   return {ix, iy, static_cast<int32_t>(zc)};
@@ -111,14 +110,26 @@ void CellList::LinkSlot(int32_t s) {
         int ix = cell_[s][0] + dx, iy = cell_[s][1] + dy;
         int kx = 0, ky = 0;
         if (container_.periodic_x()) {
-          if (ix < 0) { ix += nx_; kx = -1; }
-          if (ix >= nx_) { ix -= nx_; kx = 1; }
+          if (ix < 0) {
+            ix += nx_;
+            kx = -1;
+          }
+          if (ix >= nx_) {
+            ix -= nx_;
+            kx = 1;
+          }
         } else if (ix < 0 || ix >= nx_) {
           continue;
         }
         if (container_.periodic_y()) {
-          if (iy < 0) { iy += ny_; ky = -1; }
-          if (iy >= ny_) { iy -= ny_; ky = 1; }
+          if (iy < 0) {
+            iy += ny_;
+            ky = -1;
+          }
+          if (iy >= ny_) {
+            iy -= ny_;
+            ky = 1;
+          }
         }
         auto it = index_.find(Key(ix, iy, cell_[s][2] + dz));
         if (it == index_.end()) continue;

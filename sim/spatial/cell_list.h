@@ -108,12 +108,12 @@ class CellList {
   double cell_size_;
   int nx_, ny_, dirs_, inline_;
   double inv_cx_, inv_cy_, inv_cz_;
-  std::vector<int32_t> count_;                 // per slot
-  std::vector<std::array<int32_t, 3>> cell_;   // per slot: its cell
-  std::vector<Entry> entries_;                 // inline_ per slot
-  std::vector<std::vector<Entry>> overflow_;   // per slot: entries past inline_
-  std::vector<Link> links_;                    // dirs_ per slot
-  std::vector<Where> where_;                   // per particle
+  std::vector<int32_t> count_;                // per slot
+  std::vector<std::array<int32_t, 3>> cell_;  // per slot: its cell
+  std::vector<Entry> entries_;                // inline_ per slot
+  std::vector<std::vector<Entry>> overflow_;  // per slot: entries past inline_
+  std::vector<Link> links_;                   // dirs_ per slot
+  std::vector<Where> where_;                  // per particle
   absl::flat_hash_map<uint64_t, int32_t> index_;
   int free_slots_ = 0;  // slots with no particle (kept linked until compaction)
 };
@@ -160,14 +160,26 @@ bool CellList::ForEachNear(const Vec3& p, F&& f) const {
         int ix = c[0] + dx, iy = c[1] + dy;
         int kx = 0, ky = 0;
         if (container_.periodic_x()) {
-          if (ix < 0) { ix += nx_; kx = -1; }
-          if (ix >= nx_) { ix -= nx_; kx = 1; }
+          if (ix < 0) {
+            ix += nx_;
+            kx = -1;
+          }
+          if (ix >= nx_) {
+            ix -= nx_;
+            kx = 1;
+          }
         } else if (ix < 0 || ix >= nx_) {
           continue;
         }
         if (container_.periodic_y()) {
-          if (iy < 0) { iy += ny_; ky = -1; }
-          if (iy >= ny_) { iy -= ny_; ky = 1; }
+          if (iy < 0) {
+            iy += ny_;
+            ky = -1;
+          }
+          if (iy >= ny_) {
+            iy -= ny_;
+            ky = 1;
+          }
         }
         auto it = index_.find(Key(ix, iy, c[2] + dz));
         if (it == index_.end()) continue;

@@ -67,8 +67,8 @@ INSTANTIATE_TEST_SUITE_P(
     Containers, CellListBruteForceTest,
     ::testing::Values(Case{{2, 12.39, 0, Boundary::kWalls}, 400, 40},
                       Case{{2, 12.39, 0, Boundary::kPeriodic}, 400, 40},
-                      Case{{2, 2.5, 0, Boundary::kPeriodic}, 60, 30},   // two columns
-                      Case{{2, 1.2, 0, Boundary::kPeriodic}, 30, 30},   // one column
+                      Case{{2, 2.5, 0, Boundary::kPeriodic}, 60, 30},  // two columns
+                      Case{{2, 1.2, 0, Boundary::kPeriodic}, 30, 30},  // one column
                       Case{{3, 7, 7, Boundary::kPeriodic}, 500, 15},
                       Case{{3, 2.2, 3.5, Boundary::kPeriodic}, 80, 10}));
 

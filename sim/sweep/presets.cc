@@ -19,16 +19,66 @@ struct Row {
 
 const std::vector<Row>& Rows() {
   static const auto* const kRows = new std::vector<Row>{
-      {"paper-A", ModelKind::kA, 3, 1000, 7, 7, Boundary::kPeriodic, 100, 500, 10,
-       IntensityKind::kEpsilon, {0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4}},
-      {"paper-B", ModelKind::kB, 2, 2000, 13.4, 0, Boundary::kWalls, 100, 1000, 10,
-       IntensityKind::kEpsilon, {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
-      {"paper-C2", ModelKind::kC, 2, 1210, 12.39, 0, Boundary::kWalls, 100, 900, 1,
-       IntensityKind::kEpsilon, {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
-      {"paper-C3", ModelKind::kC, 3, 864, 7, 7, Boundary::kPeriodic, 200, 700, 1,
-       IntensityKind::kEpsilon, {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
-      {"paper-D", ModelKind::kD, 2, 512, 12.39, 0, Boundary::kSoftWalls, 100, 400, 1,
-       IntensityKind::kGamma, {1, 2, 4, 6, 8, 10, 15, 20, 25, 30}},
+      {"paper-A",
+       ModelKind::kA,
+       3,
+       1000,
+       7,
+       7,
+       Boundary::kPeriodic,
+       100,
+       500,
+       10,
+       IntensityKind::kEpsilon,
+       {0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4}},
+      {"paper-B",
+       ModelKind::kB,
+       2,
+       2000,
+       13.4,
+       0,
+       Boundary::kWalls,
+       100,
+       1000,
+       10,
+       IntensityKind::kEpsilon,
+       {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
+      {"paper-C2",
+       ModelKind::kC,
+       2,
+       1210,
+       12.39,
+       0,
+       Boundary::kWalls,
+       100,
+       900,
+       1,
+       IntensityKind::kEpsilon,
+       {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
+      {"paper-C3",
+       ModelKind::kC,
+       3,
+       864,
+       7,
+       7,
+       Boundary::kPeriodic,
+       200,
+       700,
+       1,
+       IntensityKind::kEpsilon,
+       {0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 2.5, 3}},
+      {"paper-D",
+       ModelKind::kD,
+       2,
+       512,
+       12.39,
+       0,
+       Boundary::kSoftWalls,
+       100,
+       400,
+       1,
+       IntensityKind::kGamma,
+       {1, 2, 4, 6, 8, 10, 15, 20, 25, 30}},
   };
   return *kRows;
 }
@@ -56,8 +106,8 @@ absl::StatusOr<SweepSpec> Preset(absl::string_view name) {
     s.preset = r.name;
     return s;
   }
-  return absl::InvalidArgumentError(absl::StrCat("preset: '", name, "' is not one of ",
-                                                 absl::StrJoin(PresetNames(), ", ")));
+  return absl::InvalidArgumentError(
+      absl::StrCat("preset: '", name, "' is not one of ", absl::StrJoin(PresetNames(), ", ")));
 }
 
 }  // namespace tapsim::sim

@@ -11,19 +11,19 @@ namespace tapsim::sim {
 
 struct Sample {
   int point = 0;
-  int64_t tap = 0;         // 1-based within the point, equilibration taps included
-  double epsilon = 0;      // set (A-C) or measured (D)
-  double expansion = 0;    // A of this tap
+  int64_t tap = 0;       // 1-based within the point, equilibration taps included
+  double epsilon = 0;    // set (A-C) or measured (D)
+  double expansion = 0;  // A of this tap
   double phi = 0, phi_half = 0;
-  double bed_height = 0, cm_height = 0;  // in d
+  double bed_height = 0, cm_height = 0;                  // in d
   double arches = 0, mean_arch_size = 0, in_arches = 0;  // NaN: model has no arches
-  int64_t deposition_sweeps = 0;  // model C
+  int64_t deposition_sweeps = 0;                         // model C
   bool capped = false;
 };
 
 struct PointSummary {
   int point = 0;
-  Estimate epsilon;   // err 0 where epsilon was set, not measured
+  Estimate epsilon;      // err 0 where epsilon was set, not measured
   double expansion = 0;  // A set (A-C); NaN for model D (see epsilon)
   double gamma = 0;      // NaN for models A-C
   Estimate phi, phi_half, arches, mean_arch_size, in_arches;

@@ -38,14 +38,16 @@ absl::Status ValidateBox(const SweepSpec& s) {
     }
   }
   if (c.boundary == Boundary::kSoftWalls && s.model != ModelKind::kD) {
-    return absl::InvalidArgumentError("boundary: soft-walls is for model D only; use walls or periodic");
+    return absl::InvalidArgumentError(
+        "boundary: soft-walls is for model D only; use walls or periodic");
   }
   return absl::OkStatus();
 }
 
 absl::Status ValidateIntensities(const SweepSpec& s) {
   if (s.intensities.empty()) {
-    return absl::InvalidArgumentError("intensities: give at least one (--eps, --expansion or --gamma)");
+    return absl::InvalidArgumentError(
+        "intensities: give at least one (--eps, --expansion or --gamma)");
   }
   const bool model_d = s.model == ModelKind::kD;
   if (model_d != (s.intensity_kind == IntensityKind::kGamma)) {
@@ -61,7 +63,8 @@ absl::Status ValidateIntensities(const SweepSpec& s) {
         }
         break;
       case IntensityKind::kExpansion:
-        if (!(v > 1) || v > kMaxExpansion) return OutOfRange("expansion", "in (1, 10000] (A > 1)", v);
+        if (!(v > 1) || v > kMaxExpansion)
+          return OutOfRange("expansion", "in (1, 10000] (A > 1)", v);
         break;
       case IntensityKind::kGamma:
         if (!(v > 0) || v > 1e4) return OutOfRange("gamma", "in (0, 10000]", v);
@@ -101,8 +104,7 @@ absl::Status ValidateParams(const SweepSpec& s) {
           "param: model ", ModelName(s.model), " has no parameter '", name, "'",
           known.empty() ? "" : absl::StrCat(" (known: ", absl::StrJoin(known, ", "), ")")));
     }
-    if (!(value >= def->min && value <= def->max) ||
-        (def->integer && value != std::floor(value))) {
+    if (!(value >= def->min && value <= def->max) || (def->integer && value != std::floor(value))) {
       return OutOfRange(absl::StrCat("param ", name),
                         absl::StrCat(def->integer ? "an integer " : "", "in [",
                                      ShortestDouble(def->min), ", ", ShortestDouble(def->max), "]"),
@@ -116,10 +118,14 @@ absl::Status ValidateParams(const SweepSpec& s) {
 
 absl::string_view ModelName(ModelKind m) {
   switch (m) {
-    case ModelKind::kA: return "A";
-    case ModelKind::kB: return "B";
-    case ModelKind::kC: return "C";
-    case ModelKind::kD: return "D";
+    case ModelKind::kA:
+      return "A";
+    case ModelKind::kB:
+      return "B";
+    case ModelKind::kC:
+      return "C";
+    case ModelKind::kD:
+      return "D";
   }
   return "C";
 }
@@ -134,9 +140,12 @@ absl::StatusOr<ModelKind> ParseModel(absl::string_view name) {
 
 absl::string_view IntensityKindName(IntensityKind k) {
   switch (k) {
-    case IntensityKind::kEpsilon: return "epsilon";
-    case IntensityKind::kExpansion: return "expansion";
-    case IntensityKind::kGamma: return "gamma";
+    case IntensityKind::kEpsilon:
+      return "epsilon";
+    case IntensityKind::kExpansion:
+      return "expansion";
+    case IntensityKind::kGamma:
+      return "gamma";
   }
   return "epsilon";
 }
@@ -165,9 +174,12 @@ absl::Status Validate(const SweepSpec& spec) {
 PointIntensity PointAt(const SweepSpec& spec, int point) {
   const double v = spec.intensities[point];
   switch (spec.intensity_kind) {
-    case IntensityKind::kEpsilon: return {v, 1.0 + v * v, kNaN};
-    case IntensityKind::kExpansion: return {std::sqrt(v - 1.0), v, kNaN};
-    case IntensityKind::kGamma: return {kNaN, kNaN, v};
+    case IntensityKind::kEpsilon:
+      return {v, 1.0 + v * v, kNaN};
+    case IntensityKind::kExpansion:
+      return {std::sqrt(v - 1.0), v, kNaN};
+    case IntensityKind::kGamma:
+      return {kNaN, kNaN, v};
   }
   return {};
 }

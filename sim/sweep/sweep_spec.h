@@ -22,7 +22,7 @@ enum class ModelKind { kA, kB, kC, kD };
 enum class IntensityKind { kEpsilon, kExpansion, kGamma };
 enum class Protocol { kIndependent, kAnnealing };
 
-absl::string_view ModelName(ModelKind m);            // "A".."D"
+absl::string_view ModelName(ModelKind m);  // "A".."D"
 absl::StatusOr<ModelKind> ParseModel(absl::string_view name);
 absl::string_view IntensityKindName(IntensityKind k);  // "epsilon", "expansion", "gamma"
 absl::string_view ProtocolName(Protocol p);            // "independent", "annealing"
@@ -40,7 +40,7 @@ struct SweepSpec {
   uint64_t seed = 1;
   Protocol protocol = Protocol::kIndependent;
   std::map<std::string, double> params;  // model parameters; absent = default
-  std::string preset;                     // the preset it started from, if any
+  std::string preset;                    // the preset it started from, if any
 };
 
 // Everything the spec says about one intensity point.

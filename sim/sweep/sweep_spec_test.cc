@@ -34,7 +34,10 @@ TEST(SweepSpecTest, ErrorsNameTheFieldAndTheRange) {
       {[](SweepSpec& s) { s.particles = 0; }, "particles: must be between 1"},
       {[](SweepSpec& s) { s.particles = -5; }, "particles"},
       {[](SweepSpec& s) { s.container.width = 0.5; }, "width: must be at least 1"},
-      {[](SweepSpec& s) { s.intensity_kind = IntensityKind::kExpansion; s.intensities = {1.0}; },
+      {[](SweepSpec& s) {
+         s.intensity_kind = IntensityKind::kExpansion;
+         s.intensities = {1.0};
+       },
        "expansion: must be in (1"},
       {[](SweepSpec& s) { s.intensities = {-1}; }, "eps: must be in (0"},
       {[](SweepSpec& s) { s.intensities.clear(); }, "intensities"},
@@ -45,9 +48,14 @@ TEST(SweepSpecTest, ErrorsNameTheFieldAndTheRange) {
       {[](SweepSpec& s) { s.params["bogus"] = 1; }, "no parameter 'bogus' (known: step_xy"},
       {[](SweepSpec& s) { s.params["window"] = 2.5; }, "param window: must be an integer"},
       {[](SweepSpec& s) { s.params["threshold"] = 0; }, "param threshold"},
-      {[](SweepSpec& s) { s.container.dim = 3; s.container.depth = 0.2;
-                          s.container.boundary = Boundary::kPeriodic; }, "depth"},
-      {[](SweepSpec& s) { s.container.boundary = Boundary::kSoftWalls; }, "soft-walls is for model D"},
+      {[](SweepSpec& s) {
+         s.container.dim = 3;
+         s.container.depth = 0.2;
+         s.container.boundary = Boundary::kPeriodic;
+       },
+       "depth"},
+      {[](SweepSpec& s) { s.container.boundary = Boundary::kSoftWalls; },
+       "soft-walls is for model D"},
   };
   for (const Bad& b : cases) {
     SweepSpec s = Small();

@@ -79,7 +79,8 @@ absl::StatusOr<TaskRun> TaskRun::Start(const SweepSpec& spec, int task) {
   return TaskRun(spec, task, std::move(model));
 }
 
-absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task, absl::string_view checkpoint) {
+absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task,
+                                        absl::string_view checkpoint) {
   TAPSIM_ASSIGN_OR_RETURN(auto model, MakeModel(spec, task));
   TaskRun run(spec, task, std::move(model));
   ByteReader r(checkpoint);
@@ -94,7 +95,8 @@ absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task, absl::s
   run.current_ = static_cast<int>(current);
   run.tap_in_point_ = static_cast<int>(tap_in_point);
   TAPSIM_ASSIGN_OR_RETURN(uint64_t n, r.U64());
-  if (n > static_cast<uint64_t>(SamplesPerPoint(spec))) return absl::DataLossError("checkpoint: bad samples");
+  if (n > static_cast<uint64_t>(SamplesPerPoint(spec)))
+    return absl::DataLossError("checkpoint: bad samples");
   for (uint64_t i = 0; i < n; ++i) {
     TAPSIM_ASSIGN_OR_RETURN(Sample s, ReadSample(r));
     run.samples_.push_back(s);

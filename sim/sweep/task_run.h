@@ -30,8 +30,8 @@
 namespace tapsim::sim {
 
 struct SweepSink {
-  std::function<void(const Sample&)> on_sample;          // may be empty
-  std::function<void(const PointSummary&)> on_summary;   // may be empty
+  std::function<void(const Sample&)> on_sample;         // may be empty
+  std::function<void(const PointSummary&)> on_summary;  // may be empty
 };
 
 // Summary of one point from its measured samples.
@@ -43,7 +43,8 @@ class TaskRun {
   // 0 <= task < TaskCount(spec).
   static absl::StatusOr<TaskRun> Start(const SweepSpec& spec, int task);
   // Continues from bytes that Checkpoint() returned for the same spec and task.
-  static absl::StatusOr<TaskRun> Resume(const SweepSpec& spec, int task, absl::string_view checkpoint);
+  static absl::StatusOr<TaskRun> Resume(const SweepSpec& spec, int task,
+                                        absl::string_view checkpoint);
 
   TaskRun(TaskRun&&) = default;
   TaskRun& operator=(TaskRun&&) = default;
@@ -66,9 +67,9 @@ class TaskRun {
   int task_;
   std::vector<int> points_;
   std::unique_ptr<TappingModel> model_;
-  int current_ = 0;            // index into points_
-  int tap_in_point_ = 0;       // taps done at the current point
-  int64_t taps_done_ = 0;      // taps done in the task; the next tap's stream index is taps_done_+1
+  int current_ = 0;        // index into points_
+  int tap_in_point_ = 0;   // taps done at the current point
+  int64_t taps_done_ = 0;  // taps done in the task; the next tap's stream index is taps_done_+1
   std::vector<Sample> samples_;  // measured so far at the current point
 };
 

@@ -11,7 +11,8 @@ namespace {
 SweepSpec Small(Protocol protocol, int dim) {
   SweepSpec s;
   s.model = ModelKind::kC;
-  s.container = dim == 2 ? Container{2, 5, 0, Boundary::kWalls} : Container{3, 3.5, 3.5, Boundary::kPeriodic};
+  s.container =
+      dim == 2 ? Container{2, 5, 0, Boundary::kWalls} : Container{3, 3.5, 3.5, Boundary::kPeriodic};
   s.particles = 30;
   s.intensities = {0.5, 1.5};
   s.equilibrate = 2;

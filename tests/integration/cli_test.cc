@@ -12,9 +12,9 @@ namespace tapsim {
 namespace {
 
 using ::testing::HasSubstr;
-using ::testing::StartsWith;
 using testing::ProcessResult;
 using testing::RunProcess;
+using ::testing::StartsWith;
 
 ProcessResult Tapsim(std::vector<std::string> args) {
   args.insert(args.begin(), TAPSIM_BINARY);
@@ -23,9 +23,9 @@ ProcessResult Tapsim(std::vector<std::string> args) {
 
 // A sweep small enough for CI: 40 disks, two points, a few taps.
 std::vector<std::string> Tiny(std::vector<std::string> extra) {
-  std::vector<std::string> args = {"run",         "--particles", "40", "--width",   "5",
-                                   "--eps",       "0.5,2",       "--equilibrate",   "1",
-                                   "--average",   "3",           "--seed",          "3"};
+  std::vector<std::string> args = {"run",   "--particles",   "40", "--width",   "5", "--eps",
+                                   "0.5,2", "--equilibrate", "1",  "--average", "3", "--seed",
+                                   "3"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -36,9 +36,9 @@ TEST(CliTest, HelpExplainsTheOptions) {
   EXPECT_THAT(top.out, HasSubstr("run"));
   const ProcessResult run = Tapsim({"run", "--help"});
   EXPECT_EQ(run.exit_code, 0);
-  for (const char* option : {"--preset", "--particles", "--width", "--eps", "--expansion", "--equilibrate",
-                             "--average", "--every", "--seed", "--protocol", "--param", "--format",
-                             "--plot", "--workers", "step_xy", "paper-C2"}) {
+  for (const char* option : {"--preset", "--particles", "--width", "--eps", "--expansion",
+                             "--equilibrate", "--average", "--every", "--seed", "--protocol",
+                             "--param", "--format", "--plot", "--workers", "step_xy", "paper-C2"}) {
     EXPECT_THAT(run.out, HasSubstr(option));
   }
 }
@@ -78,9 +78,10 @@ TEST(CliTest, CsvHasTheContractHeaderAndOneRowPerPoint) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::vector<std::string> lines = absl::StrSplit(r.out, '\n', absl::SkipEmpty());
   ASSERT_EQ(lines.size(), 3u);
-  EXPECT_THAT(lines[0], StartsWith("point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,"
-                                   "phi_half_err,arches,arches_err,mean_arch_size,mean_arch_size_err,"
-                                   "in_arches,samples"));
+  EXPECT_THAT(lines[0],
+              StartsWith("point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,"
+                         "phi_half_err,arches,arches_err,mean_arch_size,mean_arch_size_err,"
+                         "in_arches,samples"));
   EXPECT_THAT(lines[1], StartsWith("0,0.5,0,1.25,,0."));
   EXPECT_THAT(lines[2], StartsWith("1,2,0,5,,0."));
   EXPECT_EQ(r.err, "");
@@ -92,8 +93,9 @@ TEST(CliTest, SameSeedSameBytesWhateverTheWorkers) {
   ASSERT_EQ(one.exit_code, 0) << one.err;
   ASSERT_EQ(two.exit_code, 0) << two.err;
   EXPECT_EQ(one.out, two.out);
-  EXPECT_THAT(one.out, StartsWith("point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,"
-                                  "mean_arch_size,in_arches"));
+  EXPECT_THAT(one.out,
+              StartsWith("point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,"
+                         "mean_arch_size,in_arches"));
   std::vector<std::string> lines = absl::StrSplit(one.out, '\n', absl::SkipEmpty());
   EXPECT_EQ(lines.size(), 1u + 2 * 3);
   const ProcessResult other = Tapsim(Tiny({"--format", "csv", "--samples", "--seed", "4", "-q"}));

@@ -33,7 +33,8 @@ double MinGap(const Bed& bed) {
   for (int i = 0; i < bed.size(); ++i) {
     gap = std::min(gap, bed.pos[i].z() - bed.radius[i]);
     if (bed.container.has_side_walls()) {
-      gap = std::min({gap, bed.pos[i].x() - bed.radius[i], bed.container.width - bed.radius[i] - bed.pos[i].x()});
+      gap = std::min({gap, bed.pos[i].x() - bed.radius[i],
+                      bed.container.width - bed.radius[i] - bed.pos[i].x()});
     }
     for (int j = i + 1; j < bed.size(); ++j) {
       Vec3 d = bed.pos[j] - bed.pos[i];

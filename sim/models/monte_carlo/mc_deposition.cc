@@ -187,10 +187,10 @@ class Kernel {
   const bool three_d_, walls_, periodic_x_;
   const double width_, depth_;
   const bool narrow_;
-  std::vector<Vec3> ref_;     // positions at the last build
-  std::vector<int> start_;    // list of i: list_[start_[i] .. start_[i+1])
+  std::vector<Vec3> ref_;   // positions at the last build
+  std::vector<int> start_;  // list of i: list_[start_[i] .. start_[i+1])
   std::vector<int> list_;
-  std::vector<int> blocker_;  // the last two particles that blocked each one
+  std::vector<int> blocker_;   // the last two particles that blocked each one
   std::vector<int64_t> seen_;  // scratch for Rebuild: stamp_ of the list j is in
   int64_t stamp_ = 0;
 };

@@ -89,7 +89,8 @@ TEST(McDepositionTest, CapIsReportedNotHidden) {
 TEST(McDepositionTest, SameSeedSameBedBitForBit) {
   const Container c{3, 4.0, 4.0, Boundary::kPeriodic};
   Bed a = Column(c, 40, 8), b = Column(c, 40, 8);
-  RandomStream ra(9, StreamId::kMonteCarloDeposition, 2, 1), rb(9, StreamId::kMonteCarloDeposition, 2, 1);
+  RandomStream ra(9, StreamId::kMonteCarloDeposition, 2, 1),
+      rb(9, StreamId::kMonteCarloDeposition, 2, 1);
   McDeposit(a, McParams{}, ra);
   McDeposit(b, McParams{}, rb);
   for (int i = 0; i < a.size(); ++i) EXPECT_EQ(a.pos[i], b.pos[i]);

@@ -32,7 +32,8 @@ MonteCarloModel::MonteCarloModel(const SweepSpec& spec, int task)
 
 absl::Status MonteCarloModel::Prepare() {
   RandomStream place(seed_, StreamId::kInitialPlacement, task_, 0);
-  TAPSIM_ASSIGN_OR_RETURN(bed_, PlaceDiluteColumn(container_, particles_, kRadius, column_phi_, place));
+  TAPSIM_ASSIGN_OR_RETURN(bed_,
+                          PlaceDiluteColumn(container_, particles_, kRadius, column_phi_, place));
   RandomStream rng(seed_, StreamId::kMonteCarloDeposition, task_, 0);
   last_ = McDeposit(bed_, params_, rng);
   last_expansion_ = 1.0;
