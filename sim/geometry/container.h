@@ -10,6 +10,7 @@
 #include <cmath>
 #include <string>
 
+#include "Eigen/Core"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 
@@ -33,6 +34,13 @@ struct Container {
   // Cross-section of the container: width (2D, a length) or width*depth (3D, an area).
   double cross_section() const { return dim == 2 ? width : width * depth; }
 
+  // b - a, with periodic axes at their minimum image.
+  Eigen::Vector3d Separation(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    Eigen::Vector3d d = b - a;
+    if (periodic_x()) d.x() = MinImage(d.x(), width);
+    if (periodic_y()) d.y() = MinImage(d.y(), depth);
+    return d;
+  }
   // The minimum-image separation along a periodic axis of period `period`.
   static double MinImage(double delta, double period) {
     return delta - period * std::nearbyint(delta / period);

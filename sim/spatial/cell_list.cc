@@ -93,53 +93,20 @@ int32_t CellList::SlotFor(const std::array<int32_t, 3>& c) {
   return s;
 }
 
-// Links slot s with every existing neighbour, both ways. Direction index
-// d = (dz+1)*9 + (dy+1)*3 + (dx+1) in 3D and (dz+1)*3 + (dx+1) in 2D; the
-// opposite direction is dirs_-1-d.
+// Links slot s with every existing neighbour, both ways.
 void CellList::LinkSlot(int32_t s) {
-  const bool three_d = container_.dim == 3;
-  const int dy_lo = three_d ? -1 : 0, dy_hi = three_d ? 1 : 0;
   auto pack = [](int32_t slot, int kx, int ky) {
     return static_cast<Link>(slot + 1) | (static_cast<Link>(kx + 1) << kSlotBits) |
            (static_cast<Link>(ky + 1) << (kSlotBits + 2));
   };
-  int d = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = dy_lo; dy <= dy_hi; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx, ++d) {
-        int ix = cell_[s][0] + dx, iy = cell_[s][1] + dy;
-        int kx = 0, ky = 0;
-        if (container_.periodic_x()) {
-          if (ix < 0) {
-            ix += nx_;
-            kx = -1;
-          }
-          if (ix >= nx_) {
-            ix -= nx_;
-            kx = 1;
-          }
-        } else if (ix < 0 || ix >= nx_) {
-          continue;
-        }
-        if (container_.periodic_y()) {
-          if (iy < 0) {
-            iy += ny_;
-            ky = -1;
-          }
-          if (iy >= ny_) {
-            iy -= ny_;
-            ky = 1;
-          }
-        }
-        auto it = index_.find(Key(ix, iy, cell_[s][2] + dz));
-        if (it == index_.end()) continue;
-        const int32_t t = it->second;
-        links_[static_cast<size_t>(s) * dirs_ + d] = pack(t, kx, ky);
-        // Seen from t, s lies in the opposite direction at the opposite shift.
-        links_[static_cast<size_t>(t) * dirs_ + (dirs_ - 1 - d)] = pack(s, -kx, -ky);
-      }
-    }
-  }
+  ForEachNeighborCell(cell_[s], [&](int d, const std::array<int32_t, 3>& n, int kx, int ky) {
+    auto it = index_.find(Key(n[0], n[1], n[2]));
+    if (it == index_.end()) return;
+    const int32_t t = it->second;
+    links_[static_cast<size_t>(s) * dirs_ + d] = pack(t, kx, ky);
+    // Seen from t, s lies in the opposite direction at the opposite shift.
+    links_[static_cast<size_t>(t) * dirs_ + (dirs_ - 1 - d)] = pack(s, -kx, -ky);
+  });
 }
 
 void CellList::Add(int id, const Vec3& p, int32_t s) {

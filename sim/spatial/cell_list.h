@@ -94,6 +94,12 @@ class CellList {
   static uint64_t Key(int32_t ix, int32_t iy, int32_t iz);
   int32_t SlotFor(const std::array<int32_t, 3>& c);  // finds or creates (and links)
   void LinkSlot(int32_t s);
+  // Calls g(direction index, neighbour cell, image shift x, shift y) for the
+  // 3^dim cells around c (c itself included) that lie inside the box.
+  // Direction d = (dz+1)*9 + (dy+1)*3 + (dx+1) in 3D, (dz+1)*3 + (dx+1) in
+  // 2D; the opposite direction is dirs_-1-d.
+  template <class G>
+  void ForEachNeighborCell(const std::array<int32_t, 3>& c, G&& g) const;
   void Add(int id, const Vec3& p, int32_t s);
   void RemoveFromSlot(int id);
   template <class F>
@@ -149,45 +155,41 @@ bool CellList::ForEachNeighborOf(int id, F&& f) const {
   return ScanAround(where_[id].slot, std::forward<F>(f));
 }
 
-template <class F>
-bool CellList::ForEachNear(const Vec3& p, F&& f) const {
-  const auto c = CellOf(p);
-  // The cell of p may be empty: scan its neighbours by lookup.
+template <class G>
+void CellList::ForEachNeighborCell(const std::array<int32_t, 3>& c, G&& g) const {
   const int dy_lo = container_.dim == 3 ? -1 : 0, dy_hi = container_.dim == 3 ? 1 : 0;
+  int d = 0;
   for (int dz = -1; dz <= 1; ++dz) {
     for (int dy = dy_lo; dy <= dy_hi; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        int ix = c[0] + dx, iy = c[1] + dy;
-        int kx = 0, ky = 0;
+      for (int dx = -1; dx <= 1; ++dx, ++d) {
+        int ix = c[0] + dx, iy = c[1] + dy, kx = 0, ky = 0;
         if (container_.periodic_x()) {
-          if (ix < 0) {
-            ix += nx_;
-            kx = -1;
-          }
-          if (ix >= nx_) {
-            ix -= nx_;
-            kx = 1;
-          }
+          kx = ix < 0 ? -1 : (ix >= nx_ ? 1 : 0);
+          ix -= kx * nx_;
         } else if (ix < 0 || ix >= nx_) {
           continue;
         }
         if (container_.periodic_y()) {
-          if (iy < 0) {
-            iy += ny_;
-            ky = -1;
-          }
-          if (iy >= ny_) {
-            iy -= ny_;
-            ky = 1;
-          }
+          ky = iy < 0 ? -1 : (iy >= ny_ ? 1 : 0);
+          iy -= ky * ny_;
         }
-        auto it = index_.find(Key(ix, iy, c[2] + dz));
-        if (it == index_.end()) continue;
-        if (!ScanSlot(it->second, kx * container_.width, ky * container_.depth, f)) return false;
+        g(d, std::array<int32_t, 3>{ix, iy, c[2] + dz}, kx, ky);
       }
     }
   }
-  return true;
+}
+
+template <class F>
+bool CellList::ForEachNear(const Vec3& p, F&& f) const {
+  // The cell of p may be empty (have no slot): find its neighbours by lookup.
+  bool go_on = true;
+  ForEachNeighborCell(CellOf(p), [&](int, const std::array<int32_t, 3>& n, int kx, int ky) {
+    if (!go_on) return;
+    auto it = index_.find(Key(n[0], n[1], n[2]));
+    if (it != index_.end())
+      go_on = ScanSlot(it->second, kx * container_.width, ky * container_.depth, f);
+  });
+  return go_on;
 }
 
 }  // namespace tapsim::sim

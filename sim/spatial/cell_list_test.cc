@@ -11,20 +11,12 @@
 namespace tapsim::sim {
 namespace {
 
-double MinImageDist2(const Container& c, const Vec3& a, const Vec3& b) {
-  double dx = b.x() - a.x(), dy = b.y() - a.y();
-  const double dz = b.z() - a.z();
-  if (c.periodic_x()) dx = Container::MinImage(dx, c.width);
-  if (c.periodic_y()) dy = Container::MinImage(dy, c.depth);
-  return dx * dx + dy * dy + dz * dz;
-}
-
 std::vector<std::pair<int, int>> BruteForce(const Container& c, const std::vector<Vec3>& pos,
                                             double range) {
   std::vector<std::pair<int, int>> pairs;
   for (size_t i = 0; i < pos.size(); ++i) {
     for (size_t j = i + 1; j < pos.size(); ++j) {
-      if (MinImageDist2(c, pos[i], pos[j]) < range * range) pairs.emplace_back(i, j);
+      if (c.Separation(pos[i], pos[j]).squaredNorm() < range * range) pairs.emplace_back(i, j);
     }
   }
   return pairs;
@@ -87,7 +79,7 @@ TEST(CellListTest, ForEachNearSeesEveryParticleWithinCellSize) {
     });
     std::set<int> want;
     for (int j = 0; j < 300; ++j) {
-      if (MinImageDist2(c, q, pos[j]) < 1.0) want.insert(j);
+      if (c.Separation(q, pos[j]).squaredNorm() < 1.0) want.insert(j);
     }
     EXPECT_EQ(seen, want);
   }

@@ -37,10 +37,8 @@ double MinGap(const Bed& bed) {
                       bed.container.width - bed.radius[i] - bed.pos[i].x()});
     }
     for (int j = i + 1; j < bed.size(); ++j) {
-      Vec3 d = bed.pos[j] - bed.pos[i];
-      if (bed.container.periodic_x()) d.x() = Container::MinImage(d.x(), bed.container.width);
-      if (bed.container.periodic_y()) d.y() = Container::MinImage(d.y(), bed.container.depth);
-      gap = std::min(gap, d.norm() - bed.radius[i] - bed.radius[j]);
+      const double dist = bed.container.Separation(bed.pos[i], bed.pos[j]).norm();
+      gap = std::min(gap, dist - bed.radius[i] - bed.radius[j]);
     }
   }
   return gap;

@@ -9,14 +9,6 @@
 namespace tapsim::sim {
 namespace {
 
-double Dist2(const Container& c, const Vec3& a, const Vec3& b) {
-  double dx = b.x() - a.x(), dy = b.y() - a.y();
-  const double dz = b.z() - a.z();
-  if (c.periodic_x()) dx = Container::MinImage(dx, c.width);
-  if (c.periodic_y()) dy = Container::MinImage(dy, c.depth);
-  return dx * dx + dy * dy + dz * dz;
-}
-
 // Overlap of particle i at p with the floor, a wall or any other particle.
 bool Overlaps(const Bed& bed, int i, const Vec3& p) {
   const double r = bed.radius[i];
@@ -25,7 +17,7 @@ bool Overlaps(const Bed& bed, int i, const Vec3& p) {
   for (int j = 0; j < bed.size(); ++j) {
     if (j == i) continue;
     const double reach = r + bed.radius[j];
-    if (Dist2(bed.container, p, bed.pos[j]) < reach * reach) return true;
+    if (bed.container.Separation(p, bed.pos[j]).squaredNorm() < reach * reach) return true;
   }
   return false;
 }
