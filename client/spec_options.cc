@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -22,17 +24,45 @@ absl::Status Bad(absl::string_view option, absl::string_view what) {
   return absl::InvalidArgumentError(absl::StrCat("--", option, ": ", what));
 }
 
+// What an option accepts, for the message when its value does not parse
+// (Validate() says it for values that parse but are out of range).
+std::string Allowed(absl::string_view option) {
+  static const auto* const kAllowed = new std::map<std::string, std::string, std::less<>>{
+      {"dim", "2 or 3"},
+      {"particles", "an integer from 1 to 1000000"},
+      {"width", "a number >= 1"},
+      {"depth", "a number >= 1"},
+      {"equilibrate", "an integer >= 0"},
+      {"average", "an integer >= 1"},
+      {"every", "an integer from 1 to --average"},
+      {"eps", "numbers > 0"},
+      {"expansion", "numbers > 1"},
+      {"gamma", "numbers > 0"},
+  };
+  auto it = kAllowed->find(option);
+  if (it != kAllowed->end()) return absl::StrCat(" (allowed: ", it->second, ")");
+  if (absl::StartsWith(option, "param ")) {
+    for (const auto& d : sim::ModelParamDefs(sim::ModelKind::kC)) {
+      if (option.substr(6) == d.name) {
+        return absl::StrCat(" (allowed: ", ShortestDouble(d.min), " to ", ShortestDouble(d.max),
+                            ")");
+      }
+    }
+  }
+  return "";
+}
+
 absl::StatusOr<double> Number(absl::string_view option, absl::string_view text) {
   auto v = ParseDouble(text);
-  if (!v.ok()) return Bad(option, v.status().message());
+  if (!v.ok()) return Bad(option, absl::StrCat(v.status().message(), Allowed(option)));
   return *v;
 }
 
 absl::StatusOr<int> Integer(absl::string_view option, absl::string_view text) {
   auto v = ParseInt(text);
-  if (!v.ok()) return Bad(option, v.status().message());
+  if (!v.ok()) return Bad(option, absl::StrCat(v.status().message(), Allowed(option)));
   if (*v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max()) {
-    return Bad(option, absl::StrCat("'", text, "' is out of range"));
+    return Bad(option, absl::StrCat("'", text, "' is out of range", Allowed(option)));
   }
   return static_cast<int>(*v);
 }
