@@ -62,7 +62,12 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{{2, 2.5, 0, Boundary::kPeriodic}, 60, 30},  // two columns
                       Case{{2, 1.2, 0, Boundary::kPeriodic}, 30, 30},  // one column
                       Case{{3, 7, 7, Boundary::kPeriodic}, 500, 15},
-                      Case{{3, 2.2, 3.5, Boundary::kPeriodic}, 80, 10}));
+                      Case{{3, 2.2, 3.5, Boundary::kPeriodic}, 80, 10}),
+    [](const ::testing::TestParamInfo<Case>& p) {
+      const Container& c = p.param.container;
+      return "d" + std::to_string(c.dim) + (c.periodic_x() ? "_periodic_" : "_walls_") +
+             std::to_string(p.index);
+    });
 
 TEST(CellListTest, ForEachNearSeesEveryParticleWithinCellSize) {
   const Container c{3, 7, 7, Boundary::kPeriodic};

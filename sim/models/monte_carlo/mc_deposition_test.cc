@@ -66,7 +66,11 @@ TEST_P(McDepositionTest, MovesNeverRiseNeverOverlapAndEveryParticleStops) {
 INSTANTIATE_TEST_SUITE_P(Containers, McDepositionTest,
                          ::testing::Values(Container{2, 6.0, 0, Boundary::kWalls},
                                            Container{2, 6.0, 0, Boundary::kPeriodic},
-                                           Container{3, 4.0, 4.0, Boundary::kPeriodic}));
+                                           Container{3, 4.0, 4.0, Boundary::kPeriodic}),
+                         [](const ::testing::TestParamInfo<Container>& p) {
+                           return std::string(p.param.dim == 2 ? "disks_" : "spheres_") +
+                                  (p.param.periodic_x() ? "periodic" : "walls");
+                         });
 
 TEST(McDepositionTest, CapIsReportedNotHidden) {
   Bed bed = Column(Container{2, 6.0, 0, Boundary::kWalls}, 60, 3);
