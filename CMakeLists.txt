@@ -22,6 +22,10 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+# The service: protobuf + gRPC (FindProtobuf module: Debian ships no config) and SQLite.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 if(TAPSIM_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
@@ -32,9 +36,15 @@ if(TAPSIM_BUILD_BENCH)
   find_package(benchmark CONFIG REQUIRED)
 endif()
 
-# Dependencies only point down: client -> sim -> util.
+# Dependencies only point down: client -> server/worker -> proto, sim -> util.
 add_subdirectory(util)
 add_subdirectory(sim)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
+  add_subdirectory(proto)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
+  add_subdirectory(server)
+endif()
 add_subdirectory(client)
 if(TAPSIM_BUILD_TESTS)
   add_subdirectory(tests)

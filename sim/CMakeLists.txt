@@ -15,6 +15,7 @@ tapsim_cc_library(NAME tapsim_sim
     sweep/statistics.cc
     sweep/sweep_spec.cc
     sweep/task_run.cc
+    sweep/spec_hash.cc
   DEPS tapsim_util Eigen3::Eigen absl::status absl::statusor absl::strings absl::flat_hash_map)
 
 if(TAPSIM_BUILD_TESTS)
@@ -28,5 +29,6 @@ if(TAPSIM_BUILD_TESTS)
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc
+      sweep/spec_hash_test.cc
     DEPS tapsim_sim)
 endif()

@@ -29,10 +29,9 @@ std::string CanonicalSpec(const SweepSpec& spec) {
       {"dim", absl::StrCat(box.dim)},
       {"equilibrate", absl::StrCat(spec.equilibrate)},
       {"every", absl::StrCat(spec.every)},
-      {"intensities", absl::StrJoin(spec.intensities, ",",
-                                    [](std::string* out, double v) {
-                                      out->append(ShortestDouble(v));
-                                    })},
+      {"intensities",
+       absl::StrJoin(spec.intensities, ",",
+                     [](std::string* out, double v) { out->append(ShortestDouble(v)); })},
       {"intensity_kind", std::string(IntensityKindName(spec.intensity_kind))},
       {"model", std::string(ModelName(spec.model))},
       {"model_version", absl::StrCat(ModelVersion(spec.model))},
