@@ -1,0 +1,32 @@
+# tapsim_store: the service's durable state behind RunStore; the only place
+# with SQL (SQLite, sqlite3 C API).
+tapsim_cc_library(NAME tapsim_store
+  SRCS
+    page_token.cc
+    records.cc
+    schema.cc
+    sqlite_db.cc
+    sqlite_queue.cc
+    sqlite_results.cc
+    sqlite_store.cc
+  HDRS
+    page_token.h
+    records.h
+    run_store.h
+    schema.h
+    sqlite_db.h
+    sqlite_store.h
+  DEPS
+    tapsim_sim tapsim_util SQLite::SQLite3
+    absl::status absl::statusor absl::strings absl::str_format absl::time absl::span
+    absl::synchronization absl::flat_hash_map)
+
+if(TAPSIM_BUILD_TESTS)
+  tapsim_cc_test(NAME tapsim_store_test
+    SRCS
+      sqlite_store_test.cc
+      sqlite_queue_test.cc
+      schema_test.cc
+      sqlite_db_test.cc
+    DEPS tapsim_store)
+endif()

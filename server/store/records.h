@@ -1,0 +1,178 @@
+// The domain records the store keeps: runs, their tasks, leases on tasks, the
+// event log, and the filters and pages used to read them back. Plain
+// aggregates; they know nothing of protobuf, gRPC or SQL. The sweep spec is an
+// opaque canonical text with its hash (server/proto_convert.* makes both); the
+// store never parses it.
+#ifndef TAPSIM_SERVER_STORE_RECORDS_H_
+#define TAPSIM_SERVER_STORE_RECORDS_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "sim/sweep/sample.h"
+
+namespace tapsim::store {
+
+enum class RunState { kQueued = 1, kRunning = 2, kSucceeded = 3, kFailed = 4, kCancelled = 5 };
+enum class TaskState { kQueued = 1, kLeased = 2, kSucceeded = 3, kFailed = 4, kCancelled = 5 };
+
+absl::string_view RunStateName(RunState s);  // "QUEUED", "RUNNING", ...
+absl::string_view TaskStateName(TaskState s);
+inline bool IsFinished(RunState s) {
+  return s == RunState::kSucceeded || s == RunState::kFailed || s == RunState::kCancelled;
+}
+
+// What a submit hands to the store.
+struct NewRun {
+  std::string spec;       // canonical serialization, stored verbatim
+  std::string spec_hash;  // canonical hash of `spec` (model version included)
+  std::string owner;
+  std::string label;
+  std::vector<std::string> tags;
+  std::string request_id;    // empty: not idempotent
+  std::string code_version;  // of the server that accepted it
+  // One entry per task (one per point; one for an annealing run): the taps the
+  // task makes, equilibration included. At least one task.
+  std::vector<int64_t> taps_per_task;
+};
+
+struct CreateOptions {
+  bool force = false;  // make a new run even if an identical spec exists
+};
+
+struct CreateRunResult {
+  enum class Outcome {
+    kCreated,      // a new run
+    kSameRequest,  // request_id seen before: that run, nothing stored
+    kSameSpec,     // identical spec already queued, running or done: that run
+  };
+  int64_t run_id = 0;
+  Outcome outcome = Outcome::kCreated;
+};
+
+struct RunRecord {
+  int64_t id = 0;
+  std::string spec, spec_hash;
+  std::string owner, label;
+  std::vector<std::string> tags;  // sorted
+  std::string request_id;
+  absl::Time created;
+  std::optional<absl::Time> started;   // first lease
+  std::optional<absl::Time> finished;  // entered SUCCEEDED, FAILED or CANCELLED
+  RunState state = RunState::kQueued;
+  std::string code_version;
+  int64_t taps_done = 0, taps_total = 0;  // sums over the tasks
+  int tasks_total = 0, tasks_succeeded = 0;
+  std::string error;  // FAILED: the failing task's error text
+  // The newest event of this run when the record was read: a watcher shows
+  // the record, then reads EventsAfter(id, last_event_seq) and misses nothing.
+  int64_t last_event_seq = 0;
+};
+
+struct TaskRecord {
+  int64_t run_id = 0;
+  int task_index = 0;
+  TaskState state = TaskState::kQueued;
+  // The fencing token: incremented by every lease, never reused.
+  int64_t attempt = 0;
+  int failures = 0;         // FailTask calls and expired leases; max_attempts ends it
+  std::string lease_owner;  // worker id; empty unless LEASED
+  std::optional<absl::Time> lease_expires, last_heartbeat;
+  bool cancel_requested = false;  // LEASED, its run cancelled or failed
+  // The blob itself comes only with a Lease (it may be large).
+  int64_t checkpoint_bytes = 0;  // 0: no checkpoint yet
+  int64_t checkpoint_taps_done = 0;
+  int64_t taps_done = 0, taps_total = 0;
+  std::string error;  // the last FailTask text
+};
+
+// Names one leased task and the lease's attempt number. Every write made under
+// a lease carries it; a token whose attempt is not the task's current one, or
+// whose task is no longer LEASED, is refused with ABORTED.
+struct LeaseToken {
+  int64_t run_id = 0;
+  int task_index = 0;
+  int64_t attempt = 0;
+};
+
+// What LeaseTask hands a worker: everything it needs to start or resume.
+struct Lease {
+  LeaseToken token;
+  std::string worker;
+  absl::Time expires;
+  std::string spec;        // the run's canonical spec text
+  std::string checkpoint;  // resume from here; empty: from scratch
+  int64_t checkpoint_taps_done = 0;
+  int64_t taps_total = 0;
+};
+
+struct HeartbeatResult {
+  absl::Time expires;
+  bool cancel_requested = false;  // stop, then FailTask or ReleaseTask
+};
+
+struct AppendResult {
+  int64_t inserted = 0;    // new samples stored
+  int64_t duplicates = 0;  // already stored (a retried batch): acknowledged
+};
+
+struct TaskRef {
+  int64_t run_id = 0;
+  int task_index = 0;
+};
+
+enum class EventKind {
+  kRunCreated = 1,
+  kRunState = 2,    // payload: the new state's name
+  kTaskState = 3,   // payload: "state=LEASED attempt=2 worker=w1" and the like
+  kSamples = 4,     // payload: "inserted=N duplicates=M"
+  kProgress = 5,    // payload: "taps_done=N"
+  kCheckpoint = 6,  // payload: "taps_done=N bytes=M"
+  kSummary = 7,     // payload: "point=P"
+};
+absl::string_view EventKindName(EventKind k);
+
+// One entry of the append-only event log. seq is monotonic over the whole
+// store and never reused; a reader that resumes with the last seq it saw
+// misses nothing.
+struct Event {
+  int64_t seq = 0;
+  int64_t run_id = 0;
+  int task_index = -1;  // -1: about the run as a whole
+  EventKind kind = EventKind::kRunCreated;
+  std::string payload;
+};
+
+// All set fields must match (AND). Times are exclusive bounds.
+struct RunFilter {
+  std::optional<RunState> state;
+  std::optional<std::string> label, tag, owner;
+  std::optional<absl::Time> created_after, created_before;
+};
+
+struct PageRequest {
+  int page_size = 0;       // 0: the default; above the maximum: the maximum
+  std::string page_token;  // empty: the first page; else a next_page_token
+};
+
+inline constexpr int kDefaultPageSize = 100;
+inline constexpr int kMaxRunPageSize = 1000;
+inline constexpr int kMaxSamplePageSize = 100000;
+
+struct RunPage {
+  std::vector<RunRecord> runs;  // newest first
+  std::string next_page_token;  // empty: no more
+};
+
+struct SamplePage {
+  std::vector<sim::Sample> samples;  // by (point, tap)
+  std::string next_page_token;
+};
+
+}  // namespace tapsim::store
+
+#endif  // TAPSIM_SERVER_STORE_RECORDS_H_

@@ -1,0 +1,230 @@
+// Opening database files: pragmas, numbered migrations, reopening, refusing
+// a newer schema, and rollback of a failed migration.
+#include "server/store/schema.h"
+
+#include <sqlite3.h>
+
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/store/sqlite_store.h"
+#include "server/store/store_test_util.h"
+
+namespace tapsim::store {
+namespace {
+
+using ::tapsim::store::internal::Migration;
+using ::tapsim::store::testing::FakeClock;
+using ::tapsim::store::testing::MakeRun;
+using ::tapsim::store::testing::MakeSamples;
+using ::tapsim::store::testing::StatusIs;
+using ::tapsim::store::testing::StatusIsWithMessage;
+using ::tapsim::store::testing::TempDbPath;
+using ::tapsim::store::testing::ValueOrDie;
+
+// Reads one integer or text with a second, raw connection to the file.
+std::string QueryOne(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  std::string out = "<error>";
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK) {
+    int rc = sqlite3_step(stmt);
+    if (rc == SQLITE_ROW) {
+      const unsigned char* text = sqlite3_column_text(stmt, 0);
+      out = text ? reinterpret_cast<const char*>(text) : "<null>";
+      while (rc == SQLITE_ROW) rc = sqlite3_step(stmt);
+    } else if (rc == SQLITE_DONE) {
+      out = "<none>";
+    }
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return out;
+}
+
+std::vector<Migration> WithSecond(const char* sql) {
+  std::vector<Migration> m(internal::Migrations().begin(), internal::Migrations().end());
+  m.push_back(Migration{2, "runs.priority", sql});
+  return m;
+}
+
+TEST(SchemaTest, NewFileIsMigratedInWalModeWithForeignKeys) {
+  TempDbPath db;
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), 1);
+  EXPECT_EQ(QueryOne(db.path(), "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 1"),
+            internal::Migrations()[0].description);
+}
+
+TEST(SchemaTest, MemoryDatabaseWorks) {
+  auto store = ValueOrDie(SqliteStore::Open(":memory:"));
+  EXPECT_EQ(store->schema_version(), 1);
+}
+
+TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
+  TempDbPath db;
+  FakeClock clock;
+  int64_t id;
+  std::string applied_at;
+  {
+    auto store = ValueOrDie(SqliteStore::Open(db.path()));
+    id = ValueOrDie(store->CreateRun(MakeRun("h", 2), {}, clock.Now())).run_id;
+    Lease l = *ValueOrDie(store->LeaseTask("w", absl::Seconds(30), clock.Now()));
+    TAPSIM_ASSERT_OK(store->AppendSamples(l.token, MakeSamples(0, 1, 25)));
+    TAPSIM_ASSERT_OK(store->SaveCheckpoint(l.token, "blob", 25));
+    applied_at = QueryOne(db.path(), "SELECT applied_at FROM schema_migrations");
+  }
+  // Migration 1 creates tables without IF NOT EXISTS: re-running it would fail.
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), 1);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(QueryOne(db.path(), "SELECT applied_at FROM schema_migrations"), applied_at);
+  RunRecord r = ValueOrDie(store->GetRun(id));
+  EXPECT_EQ(r.state, RunState::kRunning);
+  EXPECT_EQ(ValueOrDie(store->GetSamples(id, {})).samples.size(), 25u);
+  // The lease survived the restart; once it expires the checkpoint is there.
+  clock.Advance(absl::Seconds(30));
+  ASSERT_EQ(ValueOrDie(store->ExpireLeases(clock.Now())).size(), 1u);
+  Lease again = *ValueOrDie(store->LeaseTask("w2", absl::Seconds(30), clock.Now()));
+  EXPECT_EQ(again.token.attempt, 2);
+  EXPECT_EQ(again.checkpoint, "blob");
+  // Event seqs continue after the restart.
+  std::vector<Event> ev = ValueOrDie(store->EventsAfter(0, 0, 1000));
+  for (size_t i = 1; i < ev.size(); ++i) EXPECT_EQ(ev[i].seq, ev[i - 1].seq + 1);
+}
+
+TEST(SchemaTest, NewerSchemaIsRefusedWithAClearError) {
+  TempDbPath db;
+  { ValueOrDie(SqliteStore::Open(db.path())); }
+  EXPECT_EQ(QueryOne(db.path(),
+                     "INSERT INTO schema_migrations(version, description) "
+                     "VALUES (7, 'from the future') RETURNING version"),
+            "7");
+  absl::Status st = SqliteStore::Open(db.path()).status();
+  EXPECT_THAT(st, StatusIs(absl::StatusCode::kFailedPrecondition));
+  EXPECT_NE(st.message().find("schema version 7 is newer"), std::string::npos) << st;
+  EXPECT_NE(st.message().find(db.path()), std::string::npos) << st;
+  EXPECT_NE(st.message().find("upgrade tapsim"), std::string::npos) << st;
+}
+
+TEST(SchemaTest, LaterMigrationIsAppliedOnceOnTopOfExistingData) {
+  TempDbPath db;
+  int64_t id;
+  {
+    auto store = ValueOrDie(SqliteStore::Open(db.path()));
+    id = ValueOrDie(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch())).run_id;
+  }
+  const std::vector<Migration> v2 =
+      WithSecond("ALTER TABLE runs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;");
+  {
+    auto store = ValueOrDie(SqliteStore::OpenWithMigrations(db.path(), {}, v2));
+    EXPECT_EQ(store->schema_version(), 2);
+    EXPECT_EQ(ValueOrDie(store->GetRun(id)).spec_hash, "h");
+  }
+  EXPECT_EQ(QueryOne(db.path(), "SELECT priority FROM runs"), "0");
+  // Again: ALTER TABLE would fail on the second run, so success means skipped.
+  auto store = ValueOrDie(SqliteStore::OpenWithMigrations(db.path(), {}, v2));
+  EXPECT_EQ(store->schema_version(), 2);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "2");
+  store.reset();
+  // A build that knows only migration 1 now refuses the file.
+  EXPECT_THAT(SqliteStore::Open(db.path()).status(),
+              StatusIsWithMessage(absl::StatusCode::kFailedPrecondition, "version 2 is newer"));
+}
+
+TEST(SchemaTest, FailedMigrationRollsBackWhole) {
+  TempDbPath db;
+  { ValueOrDie(SqliteStore::Open(db.path())); }
+  const std::vector<Migration> bad =
+      WithSecond("CREATE TABLE half_done (a INTEGER); INSERT INTO no_such_table VALUES (1);");
+  absl::Status st = SqliteStore::OpenWithMigrations(db.path(), {}, bad).status();
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("schema migration 2"), std::string::npos) << st;
+  EXPECT_EQ(QueryOne(db.path(), "SELECT MAX(version) FROM schema_migrations"), "1");
+  EXPECT_EQ(QueryOne(db.path(), "SELECT name FROM sqlite_master WHERE name = 'half_done'"),
+            "<none>");
+  EXPECT_EQ(ValueOrDie(SqliteStore::Open(db.path()))->schema_version(), 1);
+}
+
+TEST(SchemaTest, LockedDatabaseIsUnavailableThenRecovers) {
+  TempDbPath db;
+  SqliteStore::Options opt;
+  opt.busy_timeout = absl::Milliseconds(50);
+  auto store = ValueOrDie(SqliteStore::Open(db.path(), opt));
+  TAPSIM_ASSERT_OK(store->CheckWritable());
+  // Another process holds the write lock (only the server should open the
+  // file; this is what happens when something else does).
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.path().c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_THAT(store->CheckWritable(), StatusIs(absl::StatusCode::kUnavailable));
+  EXPECT_THAT(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch()).status(),
+              StatusIs(absl::StatusCode::kUnavailable));
+  ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  TAPSIM_EXPECT_OK(store->CheckWritable());
+  // The refused submit left nothing behind; a retry works.
+  EXPECT_TRUE(ValueOrDie(store->ListRuns({}, {})).runs.empty());
+  TAPSIM_EXPECT_OK(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch()));
+}
+
+TEST(SchemaTest, MisnumberedMigrationsAreRefused) {
+  std::vector<Migration> gap = WithSecond("SELECT 1;");
+  gap[1].version = 3;
+  EXPECT_THAT(SqliteStore::OpenWithMigrations(":memory:", {}, gap).status(),
+              StatusIsWithMessage(absl::StatusCode::kFailedPrecondition, "numbered"));
+}
+
+TEST(SchemaTest, FileThatIsNotADatabaseIsRefused) {
+  TempDbPath db;
+  { std::ofstream(db.path()) << "this is not an SQLite database, just some text to fill a page"; }
+  absl::Status st = SqliteStore::Open(db.path()).status();
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find(db.path()), std::string::npos) << st;
+}
+
+TEST(SchemaTest, BadOptionsAreRefused) {
+  SqliteStore::Options opt;
+  opt.max_attempts = 0;
+  EXPECT_THAT(SqliteStore::Open(":memory:", opt).status(),
+              StatusIsWithMessage(absl::StatusCode::kInvalidArgument, "max_attempts"));
+}
+
+// Many threads on one store: the mutex serialises them, nothing is lost.
+TEST(SchemaTest, ConcurrentWorkersOnOneFileStore) {
+  TempDbPath db;
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  const int64_t id =
+      ValueOrDie(store->CreateRun(MakeRun("h", 8, 200), {}, absl::UnixEpoch())).run_id;
+  std::vector<std::thread> workers;
+  for (int w = 0; w < 4; ++w) {
+    workers.emplace_back([&store, w] {
+      const std::string name = absl::StrCat("w", w);
+      while (true) {
+        auto lease = store->LeaseTask(name, absl::Seconds(30), absl::UnixEpoch());
+        ASSERT_TRUE(lease.ok()) << lease.status();
+        if (!lease->has_value()) return;
+        const Lease& l = **lease;
+        for (int64_t first = 1; first <= 200; first += 50) {
+          ASSERT_TRUE(
+              store->AppendSamples(l.token, MakeSamples(l.token.task_index, first, 50)).ok());
+          ASSERT_TRUE(store->Heartbeat(l.token, absl::UnixEpoch(), first + 49).ok());
+        }
+        ASSERT_TRUE(store->CompleteTask(l.token, {}, absl::UnixEpoch()).ok());
+      }
+    });
+  }
+  for (std::thread& t : workers) t.join();
+  RunRecord r = ValueOrDie(store->GetRun(id));
+  EXPECT_EQ(r.state, RunState::kSucceeded);
+  EXPECT_EQ(r.tasks_succeeded, 8);
+  EXPECT_EQ(ValueOrDie(store->GetSamples(id, {10000, ""})).samples.size(), 1600u);
+}
+
+}  // namespace
+}  // namespace tapsim::store

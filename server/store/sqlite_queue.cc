@@ -1,0 +1,359 @@
+// SqliteStore: the lease queue. Every write under a lease first checks the
+// fencing token (CheckLease) inside the same transaction as the write, so a
+// stale holder can never slip a write in between a re-lease and its check.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/store/sqlite_store.h"
+
+namespace tapsim::store {
+namespace {
+
+using internal::FromMicros;
+using internal::Stmt;
+using internal::ToMicros;
+
+}  // namespace
+
+absl::StatusOr<std::optional<SqliteStore::TaskRow>> SqliteStore::LoadTask(const TaskRef& ref) {
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q, db_->Prepare("SELECT state, attempt, failures, cancel_requested, lease_ttl_us, "
+                           "COALESCE(lease_expires_us, 0), taps_done, taps_total, lease_owner "
+                           "FROM tasks WHERE run_id = ? AND task_index = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(ref.run_id, ref.task_index).Step());
+  if (!row) return std::nullopt;
+  TaskRow t;
+  t.ref = ref;
+  t.state = static_cast<TaskState>(q.Int(0));
+  t.attempt = q.Int(1);
+  t.failures = static_cast<int>(q.Int(2));
+  t.cancel_requested = q.Int(3) != 0;
+  t.lease_ttl_us = q.Int(4);
+  t.lease_expires_us = q.Int(5);
+  t.taps_done = q.Int(6);
+  t.taps_total = q.Int(7);
+  t.lease_owner = q.Text(8);
+  return t;
+}
+
+absl::StatusOr<SqliteStore::TaskRow> SqliteStore::CheckLease(const LeaseToken& token) {
+  TAPSIM_ASSIGN_OR_RETURN(std::optional<TaskRow> t,
+                          LoadTask(TaskRef{token.run_id, token.task_index}));
+  if (!t) {
+    return absl::NotFoundError(
+        absl::StrCat("run ", token.run_id, " has no task ", token.task_index));
+  }
+  if (t->state != TaskState::kLeased || t->attempt != token.attempt) {
+    return absl::AbortedError(
+        absl::StrCat("stale lease: run ", token.run_id, " task ", token.task_index, " attempt ",
+                     token.attempt, " no longer holds it (the task is ", TaskStateName(t->state),
+                     " at attempt ", t->attempt, "); drop the task"));
+  }
+  return *t;
+}
+
+absl::Status SqliteStore::SetTaskState(const TaskRow& task, TaskState state, int failures,
+                                       absl::string_view error) {
+  {
+    // SUCCEEDED: all taps done; QUEUED: work after the checkpoint is lost.
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, error = ?3, "
+                             "lease_owner = '', lease_expires_us = NULL, cancel_requested = 0, "
+                             "taps_done = CASE ?1 WHEN 3 THEN taps_total "
+                             "WHEN 1 THEN checkpoint_taps_done ELSE taps_done END "
+                             "WHERE run_id = ?4 AND task_index = ?5"));
+    TAPSIM_RETURN_IF_ERROR(
+        q.BindAll(static_cast<int>(state), failures, error, task.ref.run_id, task.ref.task_index)
+            .Run());
+  }
+  std::string payload = absl::StrCat("state=", TaskStateName(state), " attempt=", task.attempt);
+  if (!error.empty()) absl::StrAppend(&payload, " error=", error);
+  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kTaskState, payload);
+}
+
+absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::string_view error,
+                                     absl::Time now) {
+  if (task.cancel_requested) {
+    // Its run was cancelled or failed while it ran: whatever the worker says.
+    return SetTaskState(task, TaskState::kCancelled, task.failures, "");
+  }
+  switch (how) {
+    case AttemptEnd::kSucceeded: {
+      TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kSucceeded, task.failures, ""));
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> 3"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, task.ref.run_id).Step());
+      if (row && q.Int(0) == 0) {
+        return SetRunState(task.ref.run_id, RunState::kSucceeded, now, "");
+      }
+      return absl::OkStatus();
+    }
+    case AttemptEnd::kReleased:
+      return SetTaskState(task, TaskState::kQueued, task.failures, "");
+    case AttemptEnd::kFailed:
+    case AttemptEnd::kExpired:
+      break;
+  }
+  const int failures = task.failures + 1;
+  if (failures < options_.max_attempts) {
+    return SetTaskState(task, TaskState::kQueued, failures, error);
+  }
+  TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kFailed, failures, error));
+  return StopRun(task.ref.run_id, RunState::kFailed, now,
+                 absl::StrCat("task ", task.ref.task_index, " failed ", failures,
+                              " times; last error: ", error));
+}
+
+absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSummary& s) {
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q,
+      db_->Prepare("INSERT OR REPLACE INTO summaries(run_id, point, task_index, epsilon_mean, "
+                   "epsilon_err, epsilon_n, expansion, gamma, phi_mean, phi_err, phi_n, "
+                   "phi_half_mean, phi_half_err, phi_half_n, arches_mean, arches_err, arches_n, "
+                   "mean_arch_size_mean, mean_arch_size_err, mean_arch_size_n, in_arches_mean, "
+                   "in_arches_err, in_arches_n, samples, capped_taps) VALUES (?, ?, ?, ?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+  q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
+  int i = 4;
+  auto bind = [&](auto v) { q.Bind(i++, v); };
+  auto estimate = [&](const sim::Estimate& e) {
+    bind(e.mean);
+    bind(e.err);
+    bind(e.n);
+  };
+  estimate(s.epsilon);
+  bind(s.expansion);
+  bind(s.gamma);
+  estimate(s.phi);
+  estimate(s.phi_half);
+  estimate(s.arches);
+  estimate(s.mean_arch_size);
+  estimate(s.in_arches);
+  bind(s.samples);
+  bind(s.capped_taps);
+  TAPSIM_RETURN_IF_ERROR(q.Run());
+  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary,
+                  absl::StrCat("point=", s.point));
+}
+
+// --- The RunStore queue methods ------------------------------------------------------
+
+absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view worker,
+                                                            absl::Duration ttl, absl::Time now) {
+  if (worker.empty()) return absl::InvalidArgumentError("worker: must not be empty");
+  if (ttl <= absl::ZeroDuration()) return absl::InvalidArgumentError("ttl: must be positive");
+  absl::MutexLock lock(&mu_);
+  std::optional<Lease> lease;
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    RunState run_state;
+    Lease l;
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("SELECT t.run_id, t.task_index, t.attempt, t.taps_total, "
+                               "t.checkpoint_taps_done, r.spec, r.state FROM tasks t "
+                               "JOIN runs r ON r.id = t.run_id WHERE t.state = 1 "
+                               "ORDER BY t.run_id, t.task_index LIMIT 1"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+      if (!row) return absl::OkStatus();
+      l.token = LeaseToken{q.Int(0), static_cast<int>(q.Int(1)), q.Int(2) + 1};
+      l.taps_total = q.Int(3);
+      l.checkpoint_taps_done = q.Int(4);
+      l.spec = q.Text(5);
+      run_state = static_cast<RunState>(q.Int(6));
+    }
+    l.worker = std::string(worker);
+    l.expires = now + ttl;
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("UPDATE tasks SET state = 2, attempt = ?, lease_owner = ?, "
+                               "lease_ttl_us = ?, lease_expires_us = ?, last_heartbeat_us = ?, "
+                               "cancel_requested = 0, taps_done = checkpoint_taps_done "
+                               "WHERE run_id = ? AND task_index = ?"));
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(l.token.attempt, l.worker, absl::ToInt64Microseconds(ttl),
+                                       ToMicros(l.expires), ToMicros(now), l.token.run_id,
+                                       l.token.task_index)
+                                 .Run());
+    }
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("SELECT blob FROM checkpoints WHERE run_id = ? AND task_index = ?"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(l.token.run_id, l.token.task_index).Step());
+      if (row) l.checkpoint = q.Text(0);
+    }
+    TAPSIM_RETURN_IF_ERROR(
+        AddEvent(l.token.run_id, l.token.task_index, EventKind::kTaskState,
+                 absl::StrCat("state=LEASED attempt=", l.token.attempt, " worker=", l.worker)));
+    if (run_state == RunState::kQueued) {
+      TAPSIM_RETURN_IF_ERROR(SetRunState(l.token.run_id, RunState::kRunning, now, ""));
+    }
+    lease = std::move(l);
+    return absl::OkStatus();
+  });
+  if (!st.ok()) return st;
+  return lease;
+}
+
+absl::StatusOr<HeartbeatResult> SqliteStore::Heartbeat(const LeaseToken& token, absl::Time now,
+                                                       std::optional<int64_t> taps_done) {
+  absl::MutexLock lock(&mu_);
+  HeartbeatResult result;
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    if (taps_done && (*taps_done < 0 || *taps_done > t.taps_total)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("taps_done: must be in [0, ", t.taps_total, "], got ", *taps_done));
+    }
+    result.expires = now + absl::Microseconds(t.lease_ttl_us);
+    result.cancel_requested = t.cancel_requested;
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("UPDATE tasks SET lease_expires_us = ?, last_heartbeat_us = ?, "
+                               "taps_done = COALESCE(?, taps_done) "
+                               "WHERE run_id = ? AND task_index = ?"));
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(ToMicros(result.expires), ToMicros(now), taps_done,
+                                       t.ref.run_id, t.ref.task_index)
+                                 .Run());
+    }
+    if (taps_done && *taps_done != t.taps_done) {
+      return AddEvent(t.ref.run_id, t.ref.task_index, EventKind::kProgress,
+                      absl::StrCat("taps_done=", *taps_done));
+    }
+    return absl::OkStatus();
+  });
+  if (!st.ok()) return st;
+  return result;
+}
+
+absl::StatusOr<AppendResult> SqliteStore::AppendSamples(const LeaseToken& token,
+                                                        absl::Span<const sim::Sample> samples) {
+  absl::MutexLock lock(&mu_);
+  AppendResult result;
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("INSERT INTO samples(run_id, point, tap, task_index, epsilon, "
+                               "expansion, phi, phi_half, bed_height, cm_height, arches, "
+                               "mean_arch_size, in_arches, deposition_sweeps, capped) VALUES "
+                               "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+                               "ON CONFLICT (run_id, point, tap) DO NOTHING"));
+      for (const sim::Sample& s : samples) {
+        TAPSIM_RETURN_IF_ERROR(q.BindAll(t.ref.run_id, s.point, s.tap, t.ref.task_index, s.epsilon,
+                                         s.expansion, s.phi, s.phi_half, s.bed_height, s.cm_height,
+                                         s.arches, s.mean_arch_size, s.in_arches,
+                                         s.deposition_sweeps, s.capped)
+                                   .Run());
+        if (db_->Changes() > 0) {
+          ++result.inserted;
+        } else {
+          ++result.duplicates;
+        }
+      }
+    }
+    return AddEvent(t.ref.run_id, t.ref.task_index, EventKind::kSamples,
+                    absl::StrCat("inserted=", result.inserted, " duplicates=", result.duplicates));
+  });
+  if (!st.ok()) return st;
+  return result;
+}
+
+absl::Status SqliteStore::PutSummary(const LeaseToken& token, const sim::PointSummary& summary) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    return WriteSummary(t, summary);
+  });
+}
+
+absl::Status SqliteStore::SaveCheckpoint(const LeaseToken& token, absl::string_view blob,
+                                         int64_t taps_done) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    if (taps_done < 0 || taps_done > t.taps_total) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("taps_done: must be in [0, ", t.taps_total, "], got ", taps_done));
+    }
+    {
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
+                              db_->Prepare("INSERT OR REPLACE INTO checkpoints(run_id, task_index, "
+                                           "taps_done, blob) VALUES (?, ?, ?, ?)"));
+      q.BindAll(t.ref.run_id, t.ref.task_index, taps_done).BindBlob(4, blob);
+      TAPSIM_RETURN_IF_ERROR(q.Run());
+    }
+    {
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
+                              db_->Prepare("UPDATE tasks SET checkpoint_taps_done = ?1, "
+                                           "taps_done = MAX(taps_done, ?1) WHERE run_id = ?2 AND "
+                                           "task_index = ?3"));
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(taps_done, t.ref.run_id, t.ref.task_index).Run());
+    }
+    return AddEvent(t.ref.run_id, t.ref.task_index, EventKind::kCheckpoint,
+                    absl::StrCat("taps_done=", taps_done, " bytes=", blob.size()));
+  });
+}
+
+absl::Status SqliteStore::CompleteTask(const LeaseToken& token,
+                                       absl::Span<const sim::PointSummary> summaries,
+                                       absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    for (const sim::PointSummary& s : summaries) TAPSIM_RETURN_IF_ERROR(WriteSummary(t, s));
+    return EndAttempt(t, AttemptEnd::kSucceeded, "", now);
+  });
+}
+
+absl::Status SqliteStore::FailTask(const LeaseToken& token, absl::string_view error,
+                                   absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    return EndAttempt(t, AttemptEnd::kFailed, error.empty() ? "unknown error" : error, now);
+  });
+}
+
+absl::Status SqliteStore::ReleaseTask(const LeaseToken& token, absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
+    return EndAttempt(t, AttemptEnd::kReleased, "", now);
+  });
+}
+
+absl::StatusOr<std::vector<TaskRef>> SqliteStore::ExpireLeases(absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  std::vector<TaskRef> expired;
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    expired.clear();
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2 AND "
+                               "lease_expires_us <= ? ORDER BY run_id, task_index"));
+      q.Bind(1, ToMicros(now));
+      while (true) {
+        TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+        if (!row) break;
+        expired.push_back(TaskRef{q.Int(0), static_cast<int>(q.Int(1))});
+      }
+    }
+    for (const TaskRef& ref : expired) {
+      // Reloaded one by one: failing an earlier task may have flagged this
+      // one (same run) for cancellation.
+      TAPSIM_ASSIGN_OR_RETURN(std::optional<TaskRow> t, LoadTask(ref));
+      if (!t) continue;
+      TAPSIM_RETURN_IF_ERROR(EndAttempt(
+          *t, AttemptEnd::kExpired,
+          absl::StrCat("lease of worker ", t->lease_owner, " expired at ",
+                       absl::FormatTime(FromMicros(t->lease_expires_us), absl::UTCTimeZone())),
+          now));
+    }
+    return absl::OkStatus();
+  });
+  if (!st.ok()) return st;
+  return expired;
+}
+
+}  // namespace tapsim::store

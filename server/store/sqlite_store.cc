@@ -1,0 +1,457 @@
+// SqliteStore: opening and runs. The lease queue is in sqlite_queue.cc,
+// results and events in sqlite_results.cc.
+#include "server/store/sqlite_store.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/store/page_token.h"
+
+namespace tapsim::store {
+namespace {
+
+using internal::FromMicros;
+using internal::Stmt;
+using internal::ToMicros;
+
+// The columns of a RunRecord, read by RunFromRow, for "FROM runs r".
+constexpr char kRunColumns[] = R"sql(
+  SELECT r.id, r.spec, r.spec_hash, r.owner, r.label, r.request_id, r.code_version, r.state,
+         r.created_us, r.started_us, r.finished_us, r.error,
+         (SELECT COALESCE(SUM(taps_done), 0) FROM tasks t WHERE t.run_id = r.id),
+         (SELECT COALESCE(SUM(taps_total), 0) FROM tasks t WHERE t.run_id = r.id),
+         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id),
+         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = 3),
+         (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id)
+  FROM runs r)sql";
+
+RunRecord RunFromRow(const Stmt& q) {
+  RunRecord r;
+  r.id = q.Int(0);
+  r.spec = q.Text(1);
+  r.spec_hash = q.Text(2);
+  r.owner = q.Text(3);
+  r.label = q.Text(4);
+  r.request_id = q.Text(5);
+  r.code_version = q.Text(6);
+  r.state = static_cast<RunState>(q.Int(7));
+  r.created = FromMicros(q.Int(8));
+  if (!q.IsNull(9)) r.started = FromMicros(q.Int(9));
+  if (!q.IsNull(10)) r.finished = FromMicros(q.Int(10));
+  r.error = q.Text(11);
+  r.taps_done = q.Int(12);
+  r.taps_total = q.Int(13);
+  r.tasks_total = static_cast<int>(q.Int(14));
+  r.tasks_succeeded = static_cast<int>(q.Int(15));
+  r.last_event_seq = q.Int(16);
+  return r;
+}
+
+// 64-bit FNV-1a: a stable fingerprint of a filter, so that a page token is
+// refused with a different filter (and across restarts it stays valid).
+uint64_t Fingerprint(absl::string_view s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+std::string FilterKey(const RunFilter& f) {
+  auto opt = [](const std::optional<std::string>& s) { return s ? "=" + *s : std::string("-"); };
+  auto time = [](const std::optional<absl::Time>& t) {
+    return t ? absl::StrCat(ToMicros(*t)) : std::string("-");
+  };
+  return absl::StrCat(f.state ? static_cast<int>(*f.state) : 0, "|", opt(f.label), "|", opt(f.tag),
+                      "|", opt(f.owner), "|", time(f.created_after), "|", time(f.created_before));
+}
+
+// A value bound to a dynamically built query.
+struct SqlValue {
+  SqlValue(int64_t v) : is_text(false), i(v) {}                // NOLINT: implicit on purpose
+  SqlValue(std::string v) : is_text(true), s(std::move(v)) {}  // NOLINT
+  bool is_text;
+  int64_t i = 0;
+  std::string s;
+};
+
+}  // namespace
+
+// --- Opening ---------------------------------------------------------------
+
+absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(const std::string& path,
+                                                               const Options& options) {
+  return OpenWithMigrations(path, options, internal::Migrations());
+}
+
+absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::OpenWithMigrations(
+    const std::string& path, const Options& options,
+    absl::Span<const internal::Migration> migrations) {
+  if (options.max_attempts < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_attempts: must be >= 1, got ", options.max_attempts));
+  }
+  absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenImpl(path, options, migrations);
+  if (store.ok()) return store;
+  // Every failure names the file, so "--db" mistakes are plain to see.
+  return absl::Status(store.status().code(),
+                      absl::StrCat("database ", path, ": ", store.status().message()));
+}
+
+absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::OpenImpl(
+    const std::string& path, const Options& options,
+    absl::Span<const internal::Migration> migrations) {
+  TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<internal::Db> db, internal::Db::Open(path));
+  TAPSIM_RETURN_IF_ERROR(db->Exec(
+      absl::StrCat("PRAGMA busy_timeout = ", absl::ToInt64Milliseconds(options.busy_timeout))));
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db->Prepare("PRAGMA journal_mode = WAL"));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+    std::string mode = row ? q.Text(0) : "";
+    // An in-memory database has no journal file to speak of: "memory".
+    if (mode != "wal" && mode != "memory") {
+      return absl::FailedPreconditionError(
+          absl::StrCat("cannot put ", path, " in WAL mode (journal_mode is '", mode,
+                       "'); is it on a network file system? Put the database on a local disk"));
+    }
+  }
+  TAPSIM_RETURN_IF_ERROR(db->Exec(options.synchronous_full ? "PRAGMA synchronous = FULL"
+                                                           : "PRAGMA synchronous = NORMAL"));
+  TAPSIM_RETURN_IF_ERROR(db->Exec("PRAGMA foreign_keys = ON"));
+  TAPSIM_ASSIGN_OR_RETURN(int version, internal::ApplyMigrations(db.get(), migrations));
+  return std::unique_ptr<SqliteStore>(new SqliteStore(std::move(db), options, version));
+}
+
+int64_t SqliteStore::commits() const {
+  absl::MutexLock lock(&mu_);
+  return commits_;
+}
+
+// --- Shared helpers -----------------------------------------------------------
+
+absl::Status SqliteStore::AddEvent(int64_t run_id, int task_index, EventKind kind,
+                                   absl::string_view payload) {
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q,
+      db_->Prepare("INSERT INTO events(run_id, task_index, kind, payload) VALUES (?, ?, ?, ?)"));
+  return q.BindAll(run_id, task_index, static_cast<int>(kind), payload).Run();
+}
+
+absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT 1 FROM runs WHERE id = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
+  if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
+  RunRecord r;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(kRunColumns, " WHERE r.id = ?")));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
+    if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
+    r = RunFromRow(q);
+  }
+  TAPSIM_ASSIGN_OR_RETURN(Stmt t,
+                          db_->Prepare("SELECT tag FROM run_tags WHERE run_id = ? ORDER BY tag"));
+  t.Bind(1, run_id);
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, t.Step());
+    if (!row) break;
+    r.tags.push_back(t.Text(0));
+  }
+  return r;
+}
+
+absl::Status SqliteStore::SetRunState(int64_t run_id, RunState state, absl::Time now,
+                                      absl::string_view error) {
+  const int s = static_cast<int>(state);
+  if (IsFinished(state)) {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("UPDATE runs SET state = ?, finished_us = ?, error = ? WHERE id = ?"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, ToMicros(now), error, run_id).Run());
+  } else if (state == RunState::kRunning) {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("UPDATE runs SET state = 2, started_us = COALESCE(started_us, ?), "
+                             "finished_us = NULL, error = '' WHERE id = ?"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(ToMicros(now), run_id).Run());
+  } else {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q,
+        db_->Prepare("UPDATE runs SET state = ?, finished_us = NULL, error = '' WHERE id = ?"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, run_id).Run());
+  }
+  return AddEvent(run_id, -1, EventKind::kRunState, RunStateName(state));
+}
+
+absl::Status SqliteStore::StopRun(int64_t run_id, RunState state, absl::Time now,
+                                  absl::string_view error) {
+  TAPSIM_RETURN_IF_ERROR(SetRunState(run_id, state, now, error));
+  std::vector<int> queued;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("SELECT task_index FROM tasks WHERE run_id = ? AND state = 1"));
+    q.Bind(1, run_id);
+    while (true) {
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+      if (!row) break;
+      queued.push_back(static_cast<int>(q.Int(0)));
+    }
+  }
+  {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("UPDATE tasks SET state = 5 WHERE run_id = ? AND state = 1"));
+    TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+  }
+  for (int task : queued) {
+    TAPSIM_RETURN_IF_ERROR(AddEvent(run_id, task, EventKind::kTaskState, "state=CANCELLED"));
+  }
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q, db_->Prepare("UPDATE tasks SET cancel_requested = 1 WHERE run_id = ? AND state = 2"));
+  return q.Bind(1, run_id).Run();
+}
+
+// --- Runs ----------------------------------------------------------------------
+
+absl::StatusOr<std::optional<int64_t>> SqliteStore::FindExisting(
+    const NewRun& run, const CreateOptions& opt, CreateRunResult::Outcome* outcome) {
+  if (!run.request_id.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("SELECT id, spec_hash FROM runs WHERE owner = ? AND request_id = ?"));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(run.owner, run.request_id).Step());
+    if (row) {
+      if (q.Text(1) != run.spec_hash) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("request_id: '", run.request_id, "' was already used for run ", q.Int(0),
+                         " with a different spec; use a new request_id for a new submit"));
+      }
+      *outcome = CreateRunResult::Outcome::kSameRequest;
+      return q.Int(0);
+    }
+  }
+  if (opt.force) return std::nullopt;
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT id FROM runs WHERE spec_hash = ? AND "
+                                               "state IN (1, 2, 3) ORDER BY id DESC LIMIT 1"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run.spec_hash).Step());
+  if (!row) return std::nullopt;
+  *outcome = CreateRunResult::Outcome::kSameSpec;
+  return q.Int(0);
+}
+
+absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now) {
+  int64_t id;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("INSERT INTO runs(spec, spec_hash, owner, label, request_id, "
+                             "code_version, state, created_us) VALUES (?, ?, ?, ?, ?, ?, 1, ?)"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(run.spec, run.spec_hash, run.owner, run.label, run.request_id,
+                                     run.code_version, ToMicros(now))
+                               .Run());
+    id = db_->LastInsertRowId();
+  }
+  {
+    TAPSIM_ASSIGN_OR_RETURN(
+        Stmt q, db_->Prepare("INSERT OR IGNORE INTO run_tags(run_id, tag) VALUES (?, ?)"));
+    for (const std::string& tag : run.tags) {
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(id, tag).Run());
+    }
+  }
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q,
+                            db_->Prepare("INSERT INTO tasks(run_id, task_index, state, taps_total) "
+                                         "VALUES (?, ?, 1, ?)"));
+    for (size_t i = 0; i < run.taps_per_task.size(); ++i) {
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(id, static_cast<int64_t>(i), run.taps_per_task[i]).Run());
+    }
+  }
+  TAPSIM_RETURN_IF_ERROR(AddEvent(id, -1, EventKind::kRunCreated, "state=QUEUED"));
+  return id;
+}
+
+absl::StatusOr<CreateRunResult> SqliteStore::CreateRun(const NewRun& run, const CreateOptions& opt,
+                                                       absl::Time now) {
+  if (run.spec_hash.empty()) return absl::InvalidArgumentError("spec_hash: must not be empty");
+  if (run.taps_per_task.empty()) {
+    return absl::InvalidArgumentError("taps_per_task: a run needs at least one task");
+  }
+  for (size_t i = 0; i < run.taps_per_task.size(); ++i) {
+    if (run.taps_per_task[i] < 1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("taps_per_task[", i, "]: must be >= 1, got ", run.taps_per_task[i]));
+    }
+  }
+  absl::MutexLock lock(&mu_);
+  CreateRunResult result;
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> existing,
+                            FindExisting(run, opt, &result.outcome));
+    if (existing) {
+      result.run_id = *existing;
+      return absl::OkStatus();
+    }
+    result.outcome = CreateRunResult::Outcome::kCreated;
+    TAPSIM_ASSIGN_OR_RETURN(result.run_id, InsertRun(run, now));
+    return absl::OkStatus();
+  });
+  if (!st.ok()) return st;
+  return result;
+}
+
+absl::StatusOr<RunRecord> SqliteStore::GetRun(int64_t run_id) {
+  absl::MutexLock lock(&mu_);
+  return ReadRun(run_id);
+}
+
+absl::StatusOr<RunPage> SqliteStore::ListRuns(const RunFilter& filter, const PageRequest& page) {
+  TAPSIM_ASSIGN_OR_RETURN(int size, internal::PageSize(page.page_size, kMaxRunPageSize));
+  const uint64_t fp = Fingerprint(FilterKey(filter));
+  std::string sql = absl::StrCat(kRunColumns, " WHERE 1 = 1");
+  std::vector<SqlValue> args;
+  auto where = [&](absl::string_view cond, SqlValue v) {
+    absl::StrAppend(&sql, " AND ", cond);
+    args.push_back(std::move(v));
+  };
+  if (filter.state) where("r.state = ?", static_cast<int64_t>(*filter.state));
+  if (filter.label) where("r.label = ?", *filter.label);
+  if (filter.owner) where("r.owner = ?", *filter.owner);
+  if (filter.tag) {
+    where("EXISTS (SELECT 1 FROM run_tags g WHERE g.run_id = r.id AND g.tag = ?)", *filter.tag);
+  }
+  if (filter.created_after) where("r.created_us > ?", ToMicros(*filter.created_after));
+  if (filter.created_before) where("r.created_us < ?", ToMicros(*filter.created_before));
+  if (!page.page_token.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(std::vector<int64_t> t,
+                            internal::ParsePageToken(page.page_token, "runs", 2));
+    if (static_cast<uint64_t>(t[1]) != fp) {
+      return absl::InvalidArgumentError(
+          "page_token: it was issued for a different filter; repeat the filter of the first call");
+    }
+    where("r.id < ?", t[0]);
+  }
+  absl::StrAppend(&sql, " ORDER BY r.id DESC LIMIT ?");
+  args.push_back(static_cast<int64_t>(size) + 1);
+
+  absl::MutexLock lock(&mu_);
+  std::vector<int64_t> ids;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(sql));
+    for (size_t i = 0; i < args.size(); ++i) {
+      const int index = static_cast<int>(i) + 1;
+      if (args[i].is_text) {
+        q.Bind(index, args[i].s);
+      } else {
+        q.Bind(index, args[i].i);
+      }
+    }
+    while (true) {
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+      if (!row) break;
+      ids.push_back(q.Int(0));
+    }
+  }
+  RunPage out;
+  if (ids.size() > static_cast<size_t>(size)) {
+    ids.resize(size);
+    out.next_page_token = internal::MakePageToken("runs", {ids.back(), static_cast<int64_t>(fp)});
+  }
+  for (int64_t id : ids) {
+    TAPSIM_ASSIGN_OR_RETURN(RunRecord r, ReadRun(id));
+    out.runs.push_back(std::move(r));
+  }
+  return out;
+}
+
+absl::Status SqliteStore::CancelRun(int64_t run_id, absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT state FROM runs WHERE id = ?"));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
+    if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
+    const RunState state = static_cast<RunState>(q.Int(0));
+    if (IsFinished(state)) {
+      return absl::FailedPreconditionError(absl::StrCat("run ", run_id, " has already finished (",
+                                                        RunStateName(state),
+                                                        "); there is nothing to cancel"));
+    }
+    return StopRun(run_id, RunState::kCancelled, now, "");
+  });
+}
+
+absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
+  absl::MutexLock lock(&mu_);
+  return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    bool started;
+    {
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
+                              db_->Prepare("SELECT state, started_us FROM runs WHERE id = ?"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
+      if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
+      const RunState state = static_cast<RunState>(q.Int(0));
+      if (state != RunState::kFailed && state != RunState::kCancelled) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("run ", run_id, " is ", RunStateName(state),
+                         "; only a FAILED or CANCELLED run can be retried"));
+      }
+      started = !q.IsNull(1);
+    }
+    {
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
+                              db_->Prepare("UPDATE tasks SET state = 1, failures = 0, error = '', "
+                                           "cancel_requested = 0, taps_done = checkpoint_taps_done "
+                                           "WHERE run_id = ? AND state IN (4, 5)"));
+      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+    }
+    {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q,
+          db_->Prepare("UPDATE tasks SET cancel_requested = 0 WHERE run_id = ? AND state = 2"));
+      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+    }
+    return SetRunState(run_id, started ? RunState::kRunning : RunState::kQueued, now, "");
+  });
+}
+
+absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
+  absl::MutexLock lock(&mu_);
+  TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q, db_->Prepare("SELECT t.task_index, t.state, t.attempt, t.failures, t.lease_owner, "
+                           "t.lease_expires_us, t.last_heartbeat_us, t.cancel_requested, "
+                           "COALESCE(LENGTH(c.blob), 0), t.checkpoint_taps_done, t.taps_done, "
+                           "t.taps_total, t.error FROM tasks t LEFT JOIN checkpoints c "
+                           "ON c.run_id = t.run_id AND c.task_index = t.task_index "
+                           "WHERE t.run_id = ? ORDER BY t.task_index"));
+  q.Bind(1, run_id);
+  std::vector<TaskRecord> out;
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+    if (!row) break;
+    TaskRecord t;
+    t.run_id = run_id;
+    t.task_index = static_cast<int>(q.Int(0));
+    t.state = static_cast<TaskState>(q.Int(1));
+    t.attempt = q.Int(2);
+    t.failures = static_cast<int>(q.Int(3));
+    t.lease_owner = q.Text(4);
+    if (!q.IsNull(5)) t.lease_expires = FromMicros(q.Int(5));
+    if (!q.IsNull(6)) t.last_heartbeat = FromMicros(q.Int(6));
+    t.cancel_requested = q.Int(7) != 0;
+    t.checkpoint_bytes = q.Int(8);
+    t.checkpoint_taps_done = q.Int(9);
+    t.taps_done = q.Int(10);
+    t.taps_total = q.Int(11);
+    t.error = q.Text(12);
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+absl::Status SqliteStore::CheckWritable() {
+  absl::MutexLock lock(&mu_);
+  internal::Transaction txn(db_.get());
+  return txn.Begin();  // rolled back on return
+}
+
+}  // namespace tapsim::store
