@@ -92,7 +92,6 @@ class Kernel {
     const double qx = p.x() + dx, qy = p.y() + dy, qz = p.z() + dz;
     if (qz < r) return false;  // floor
     if (walls_ && (qx < r || qx > width_ - r)) return false;
-    if (Drift2(i, qx, qy, qz) > 0.25 * kSkin * kSkin) Rebuild();
     // A caged particle is blocked by the same one or two neighbours, move
     // after move: try them before the rest of its list.
     int* blockers = &blocker_[2 * i];
@@ -101,6 +100,9 @@ class Kernel {
       std::swap(blockers[0], blockers[1]);
       return false;
     }
+    // The blocker tests above are exact on their own; the list needs every
+    // particle within half a skin of where the lists were built.
+    if (Drift2(i, qx, qy, qz) > 0.25 * kSkin * kSkin) Rebuild();
     for (int k = start_[i]; k < start_[i + 1]; ++k) {
       const int j = list_[k];
       if (j == blockers[0] || j == blockers[1] || !Blocks(j, qx, qy, qz, r)) continue;
