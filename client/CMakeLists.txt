@@ -6,7 +6,7 @@ tapsim_cc_library(NAME tapsim_client
     output/plot.cc
     output/progress.cc
     output/results_format.cc
-  DEPS tapsim_sim tapsim_util absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
+  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.
 add_executable(tapsim main.cc cli.cc)

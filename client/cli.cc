@@ -83,6 +83,11 @@ void AddSpecOptions(CLI::App& app, SpecFlags& f) {
                  "annealing: one bed walks the intensity list in order")
       ->type_name("NAME")
       ->group(g);
+  app.add_option("--spec", f.spec_file,
+                 "a whole spec as protobuf JSON (tapsim.v1.SweepSpec), instead of a preset;\n"
+                 "the other spec options override its fields")
+      ->type_name("FILE.json")
+      ->group(g);
   app.add_option("--param", f.params, ParamHelp())->type_name("NAME=VALUE")->group(g);
 }
 

@@ -1,8 +1,10 @@
 #include "client/spec_options.h"
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "absl/strings/match.h"
@@ -10,6 +12,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "server/proto_convert.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
 #include "util/format.h"
@@ -167,6 +170,18 @@ sim::SweepSpec DefaultSpec() {
   return s;
 }
 
+absl::StatusOr<sim::SweepSpec> ReadSpecFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Bad("spec", absl::StrCat("cannot read ", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  auto proto = server::SpecFromJson(text.str());
+  if (!proto.ok()) return Bad("spec", absl::StrCat(path, ": ", proto.status().message()));
+  auto spec = server::FromProto(*proto);
+  if (!spec.ok()) return Bad("spec", absl::StrCat(path, ": ", spec.status().message()));
+  return *spec;
+}
+
 }  // namespace
 
 absl::StatusOr<std::vector<double>> ParseList(absl::string_view text, absl::string_view option) {
@@ -196,10 +211,16 @@ absl::StatusOr<std::vector<double>> ParseList(absl::string_view text, absl::stri
 
 absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& f) {
   sim::SweepSpec spec = DefaultSpec();
+  if (!f.preset.empty() && !f.spec_file.empty()) {
+    return Bad("spec", "give either --spec or --preset, not both");
+  }
   if (!f.preset.empty()) {
     auto preset = sim::Preset(f.preset);
     if (!preset.ok()) return AsOptionError(preset.status());
     spec = *preset;
+  }
+  if (!f.spec_file.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(spec, ReadSpecFile(f.spec_file));
   }
   absl::Status st = ApplyScalars(f, spec);
   if (st.ok()) st = ApplyIntensities(f, spec);

@@ -21,10 +21,14 @@ struct SpecFlags {
   std::string eps, expansion, gamma;
   std::string equilibrate, average, every, seed, protocol;
   std::vector<std::string> params;  // NAME=VALUE
+  std::string spec_file;            // a whole spec as protobuf JSON
 };
 
-// Builds and validates the spec: preset first (if any), then every option
-// given overrides it. Without a preset, model C in 2D is the default.
+// Builds and validates the spec: a preset or a spec file first (if any; not
+// both), then every option given overrides it. Without either, model C in 2D
+// is the default. A spec file is a complete tapsim.v1.SweepSpec in protobuf's
+// JSON mapping (fields as in proto/tapsim/v1/sweep.proto, every one given);
+// it is read here, and its errors name the file and the field.
 // Errors are INVALID_ARGUMENT and start with the option's name ("--particles: ...").
 absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& flags);
 

@@ -1,7 +1,11 @@
 #include "client/spec_options.h"
 
+#include <fstream>
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "server/proto_convert.h"
+#include "sim/sweep/presets.h"
 
 namespace tapsim::client {
 namespace {
@@ -88,6 +92,50 @@ TEST(BuildSpecTest, BadInputNamesTheOption) {
     EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_THAT(std::string(spec.status().message()), HasSubstr(c.want));
   }
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(BuildSpecTest, SpecFileThenOverrides) {
+  sim::SweepSpec base = *sim::Preset("paper-C3");
+  base.particles = 50;
+  base.seed = 99;
+  SpecFlags f;
+  f.spec_file = WriteFile("spec.json", server::SpecToJson(server::ToProto(base)));
+  f.average = "10";
+  auto spec = BuildSpec(f);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->container.dim, 3);
+  EXPECT_EQ(spec->particles, 50);
+  EXPECT_EQ(spec->seed, 99u);
+  EXPECT_EQ(spec->average, 10);
+  EXPECT_EQ(spec->intensities, base.intensities);
+}
+
+TEST(BuildSpecTest, BadSpecFilesNameTheFileAndTheField) {
+  SpecFlags missing;
+  missing.spec_file = ::testing::TempDir() + "/no-such-spec.json";
+  EXPECT_THAT(std::string(BuildSpec(missing).status().message()), HasSubstr("--spec: cannot read"));
+
+  SpecFlags malformed;
+  malformed.spec_file = WriteFile("bad.json", "{\"particles\": ");
+  EXPECT_THAT(std::string(BuildSpec(malformed).status().message()), HasSubstr("--spec: "));
+  EXPECT_THAT(std::string(BuildSpec(malformed).status().message()), HasSubstr("bad.json"));
+
+  sim::SweepSpec zero = *sim::Preset("paper-C2");
+  zero.particles = 0;
+  SpecFlags invalid;
+  invalid.spec_file = WriteFile("zero.json", server::SpecToJson(server::ToProto(zero)));
+  EXPECT_THAT(std::string(BuildSpec(invalid).status().message()),
+              HasSubstr("zero.json: particles: must be between 1"));
+
+  SpecFlags both = invalid;
+  both.preset = "paper-C2";
+  EXPECT_THAT(std::string(BuildSpec(both).status().message()), HasSubstr("not both"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The real `tapsim` binary, as a user's script runs it.
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,24 @@ TEST(CliTest, TableJsonAndPlotFiles) {
   const ProcessResult s = Tapsim(Tiny({"-q", "--plot", svg}));
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_THAT(testing::ReadFileOrEmpty(svg), HasSubstr("<svg"));
+}
+
+// A spec file (protobuf JSON) gives the same run as the same spec in flags.
+TEST(CliTest, SpecFileRunsLikeTheFlags) {
+  const std::string dir = testing::MakeTempDir("spec");
+  const std::string path = dir + "/tiny.json";
+  std::ofstream(path) << R"({"model": "C", "dim": 2, "particles": 40, "width": 5, "depth": 0,
+      "boundary": "WALLS", "intensityKind": "EPSILON", "intensities": [0.5, 2],
+      "equilibrate": 1, "average": 3, "every": 1, "seed": "3", "protocol": "INDEPENDENT"})";
+  const ProcessResult from_file = Tapsim({"run", "--spec", path, "--format", "csv", "-q"});
+  const ProcessResult from_flags = Tapsim(Tiny({"--format", "csv", "-q"}));
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  EXPECT_EQ(from_file.out, from_flags.out);
+  std::ofstream(dir + "/bad.json") << R"({"model": "C", "particles": "many"})";
+  const ProcessResult bad = Tapsim({"run", "--spec", dir + "/bad.json", "-q"});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--spec: "));
+  EXPECT_THAT(bad.err, HasSubstr("particles"));
 }
 
 TEST(CliTest, UnavailableModelFailsWithExitOne) {
