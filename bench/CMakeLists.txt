@@ -6,3 +6,7 @@ tapsim_apply_flags(tapsim_bench_model_c)
 add_executable(tapsim_bench_rng rng_bench.cc)
 target_link_libraries(tapsim_bench_rng PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_rng)
+
+add_executable(tapsim_bench_store store_bench.cc)
+target_link_libraries(tapsim_bench_store PRIVATE tapsim_store benchmark::benchmark benchmark::benchmark_main)
+tapsim_apply_flags(tapsim_bench_store)
