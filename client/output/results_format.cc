@@ -169,6 +169,7 @@ Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSum
       c.dim == 2 ? ShortestDouble(c.width)
                  : absl::StrCat(ShortestDouble(c.width), " x ", ShortestDouble(c.depth)),
       ", ", sim::BoundaryName(c.boundary),
+      spec.protocol == sim::Protocol::kAnnealing ? ", annealing" : "",
       spec.preset.empty() ? "" : absl::StrCat(" (from ", spec.preset, ")"));
   fig.x_label = "tap intensity epsilon = sqrt(A - 1)";
   PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
