@@ -3,7 +3,7 @@
 # walks epsilon down from 3 to 0.1, each point starting from the last one's
 # final state (the paper's reversible branch). Same bed and taps as
 # model-c-disks.sh: 300 disks, W = 12.39 d, hard walls, 20 + 100 taps per
-# point. One task, so one core: about 20 minutes.
+# point. One task, so one core: about 10 minutes.
 #
 # Usage: reproduce/model-c-disks-annealing.sh [more 'tapsim run' options]
 # Writes reproduce/out/model-c-disks-annealing.csv and .png, and checks the shape.
