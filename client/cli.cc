@@ -40,7 +40,8 @@ void AddSpecOptions(CLI::App& app, SpecFlags& f) {
       ->type_name("A|B|C|D")
       ->group(g);
   app.add_option("--dim", f.dim, "2 (disks, default) or 3 (spheres)")->type_name("2|3")->group(g);
-  app.add_option("--particles,-N", f.particles, "number of particles, 1 to 1000000 (default 300)")
+  app.add_option("--particles,-N", f.particles,
+                 absl::StrCat("number of particles, 1 to ", sim::kMaxParticles, " (default 300)"))
       ->type_name("N")
       ->group(g);
   app.add_option("--width", f.width, "container width W in d, at least 1 (default 12.39)")

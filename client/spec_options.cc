@@ -32,11 +32,11 @@ absl::Status Bad(absl::string_view option, absl::string_view what) {
 std::string Allowed(absl::string_view option) {
   static const auto* const kAllowed = new std::map<std::string, std::string, std::less<>>{
       {"dim", "2 or 3"},
-      {"particles", "an integer from 1 to 1000000"},
+      {"particles", absl::StrCat("an integer from 1 to ", sim::kMaxParticles)},
       {"width", "a number >= 1"},
       {"depth", "a number >= 1"},
-      {"equilibrate", "an integer >= 0"},
-      {"average", "an integer >= 1"},
+      {"equilibrate", absl::StrCat("an integer from 0 to ", sim::kMaxTaps)},
+      {"average", absl::StrCat("an integer from 1 to ", sim::kMaxTaps)},
       {"every", "an integer from 1 to --average"},
       {"eps", "numbers > 0"},
       {"expansion", "numbers > 1"},

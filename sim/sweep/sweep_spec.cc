@@ -11,8 +11,6 @@
 namespace tapsim::sim {
 namespace {
 
-constexpr int kMaxParticles = 1000000;
-constexpr int kMaxTaps = 100000000;
 constexpr double kMaxExpansion = 1e4;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

@@ -16,6 +16,10 @@
 
 namespace tapsim::sim {
 
+// Limits Validate() enforces (and the CLI's messages quote).
+inline constexpr int kMaxParticles = 1000000;
+inline constexpr int kMaxTaps = 100000000;  // equilibrate and average, each
+
 enum class ModelKind { kA, kB, kC, kD };
 // How the intensities of a spec are given: epsilon = sqrt(A - 1), the
 // expansion factor A itself (models A-C), or Gamma = z0 omega^2 / g (model D).
