@@ -311,6 +311,9 @@ tapsim::v1::PointSummary ToProto(const sim::PointSummary& summary) {
   *proto.mutable_in_arches() = ToProto(summary.in_arches);
   proto.set_samples(summary.samples);
   proto.set_capped_taps(summary.capped_taps);
+  for (const auto& [size, count] : summary.arch_sizes) {
+    (*proto.mutable_arch_size_distribution())[size] = count;
+  }
   return proto;
 }
 
@@ -327,6 +330,7 @@ sim::PointSummary FromProto(const tapsim::v1::PointSummary& proto) {
   summary.in_arches = FromProto(proto.in_arches());
   summary.samples = proto.samples();
   summary.capped_taps = proto.capped_taps();
+  for (const auto& [size, count] : proto.arch_size_distribution()) summary.arch_sizes[size] = count;
   return summary;
 }
 

@@ -52,9 +52,6 @@ tapsim::v1::Estimate ToProto(const sim::Estimate& estimate);
 sim::Estimate FromProto(const tapsim::v1::Estimate& proto);
 tapsim::v1::Sample ToProto(const sim::Sample& sample);
 sim::Sample FromProto(const tapsim::v1::Sample& proto);
-// The domain summary has no arch size distribution: ToProto leaves
-// arch_size_distribution empty (the caller fills it if it has one) and
-// FromProto drops it.
 tapsim::v1::PointSummary ToProto(const sim::PointSummary& summary);
 sim::PointSummary FromProto(const tapsim::v1::PointSummary& proto);
 

@@ -356,8 +356,10 @@ TEST(ProtoConvertTest, PointSummaryRoundTrip) {
   s.in_arches = {14.875, 1.5, 900};
   s.samples = 900;
   s.capped_taps = 1;
+  s.arch_sizes = {{2, 1500}, {3, 620}, {7, 3}};
   const pb::PointSummary proto = ToProto(s);
-  EXPECT_TRUE(proto.arch_size_distribution().empty());
+  EXPECT_EQ(proto.arch_size_distribution().size(), 3u);
+  EXPECT_EQ(proto.arch_size_distribution().at(3), 620);
   const sim::PointSummary back = FromProto(proto);
   EXPECT_EQ(back.point, s.point);
   for (auto [a, b] : {std::pair{back.epsilon, s.epsilon},
@@ -374,6 +376,7 @@ TEST(ProtoConvertTest, PointSummaryRoundTrip) {
   EXPECT_TRUE(std::isnan(back.gamma));
   EXPECT_EQ(back.samples, s.samples);
   EXPECT_EQ(back.capped_taps, s.capped_taps);
+  EXPECT_EQ(back.arch_sizes, s.arch_sizes);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 # with SQL (SQLite, sqlite3 C API).
 tapsim_cc_library(NAME tapsim_store
   SRCS
+    arch_sizes_column.cc
     page_token.cc
     records.cc
     schema.cc
@@ -10,6 +11,7 @@ tapsim_cc_library(NAME tapsim_store
     sqlite_results.cc
     sqlite_store.cc
   HDRS
+    arch_sizes_column.h
     page_token.h
     records.h
     run_store.h

@@ -30,6 +30,7 @@ inline bool IsFinished(RunState s) {
 struct NewRun {
   std::string spec;       // canonical serialization, stored verbatim
   std::string spec_hash;  // canonical hash of `spec` (model version included)
+  std::string model;      // "A".."D", for filtering
   std::string owner;
   std::string label;
   std::vector<std::string> tags;
@@ -57,6 +58,7 @@ struct CreateRunResult {
 struct RunRecord {
   int64_t id = 0;
   std::string spec, spec_hash;
+  std::string model;
   std::string owner, label;
   std::vector<std::string> tags;  // sorted
   std::string request_id;
@@ -150,7 +152,7 @@ struct Event {
 // All set fields must match (AND). Times are exclusive bounds.
 struct RunFilter {
   std::optional<RunState> state;
-  std::optional<std::string> label, tag, owner;
+  std::optional<std::string> model, label, tag, owner;
   std::optional<absl::Time> created_after, created_before;
 };
 

@@ -122,6 +122,11 @@ class RunStore {
   // --- Results and events -------------------------------------------------
 
   virtual absl::StatusOr<SamplePage> GetSamples(int64_t run_id, const PageRequest& page) = 0;
+  // Up to `limit` samples of one point with tap > after_tap, by tap: what a
+  // watcher that has seen taps up to after_tap has not (a point's samples
+  // arrive in tap order).
+  virtual absl::StatusOr<std::vector<sim::Sample>> SamplesAfter(int64_t run_id, int point,
+                                                                int64_t after_tap, int limit) = 0;
   virtual absl::StatusOr<std::vector<sim::PointSummary>> GetSummaries(int64_t run_id) = 0;
   // Up to `limit` events of the run (run_id 0: of every run) with seq >
   // after_seq, oldest first.

@@ -113,8 +113,17 @@ CREATE TABLE events (
 CREATE INDEX events_by_run ON events(run_id, seq);
 )sql";
 
+// The model of a run, for filtering (runs made before it read as ''), and the
+// arch size distribution n(s) of a point as "s:n s:n ..." (sizes ascending).
+constexpr char kSchemaV2[] = R"sql(
+ALTER TABLE runs ADD COLUMN model TEXT NOT NULL DEFAULT '';
+CREATE INDEX runs_by_model ON runs(model, id);
+ALTER TABLE summaries ADD COLUMN arch_sizes TEXT NOT NULL DEFAULT '';
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
+    {2, "runs.model, summaries.arch_sizes", kSchemaV2},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

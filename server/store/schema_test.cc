@@ -45,25 +45,31 @@ std::string QueryOne(const std::string& path, const std::string& sql) {
   return out;
 }
 
-std::vector<Migration> WithSecond(const char* sql) {
+// The newest schema version this build knows, and the one a test adds on top.
+const int kLatest = static_cast<int>(internal::Migrations().size());
+const int kNext = kLatest + 1;
+const std::string kLatestText = std::to_string(kLatest);
+const std::string kNextText = std::to_string(kNext);
+
+std::vector<Migration> WithNext(const char* sql) {
   std::vector<Migration> m(internal::Migrations().begin(), internal::Migrations().end());
-  m.push_back(Migration{2, "runs.priority", sql});
+  m.push_back(Migration{kNext, "runs.priority", sql});
   return m;
 }
 
 TEST(SchemaTest, NewFileIsMigratedInWalModeWithForeignKeys) {
   TempDbPath db;
   auto store = ValueOrDie(SqliteStore::Open(db.path()));
-  EXPECT_EQ(store->schema_version(), 1);
+  EXPECT_EQ(store->schema_version(), kLatest);
   EXPECT_EQ(QueryOne(db.path(), "PRAGMA journal_mode"), "wal");
-  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), kLatestText);
   EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 1"),
             internal::Migrations()[0].description);
 }
 
 TEST(SchemaTest, MemoryDatabaseWorks) {
   auto store = ValueOrDie(SqliteStore::Open(":memory:"));
-  EXPECT_EQ(store->schema_version(), 1);
+  EXPECT_EQ(store->schema_version(), kLatest);
 }
 
 TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
@@ -81,8 +87,8 @@ TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
   }
   // Migration 1 creates tables without IF NOT EXISTS: re-running it would fail.
   auto store = ValueOrDie(SqliteStore::Open(db.path()));
-  EXPECT_EQ(store->schema_version(), 1);
-  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "1");
+  EXPECT_EQ(store->schema_version(), kLatest);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), kLatestText);
   EXPECT_EQ(QueryOne(db.path(), "SELECT applied_at FROM schema_migrations"), applied_at);
   RunRecord r = ValueOrDie(store->GetRun(id));
   EXPECT_EQ(r.state, RunState::kRunning);
@@ -120,35 +126,56 @@ TEST(SchemaTest, LaterMigrationIsAppliedOnceOnTopOfExistingData) {
     id = ValueOrDie(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch())).run_id;
   }
   const std::vector<Migration> v2 =
-      WithSecond("ALTER TABLE runs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;");
+      WithNext("ALTER TABLE runs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;");
   {
     auto store = ValueOrDie(SqliteStore::OpenWithMigrations(db.path(), {}, v2));
-    EXPECT_EQ(store->schema_version(), 2);
+    EXPECT_EQ(store->schema_version(), kNext);
     EXPECT_EQ(ValueOrDie(store->GetRun(id)).spec_hash, "h");
   }
   EXPECT_EQ(QueryOne(db.path(), "SELECT priority FROM runs"), "0");
   // Again: ALTER TABLE would fail on the second run, so success means skipped.
   auto store = ValueOrDie(SqliteStore::OpenWithMigrations(db.path(), {}, v2));
-  EXPECT_EQ(store->schema_version(), 2);
-  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), "2");
+  EXPECT_EQ(store->schema_version(), kNext);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM schema_migrations"), kNextText);
   store.reset();
-  // A build that knows only migration 1 now refuses the file.
+  // A build that knows only the migrations before it now refuses the file.
   EXPECT_THAT(SqliteStore::Open(db.path()).status(),
-              StatusIsWithMessage(absl::StatusCode::kFailedPrecondition, "version 2 is newer"));
+              StatusIsWithMessage(absl::StatusCode::kFailedPrecondition,
+                                  "version " + kNextText + " is newer"));
+}
+
+TEST(SchemaTest, VersionOneFileUpgradesKeepingItsRuns) {
+  TempDbPath db;
+  {
+    auto v1 = ValueOrDie(
+        SqliteStore::OpenWithMigrations(db.path(), {}, internal::Migrations().subspan(0, 1)));
+    EXPECT_EQ(v1->schema_version(), 1);
+  }
+  // A run as a version-1 server wrote it (no model column then).
+  EXPECT_EQ(QueryOne(db.path(),
+                     "INSERT INTO runs(spec, spec_hash, owner, label, request_id, code_version, "
+                     "state, created_us) VALUES ('{}', 'old', 'bob', '', '', '0.1.0', 1, 0)"),
+            "<none>");
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), kLatest);
+  RunRecord r = ValueOrDie(store->GetRun(1));
+  EXPECT_EQ(r.spec_hash, "old");
+  EXPECT_EQ(r.owner, "bob");
+  EXPECT_EQ(r.model, "");
 }
 
 TEST(SchemaTest, FailedMigrationRollsBackWhole) {
   TempDbPath db;
   { ValueOrDie(SqliteStore::Open(db.path())); }
   const std::vector<Migration> bad =
-      WithSecond("CREATE TABLE half_done (a INTEGER); INSERT INTO no_such_table VALUES (1);");
+      WithNext("CREATE TABLE half_done (a INTEGER); INSERT INTO no_such_table VALUES (1);");
   absl::Status st = SqliteStore::OpenWithMigrations(db.path(), {}, bad).status();
   EXPECT_FALSE(st.ok());
-  EXPECT_NE(st.message().find("schema migration 2"), std::string::npos) << st;
-  EXPECT_EQ(QueryOne(db.path(), "SELECT MAX(version) FROM schema_migrations"), "1");
+  EXPECT_NE(st.message().find("schema migration " + kNextText), std::string::npos) << st;
+  EXPECT_EQ(QueryOne(db.path(), "SELECT MAX(version) FROM schema_migrations"), kLatestText);
   EXPECT_EQ(QueryOne(db.path(), "SELECT name FROM sqlite_master WHERE name = 'half_done'"),
             "<none>");
-  EXPECT_EQ(ValueOrDie(SqliteStore::Open(db.path()))->schema_version(), 1);
+  EXPECT_EQ(ValueOrDie(SqliteStore::Open(db.path()))->schema_version(), kLatest);
 }
 
 TEST(SchemaTest, LockedDatabaseIsUnavailableThenRecovers) {
@@ -174,8 +201,8 @@ TEST(SchemaTest, LockedDatabaseIsUnavailableThenRecovers) {
 }
 
 TEST(SchemaTest, MisnumberedMigrationsAreRefused) {
-  std::vector<Migration> gap = WithSecond("SELECT 1;");
-  gap[1].version = 3;
+  std::vector<Migration> gap = WithNext("SELECT 1;");
+  gap.back().version = kNext + 1;
   EXPECT_THAT(SqliteStore::OpenWithMigrations(":memory:", {}, gap).status(),
               StatusIsWithMessage(absl::StatusCode::kFailedPrecondition, "numbered"));
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "server/store/arch_sizes_column.h"
 #include "server/store/sqlite_store.h"
 
 namespace tapsim::store {
@@ -113,8 +114,8 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
                    "epsilon_err, epsilon_n, expansion, gamma, phi_mean, phi_err, phi_n, "
                    "phi_half_mean, phi_half_err, phi_half_n, arches_mean, arches_err, arches_n, "
                    "mean_arch_size_mean, mean_arch_size_err, mean_arch_size_n, in_arches_mean, "
-                   "in_arches_err, in_arches_n, samples, capped_taps) VALUES (?, ?, ?, ?, ?, ?, "
-                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
+                   "in_arches_err, in_arches_n, samples, capped_taps, arch_sizes) VALUES (?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
   q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
   int i = 4;
   auto bind = [&](auto v) { q.Bind(i++, v); };
@@ -133,6 +134,7 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
   estimate(s.in_arches);
   bind(s.samples);
   bind(s.capped_taps);
+  bind(internal::FormatArchSizes(s.arch_sizes));
   TAPSIM_RETURN_IF_ERROR(q.Run());
   return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary,
                   absl::StrCat("point=", s.point));

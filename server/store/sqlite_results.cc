@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "server/store/arch_sizes_column.h"
 #include "server/store/page_token.h"
 #include "server/store/sqlite_store.h"
 
@@ -14,6 +15,28 @@ namespace {
 using internal::Stmt;
 
 constexpr int kMaxEventsPerRead = 10000;
+
+constexpr char kSampleColumns[] =
+    "SELECT point, tap, epsilon, expansion, phi, phi_half, bed_height, cm_height, arches, "
+    "mean_arch_size, in_arches, deposition_sweeps, capped FROM samples ";
+
+sim::Sample SampleFromRow(const Stmt& q) {
+  sim::Sample s;
+  s.point = static_cast<int>(q.Int(0));
+  s.tap = q.Int(1);
+  s.epsilon = q.Double(2);
+  s.expansion = q.Double(3);
+  s.phi = q.Double(4);
+  s.phi_half = q.Double(5);
+  s.bed_height = q.Double(6);
+  s.cm_height = q.Double(7);
+  s.arches = q.Double(8);
+  s.mean_arch_size = q.Double(9);
+  s.in_arches = q.Double(10);
+  s.deposition_sweeps = q.Int(11);
+  s.capped = q.Int(12) != 0;
+  return s;
+}
 
 }  // namespace
 
@@ -32,10 +55,9 @@ absl::StatusOr<SamplePage> SqliteStore::GetSamples(int64_t run_id, const PageReq
   absl::MutexLock lock(&mu_);
   TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("SELECT point, tap, epsilon, expansion, phi, phi_half, bed_height, "
-                           "cm_height, arches, mean_arch_size, in_arches, deposition_sweeps, "
-                           "capped FROM samples WHERE run_id = ? AND (point, tap) > (?, ?) "
-                           "ORDER BY point, tap LIMIT ?"));
+      Stmt q, db_->Prepare(absl::StrCat(kSampleColumns,
+                                        "WHERE run_id = ? AND (point, tap) > (?, ?) "
+                                        "ORDER BY point, tap LIMIT ?")));
   q.BindAll(run_id, after_point, after_tap, static_cast<int64_t>(size) + 1);
   SamplePage out;
   while (true) {
@@ -46,21 +68,29 @@ absl::StatusOr<SamplePage> SqliteStore::GetSamples(int64_t run_id, const PageReq
       out.next_page_token = internal::MakePageToken("samples", {run_id, last.point, last.tap});
       break;
     }
-    sim::Sample s;
-    s.point = static_cast<int>(q.Int(0));
-    s.tap = q.Int(1);
-    s.epsilon = q.Double(2);
-    s.expansion = q.Double(3);
-    s.phi = q.Double(4);
-    s.phi_half = q.Double(5);
-    s.bed_height = q.Double(6);
-    s.cm_height = q.Double(7);
-    s.arches = q.Double(8);
-    s.mean_arch_size = q.Double(9);
-    s.in_arches = q.Double(10);
-    s.deposition_sweeps = q.Int(11);
-    s.capped = q.Int(12) != 0;
-    out.samples.push_back(s);
+    out.samples.push_back(SampleFromRow(q));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<sim::Sample>> SqliteStore::SamplesAfter(int64_t run_id, int point,
+                                                                    int64_t after_tap,
+                                                                    int limit) {
+  if (limit < 1)
+    return absl::InvalidArgumentError(absl::StrCat("limit: must be >= 1, got ", limit));
+  limit = std::min(limit, kMaxSamplePageSize);
+  absl::MutexLock lock(&mu_);
+  TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt q, db_->Prepare(absl::StrCat(kSampleColumns,
+                                        "WHERE run_id = ? AND point = ? AND tap > ? "
+                                        "ORDER BY tap LIMIT ?")));
+  q.BindAll(run_id, static_cast<int64_t>(point), after_tap, static_cast<int64_t>(limit));
+  std::vector<sim::Sample> out;
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+    if (!row) break;
+    out.push_back(SampleFromRow(q));
   }
   return out;
 }
@@ -73,8 +103,8 @@ absl::StatusOr<std::vector<sim::PointSummary>> SqliteStore::GetSummaries(int64_t
                            "phi_mean, phi_err, phi_n, phi_half_mean, phi_half_err, phi_half_n, "
                            "arches_mean, arches_err, arches_n, mean_arch_size_mean, "
                            "mean_arch_size_err, mean_arch_size_n, in_arches_mean, in_arches_err, "
-                           "in_arches_n, samples, capped_taps FROM summaries WHERE run_id = ? "
-                           "ORDER BY point"));
+                           "in_arches_n, samples, capped_taps, arch_sizes FROM summaries WHERE "
+                           "run_id = ? ORDER BY point"));
   q.Bind(1, run_id);
   std::vector<sim::PointSummary> out;
   auto estimate = [&q](int col) {
@@ -95,6 +125,7 @@ absl::StatusOr<std::vector<sim::PointSummary>> SqliteStore::GetSummaries(int64_t
     s.in_arches = estimate(18);
     s.samples = static_cast<int>(q.Int(21));
     s.capped_taps = static_cast<int>(q.Int(22));
+    TAPSIM_ASSIGN_OR_RETURN(s.arch_sizes, internal::ParseArchSizes(q.Text(23)));
     out.push_back(s);
   }
   return out;

@@ -26,7 +26,8 @@ constexpr char kRunColumns[] = R"sql(
          (SELECT COALESCE(SUM(taps_total), 0) FROM tasks t WHERE t.run_id = r.id),
          (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id),
          (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = 3),
-         (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id)
+         (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id),
+         r.model
   FROM runs r)sql";
 
 RunRecord RunFromRow(const Stmt& q) {
@@ -48,6 +49,7 @@ RunRecord RunFromRow(const Stmt& q) {
   r.tasks_total = static_cast<int>(q.Int(14));
   r.tasks_succeeded = static_cast<int>(q.Int(15));
   r.last_event_seq = q.Int(16);
+  r.model = q.Text(17);
   return r;
 }
 
@@ -64,8 +66,10 @@ std::string FilterKey(const RunFilter& f) {
   auto time = [](const std::optional<absl::Time>& t) {
     return t ? absl::StrCat(ToMicros(*t)) : std::string("-");
   };
+  // A filter without a model keys as before version 2, so old page tokens stay valid.
   return absl::StrCat(f.state ? static_cast<int>(*f.state) : 0, "|", opt(f.label), "|", opt(f.tag),
-                      "|", opt(f.owner), "|", time(f.created_after), "|", time(f.created_before));
+                      "|", opt(f.owner), "|", time(f.created_after), "|", time(f.created_before),
+                      f.model ? "|model" + opt(f.model) : std::string());
 }
 
 // A value bound to a dynamically built query.
@@ -245,9 +249,10 @@ absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now
   {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("INSERT INTO runs(spec, spec_hash, owner, label, request_id, "
-                             "code_version, state, created_us) VALUES (?, ?, ?, ?, ?, ?, 1, ?)"));
+                             "code_version, state, created_us, model) VALUES (?, ?, ?, ?, ?, ?, 1, "
+                             "?, ?)"));
     TAPSIM_RETURN_IF_ERROR(q.BindAll(run.spec, run.spec_hash, run.owner, run.label, run.request_id,
-                                     run.code_version, ToMicros(now))
+                                     run.code_version, ToMicros(now), run.model)
                                .Run());
     id = db_->LastInsertRowId();
   }
@@ -314,6 +319,7 @@ absl::StatusOr<RunPage> SqliteStore::ListRuns(const RunFilter& filter, const Pag
     args.push_back(std::move(v));
   };
   if (filter.state) where("r.state = ?", static_cast<int64_t>(*filter.state));
+  if (filter.model) where("r.model = ?", *filter.model);
   if (filter.label) where("r.label = ?", *filter.label);
   if (filter.owner) where("r.owner = ?", *filter.owner);
   if (filter.tag) {

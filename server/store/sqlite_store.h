@@ -98,6 +98,9 @@ class SqliteStore final : public RunStore {
 
   absl::StatusOr<SamplePage> GetSamples(int64_t run_id, const PageRequest& page) override
       ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<std::vector<sim::Sample>> SamplesAfter(int64_t run_id, int point,
+                                                        int64_t after_tap, int limit) override
+      ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<sim::PointSummary>> GetSummaries(int64_t run_id) override
       ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<Event>> EventsAfter(int64_t run_id, int64_t after_seq,

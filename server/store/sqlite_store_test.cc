@@ -306,6 +306,7 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   s.in_arches = {40, 1, 100};
   s.samples = 100;
   s.capped_taps = 2;
+  s.arch_sizes = {{2, 640}, {3, 410}, {11, 1}};
   TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
   s.phi.mean = 0.82;
   TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
@@ -323,6 +324,35 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   EXPECT_TRUE(std::isnan(out[0].gamma));
   EXPECT_EQ(out[0].samples, 100);
   EXPECT_EQ(out[0].capped_taps, 2);
+  EXPECT_EQ(out[0].arch_sizes, s.arch_sizes);
+}
+
+TEST_F(SqliteStoreTest, ListFiltersByModel) {
+  NewRun b = MakeRun("hb");
+  b.model = "B";
+  const int64_t c_run = Create(MakeRun("hc"));
+  const int64_t b_run = Create(b);
+  RunFilter f;
+  f.model = "B";
+  EXPECT_THAT(Ids(ValueOrDie(store_->ListRuns(f, {}))), ElementsAre(b_run));
+  f.model = "C";
+  EXPECT_THAT(Ids(ValueOrDie(store_->ListRuns(f, {}))), ElementsAre(c_run));
+  EXPECT_EQ(ValueOrDie(store_->GetRun(b_run)).model, "B");
+}
+
+TEST_F(SqliteStoreTest, SamplesAfterReturnsOnlyThePointsNewerTaps) {
+  const int64_t id = Create(MakeRun("h", 1));
+  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(0, 1, 10)));
+  TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(1, 1, 5)));
+  std::vector<sim::Sample> got = ValueOrDie(store_->SamplesAfter(id, 0, 7, 100));
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].tap, 8);
+  EXPECT_EQ(got[2].tap, 10);
+  EXPECT_EQ(got[0].point, 0);
+  EXPECT_EQ(ValueOrDie(store_->SamplesAfter(id, 0, 1, 2)).size(), 2u);
+  EXPECT_TRUE(ValueOrDie(store_->SamplesAfter(id, 1, 5, 100)).empty());
+  EXPECT_THAT(store_->SamplesAfter(id + 1, 0, 0, 10).status(), StatusIs(absl::StatusCode::kNotFound));
 }
 
 TEST_F(SqliteStoreTest, EventSeqIsMonotonicAndEventsAfterResumesWithoutGaps) {

@@ -34,6 +34,7 @@ inline NewRun MakeRun(const std::string& hash, int tasks = 2, int64_t taps = 100
   NewRun r;
   r.spec = absl::StrCat("{\"model\":\"C\",\"spec\":\"", hash, "\"}");
   r.spec_hash = hash;
+  r.model = "C";
   r.owner = "alice";
   r.label = "lab";
   r.tags = {"paper", "model-c"};

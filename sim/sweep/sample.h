@@ -4,6 +4,7 @@
 #define TAPSIM_SIM_SWEEP_SAMPLE_H_
 
 #include <cstdint>
+#include <map>
 
 #include "sim/sweep/statistics.h"
 
@@ -29,6 +30,9 @@ struct PointSummary {
   Estimate phi, phi_half, arches, mean_arch_size, in_arches;
   int samples = 0;
   int capped_taps = 0;  // measured taps whose deposition hit the sweep cap
+  // The arch size distribution n(s): size s (particles) -> arches of that
+  // size counted over the measured taps. Empty for models without arches.
+  std::map<int, int64_t> arch_sizes;
 };
 
 }  // namespace tapsim::sim
