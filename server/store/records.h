@@ -122,6 +122,12 @@ struct AppendResult {
   int64_t duplicates = 0;  // already stored (a retried batch): acknowledged
 };
 
+// How a failed attempt counts (RunStore::FailTask).
+enum class FailKind {
+  kTransient,  // may succeed on another attempt: retried up to max_attempts
+  kPermanent,  // cannot succeed (bad input to the model, a bug): fails the run now
+};
+
 struct TaskRef {
   int64_t run_id = 0;
   int task_index = 0;

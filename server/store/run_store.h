@@ -98,11 +98,12 @@ class RunStore {
   virtual absl::Status CompleteTask(const LeaseToken& token,
                                     absl::Span<const sim::PointSummary> summaries,
                                     absl::Time now) = 0;
-  // The attempt failed with `error`. The task is queued again (checkpoint
-  // kept) until it has failed max_attempts times; then it is FAILED and so is
-  // its run (its other queued tasks CANCELLED, leased ones flagged).
+  // The attempt failed with `error`. A kTransient failure queues the task
+  // again (checkpoint kept) until it has failed max_attempts times; then, or
+  // at once for kPermanent, it is FAILED and so is its run (its other queued
+  // tasks CANCELLED, leased ones flagged).
   virtual absl::Status FailTask(const LeaseToken& token, absl::string_view error,
-                                absl::Time now) = 0;
+                                FailKind kind, absl::Time now) = 0;
   // The worker gives the task back (it is shutting down): QUEUED again with
   // its checkpoint, not counted as a failure.
   virtual absl::Status ReleaseTask(const LeaseToken& token, absl::Time now) = 0;

@@ -94,11 +94,12 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
     case AttemptEnd::kReleased:
       return SetTaskState(task, TaskState::kQueued, task.failures, "");
     case AttemptEnd::kFailed:
+    case AttemptEnd::kFailedForGood:
     case AttemptEnd::kExpired:
       break;
   }
   const int failures = task.failures + 1;
-  if (failures < options_.max_attempts) {
+  if (how != AttemptEnd::kFailedForGood && failures < options_.max_attempts) {
     return SetTaskState(task, TaskState::kQueued, failures, error);
   }
   TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kFailed, failures, error));
@@ -309,11 +310,14 @@ absl::Status SqliteStore::CompleteTask(const LeaseToken& token,
 }
 
 absl::Status SqliteStore::FailTask(const LeaseToken& token, absl::string_view error,
-                                   absl::Time now) {
+                                   FailKind kind, absl::Time now) {
   absl::MutexLock lock(&mu_);
   return InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
     TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
-    return EndAttempt(t, AttemptEnd::kFailed, error.empty() ? "unknown error" : error, now);
+    return EndAttempt(t,
+                      kind == FailKind::kPermanent ? AttemptEnd::kFailedForGood
+                                                   : AttemptEnd::kFailed,
+                      error.empty() ? "unknown error" : error, now);
   });
 }
 

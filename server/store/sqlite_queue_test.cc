@@ -105,7 +105,7 @@ TEST_F(LeaseQueueTest, StaleTokenIsAbortedForEveryWrite) {
   EXPECT_THAT(store_->SaveCheckpoint(old.token, "stale", 10), aborted);
   EXPECT_THAT(store_->PutSummary(old.token, sim::PointSummary{}), aborted);
   EXPECT_THAT(store_->CompleteTask(old.token, {}, clock_.Now()), aborted);
-  EXPECT_THAT(store_->FailTask(old.token, "boom", clock_.Now()), aborted);
+  EXPECT_THAT(store_->FailTask(old.token, "boom", FailKind::kTransient, clock_.Now()), aborted);
   EXPECT_THAT(store_->ReleaseTask(old.token, clock_.Now()), aborted);
   // None of it landed; the new holder is untouched.
   EXPECT_TRUE(ValueOrDie(store_->GetSamples(r, {})).samples.empty());
@@ -240,7 +240,8 @@ TEST_F(LeaseQueueTest, FailuresRetryUpToMaxAttemptsThenFailTheRun) {
     ASSERT_EQ(l.token.task_index, 1);
     ASSERT_EQ(l.token.attempt, attempt);
     TAPSIM_ASSERT_OK(
-        store_->FailTask(l.token, absl::StrCat("overlap at try ", attempt), clock_.Now()));
+        store_->FailTask(l.token, absl::StrCat("overlap at try ", attempt),
+                                        FailKind::kTransient, clock_.Now()));
     if (attempt < 3) {
       EXPECT_EQ(Task(r, 1).state, TaskState::kQueued);
       EXPECT_EQ(StateOf(r), RunState::kRunning);
@@ -260,6 +261,19 @@ TEST_F(LeaseQueueTest, FailuresRetryUpToMaxAttemptsThenFailTheRun) {
   TAPSIM_ASSERT_OK(store_->CompleteTask(other.token, {}, clock_.Now()));
   EXPECT_EQ(Task(r, 0).state, TaskState::kCancelled);
   EXPECT_EQ(StateOf(r), RunState::kFailed);
+}
+
+TEST_F(LeaseQueueTest, PermanentFailureFailsTheRunAtOnce) {
+  const int64_t id = Create("h", 2);
+  Lease l = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  TAPSIM_ASSERT_OK(
+      store_->FailTask(l.token, "model B is not available", FailKind::kPermanent, clock_.Now()));
+  RunRecord run = ValueOrDie(store_->GetRun(id));
+  EXPECT_EQ(run.state, RunState::kFailed);
+  EXPECT_NE(run.error.find("model B is not available"), std::string::npos) << run.error;
+  std::vector<TaskRecord> tasks = ValueOrDie(store_->ListTasks(id));
+  EXPECT_EQ(tasks[0].state, TaskState::kFailed);
+  EXPECT_EQ(tasks[1].state, TaskState::kCancelled);
 }
 
 TEST_F(LeaseQueueTest, ExpiriesCountAsFailures) {
@@ -302,7 +316,7 @@ TEST_F(LeaseQueueTest, CancelFlagsLeasedTasksAndTheyEndCancelled) {
   HeartbeatResult hb = ValueOrDie(store_->Heartbeat(a.token, clock_.Now(), std::nullopt));
   EXPECT_TRUE(hb.cancel_requested);
   // Worker a stops and says so; worker b is never heard from again.
-  TAPSIM_ASSERT_OK(store_->FailTask(a.token, "cancelled", clock_.Now()));
+  TAPSIM_ASSERT_OK(store_->FailTask(a.token, "cancelled", FailKind::kTransient, clock_.Now()));
   EXPECT_EQ(Task(r, 0).state, TaskState::kCancelled);
   clock_.Advance(kTtl);
   TAPSIM_ASSERT_OK(store_->ExpireLeases(clock_.Now()));
@@ -319,7 +333,7 @@ TEST_F(LeaseQueueTest, RetryRequeuesFailedAndCancelledTasks) {
   Lease b = MustLease("w1");
   TAPSIM_ASSERT_OK(store_->SaveCheckpoint(b.token, "ckpt", 30));
   TAPSIM_ASSERT_OK(store_->CancelRun(r, clock_.Now()));
-  TAPSIM_ASSERT_OK(store_->FailTask(b.token, "stopped", clock_.Now()));
+  TAPSIM_ASSERT_OK(store_->FailTask(b.token, "stopped", FailKind::kTransient, clock_.Now()));
   EXPECT_THAT(store_->RetryRun(r + 1, clock_.Now()), StatusIs(absl::StatusCode::kNotFound));
   TAPSIM_ASSERT_OK(store_->RetryRun(r, clock_.Now()));
   RunRecord run = ValueOrDie(store_->GetRun(r));

@@ -87,7 +87,8 @@ class SqliteStore final : public RunStore {
                               int64_t taps_done) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status CompleteTask(const LeaseToken& token, absl::Span<const sim::PointSummary> summaries,
                             absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
-  absl::Status FailTask(const LeaseToken& token, absl::string_view error, absl::Time now) override
+  absl::Status FailTask(const LeaseToken& token, absl::string_view error, FailKind kind,
+                        absl::Time now) override
       ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status ReleaseTask(const LeaseToken& token, absl::Time now) override
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -119,7 +120,7 @@ class SqliteStore final : public RunStore {
     int64_t taps_done = 0, taps_total = 0;
     std::string lease_owner;
   };
-  enum class AttemptEnd { kSucceeded, kFailed, kReleased, kExpired };
+  enum class AttemptEnd { kSucceeded, kFailed, kFailedForGood, kReleased, kExpired };
 
   SqliteStore(std::unique_ptr<internal::Db> db, const Options& options, int schema_version)
       : options_(options), schema_version_(schema_version), db_(std::move(db)) {}
