@@ -1,0 +1,154 @@
+#include "server/grpc/worker_queue_service.h"
+
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "server/record_convert.h"
+#include "server/status_mapping.h"
+#include "util/status_macros.h"
+
+namespace tapsim::server {
+namespace pb = ::tapsim::v1;
+namespace {
+
+absl::StatusOr<store::LeaseToken> TokenOf(const std::string& task, int64_t attempt) {
+  TAPSIM_ASSIGN_OR_RETURN(auto ref, ParseTaskName(task));
+  if (attempt < 1) return absl::InvalidArgumentError("attempt: must be the lease's attempt, >= 1");
+  return store::LeaseToken{ref.first, ref.second, attempt};
+}
+
+// One message of a task stream; fills `resp` and says whether the stream
+// ends (the run was cancelled).
+absl::StatusOr<bool> HandleOne(ServiceCore& core, const store::LeaseToken& token,
+                               const pb::TaskStreamRequest& req, pb::TaskStreamResponse& resp) {
+  pb::Ack* ack = resp.mutable_ack();
+  ack->set_message_id(req.message_id());
+  switch (req.payload_case()) {
+    case pb::TaskStreamRequest::kSamples: {
+      std::vector<sim::Sample> samples;
+      samples.reserve(req.samples().samples_size());
+      for (const pb::Sample& s : req.samples().samples()) samples.push_back(FromProto(s));
+      TAPSIM_ASSIGN_OR_RETURN(store::AppendResult r, core.AppendSamples(token, samples));
+      ack->set_samples_stored(static_cast<int32_t>(r.inserted));
+      ack->set_samples_duplicate(static_cast<int32_t>(r.duplicates));
+      return false;
+    }
+    case pb::TaskStreamRequest::kCheckpoint: {
+      pb::TaskCheckpointState state;
+      if (!state.ParseFromString(req.checkpoint().state()) || state.run_state().empty()) {
+        return absl::InvalidArgumentError(
+            "checkpoint.state: not a serialized TaskCheckpointState with a run state");
+      }
+      TAPSIM_RETURN_IF_ERROR(
+          core.SaveCheckpoint(token, req.checkpoint().state(), req.checkpoint().taps_done()));
+      return false;
+    }
+    case pb::TaskStreamRequest::kHeartbeat: {
+      const pb::Heartbeat& hb = req.heartbeat();
+      TAPSIM_ASSIGN_OR_RETURN(HeartbeatReply reply, core.Heartbeat(token, hb.taps_done(),
+                                                                   hb.current_point(),
+                                                                   hb.taps_per_second()));
+      if (reply.cancelled) {
+        resp.mutable_cancel()->set_reason("the run was cancelled");
+        return true;
+      }
+      *ack->mutable_lease_expire_time() = ToProtoTime(reply.expires);
+      return false;
+    }
+    case pb::TaskStreamRequest::PAYLOAD_NOT_SET:
+      break;
+  }
+  return absl::InvalidArgumentError("payload: a task stream message needs samples, a checkpoint "
+                                    "or a heartbeat");
+}
+
+absl::Status DoStream(
+    ServiceCore& core,
+    grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>& stream) {
+  pb::TaskStreamRequest req;
+  std::optional<store::LeaseToken> token;
+  while (stream.Read(&req)) {
+    TAPSIM_ASSIGN_OR_RETURN(store::LeaseToken t, TokenOf(req.task(), req.attempt()));
+    if (token && (t.run_id != token->run_id || t.task_index != token->task_index ||
+                  t.attempt != token->attempt)) {
+      return absl::InvalidArgumentError("task: one stream carries one lease; open another stream");
+    }
+    token = t;
+    pb::TaskStreamResponse resp;
+    TAPSIM_ASSIGN_OR_RETURN(bool end, HandleOne(core, t, req, resp));
+    if (!stream.Write(resp)) return absl::CancelledError("the worker went away");
+    if (end) return absl::OkStatus();
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
+                                           const pb::LeaseTaskRequest* req,
+                                           pb::LeaseTaskResponse* resp) {
+  absl::Duration wait = absl::Seconds(30);
+  if (req->has_wait()) wait = FromProtoDuration(req->wait());
+  const absl::Time deadline = absl::Now() + std::min(wait, absl::Seconds(30));
+  // Short polls, so that a worker that hangs up (shutting down) frees its
+  // handler thread within a second.
+  while (true) {
+    const absl::Duration slice = std::min(absl::Seconds(1), deadline - absl::Now());
+    auto grant = core_->LeaseTask(req->worker(), std::max(slice, absl::Milliseconds(1)));
+    if (!grant.ok()) return ToGrpcStatus(grant.status());
+    if (grant->has_value()) {
+      if (context->IsCancelled()) {
+        // Nobody will run it: give it straight back.
+        (void)core_->FailTask((*grant)->lease.token, FailKind::kReleased, "");
+        return grpc::Status(grpc::StatusCode::CANCELLED, "the worker went away");
+      }
+      *resp->mutable_lease() = LeaseToProto(**grant);
+      return grpc::Status::OK;
+    }
+    if (context->IsCancelled()) return grpc::Status(grpc::StatusCode::CANCELLED, "cancelled");
+    if (absl::Now() >= deadline) return grpc::Status::OK;
+  }
+}
+
+grpc::Status WorkerQueueService::TaskStream(
+    grpc::ServerContext*,
+    grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
+  return ToGrpcStatus(DoStream(*core_, *stream));
+}
+
+grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext*,
+                                              const pb::CompleteTaskRequest* req,
+                                              pb::CompleteTaskResponse*) {
+  auto token = TokenOf(req->task(), req->attempt());
+  if (!token.ok()) return ToGrpcStatus(token.status());
+  std::vector<sim::PointSummary> summaries;
+  for (const pb::PointSummary& s : req->summaries()) summaries.push_back(FromProto(s));
+  return ToGrpcStatus(core_->CompleteTask(*token, summaries, req->taps_done()));
+}
+
+grpc::Status WorkerQueueService::FailTask(grpc::ServerContext*, const pb::FailTaskRequest* req,
+                                          pb::FailTaskResponse* resp) {
+  auto token = TokenOf(req->task(), req->attempt());
+  if (!token.ok()) return ToGrpcStatus(token.status());
+  FailKind kind;
+  switch (req->kind()) {
+    case pb::FailTaskRequest::PERMANENT:
+      kind = FailKind::kPermanent;
+      break;
+    case pb::FailTaskRequest::TRANSIENT:
+      kind = FailKind::kTransient;
+      break;
+    case pb::FailTaskRequest::RELEASED:
+      kind = FailKind::kReleased;
+      break;
+    default:
+      return ToGrpcStatus(
+          absl::InvalidArgumentError("kind: must be PERMANENT, TRANSIENT or RELEASED"));
+  }
+  auto requeued = core_->FailTask(*token, kind, req->error());
+  if (!requeued.ok()) return ToGrpcStatus(requeued.status());
+  resp->set_requeued(*requeued);
+  return grpc::Status::OK;
+}
+
+}  // namespace tapsim::server

@@ -1,0 +1,35 @@
+// The WorkerQueue service (worker_queue.proto) over ServiceCore. Thin, as
+// TapSimService: requests to domain values, the core, statuses mapped in
+// status_mapping. Synchronous handlers: LeaseTask long-polls on the core's
+// change notification, and a TaskStream handles its messages in order on one
+// thread (so a checkpoint is never stored ahead of the samples before it).
+#ifndef TAPSIM_SERVER_GRPC_WORKER_QUEUE_SERVICE_H_
+#define TAPSIM_SERVER_GRPC_WORKER_QUEUE_SERVICE_H_
+
+#include "proto/tapsim/v1/worker_queue.grpc.pb.h"
+#include "server/service_core.h"
+
+namespace tapsim::server {
+
+class WorkerQueueService final : public tapsim::v1::WorkerQueue::Service {
+ public:
+  explicit WorkerQueueService(ServiceCore* core) : core_(core) {}  // not owned
+
+  grpc::Status LeaseTask(grpc::ServerContext* context, const tapsim::v1::LeaseTaskRequest* req,
+                         tapsim::v1::LeaseTaskResponse* resp) override;
+  grpc::Status TaskStream(grpc::ServerContext* context,
+                          grpc::ServerReaderWriter<tapsim::v1::TaskStreamResponse,
+                                                   tapsim::v1::TaskStreamRequest>* stream) override;
+  grpc::Status CompleteTask(grpc::ServerContext* context,
+                            const tapsim::v1::CompleteTaskRequest* req,
+                            tapsim::v1::CompleteTaskResponse* resp) override;
+  grpc::Status FailTask(grpc::ServerContext* context, const tapsim::v1::FailTaskRequest* req,
+                        tapsim::v1::FailTaskResponse* resp) override;
+
+ private:
+  ServiceCore* const core_;
+};
+
+}  // namespace tapsim::server
+
+#endif  // TAPSIM_SERVER_GRPC_WORKER_QUEUE_SERVICE_H_

@@ -1,0 +1,162 @@
+// RunWatch: turns a run's event log into watch updates. Progress is state
+// (the latest wins), so the events of one read are folded: one progress
+// update per task, one sample update per task, one per finished point, and
+// the run's state last.
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/strip.h"
+#include "server/service_core.h"
+#include "util/status_macros.h"
+
+namespace tapsim::server {
+namespace {
+
+constexpr int kEventsPerRead = 1000;
+constexpr int kSamplesPerUpdate = 5000;
+
+}  // namespace
+
+absl::Status RunWatch::AddSamples(int task_index, int64_t seq, std::vector<WatchUpdate>& out) {
+  TAPSIM_ASSIGN_OR_RETURN(sim::SweepSpec spec, core_->PhysicsOf(run_id_));
+  for (int point : sim::PointsOfTask(spec, task_index)) {
+    while (true) {
+      int64_t& last = last_tap_sent_[point];
+      TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::Sample> batch,
+                              core_->store_->SamplesAfter(run_id_, point, last, kSamplesPerUpdate));
+      if (batch.empty()) break;
+      last = batch.back().tap;
+      WatchUpdate u;
+      u.kind = WatchUpdate::Kind::kSamples;
+      u.seq = seq;
+      u.time = absl::Now();
+      const bool full = batch.size() == static_cast<size_t>(kSamplesPerUpdate);
+      u.samples = std::move(batch);
+      out.push_back(std::move(u));
+      if (!full) break;
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<WatchUpdate>> RunWatch::Next(absl::Time deadline) {
+  std::vector<WatchUpdate> out;
+  if (done_) return out;
+  if (need_snapshot_) {
+    need_snapshot_ = false;
+    WatchUpdate u;
+    u.kind = WatchUpdate::Kind::kSnapshot;
+    u.time = absl::Now();
+    TAPSIM_ASSIGN_OR_RETURN(u.snapshot, core_->Snapshot(run_id_));
+    u.seq = seq_ = u.snapshot.run.last_event_seq;
+    done_ = store::IsFinished(u.snapshot.run.state);
+    const int tasks = u.snapshot.run.tasks_total;
+    out.push_back(std::move(u));
+    if (include_samples_) {
+      for (int t = 0; t < tasks; ++t) TAPSIM_RETURN_IF_ERROR(AddSamples(t, seq_, out));
+    }
+    return out;
+  }
+
+  std::vector<store::Event> events;
+  int64_t seen = core_->generation();
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(events, core_->store_->EventsAfter(run_id_, seq_, kEventsPerRead));
+    if (!events.empty() || absl::Now() >= deadline) break;
+    const int64_t now_seen = core_->WaitForChange(seen, deadline);
+    if (now_seen == seen) break;  // deadline or shutdown
+    seen = now_seen;
+  }
+  if (events.empty()) {
+    // Nothing new: a watch resumed after the run's last event must still end.
+    TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(run_id_));
+    if (store::IsFinished(run.state) && run.last_event_seq <= seq_) {
+      WatchUpdate u;
+      u.kind = WatchUpdate::Kind::kRun;
+      u.seq = seq_;
+      u.time = absl::Now();
+      u.run = std::move(run);
+      done_ = true;
+      out.push_back(std::move(u));
+    }
+    return out;
+  }
+
+  // Fold: the seq of the newest event behind each update.
+  std::map<int, int64_t> progress, samples;  // task -> seq
+  std::map<int, int64_t> summaries;          // point -> seq
+  bool run_changed = false;
+  for (const store::Event& e : events) {
+    switch (e.kind) {
+      case store::EventKind::kRunCreated:
+        break;
+      case store::EventKind::kRunState:
+        run_changed = true;
+        break;
+      case store::EventKind::kTaskState:
+      case store::EventKind::kProgress:
+      case store::EventKind::kCheckpoint:
+        if (e.task_index >= 0) progress[e.task_index] = e.seq;
+        break;
+      case store::EventKind::kSamples:
+        if (e.task_index >= 0) {
+          progress[e.task_index] = e.seq;
+          if (include_samples_) samples[e.task_index] = e.seq;
+        }
+        break;
+      case store::EventKind::kSummary: {
+        absl::string_view p = e.payload;
+        int point = -1;
+        if (absl::ConsumePrefix(&p, "point=") && absl::SimpleAtoi(p, &point)) {
+          summaries[point] = e.seq;
+        }
+        break;
+      }
+    }
+  }
+  seq_ = events.back().seq;
+  const absl::Time now = absl::Now();
+
+  if (!progress.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(std::vector<TaskProgressInfo> tasks, core_->Tasks(run_id_));
+    for (const auto& [task, seq] : progress) {
+      if (task >= static_cast<int>(tasks.size())) continue;
+      WatchUpdate u;
+      u.kind = WatchUpdate::Kind::kProgress;
+      u.seq = seq;
+      u.time = now;
+      u.progress = tasks[task];
+      out.push_back(std::move(u));
+    }
+  }
+  for (const auto& [task, seq] : samples) TAPSIM_RETURN_IF_ERROR(AddSamples(task, seq, out));
+  if (!summaries.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> all, core_->GetSummaries(run_id_));
+    for (const sim::PointSummary& s : all) {
+      auto it = summaries.find(s.point);
+      if (it == summaries.end()) continue;
+      WatchUpdate u;
+      u.kind = WatchUpdate::Kind::kSummary;
+      u.seq = it->second;
+      u.time = now;
+      u.summary = s;
+      out.push_back(std::move(u));
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const WatchUpdate& a, const WatchUpdate& b) { return a.seq < b.seq; });
+  if (run_changed) {
+    WatchUpdate u;
+    u.kind = WatchUpdate::Kind::kRun;
+    u.seq = seq_;
+    u.time = now;
+    TAPSIM_ASSIGN_OR_RETURN(u.run, core_->GetRun(run_id_));
+    done_ = store::IsFinished(u.run.state);
+    out.push_back(std::move(u));
+  }
+  return out;
+}
+
+}  // namespace tapsim::server
