@@ -1,0 +1,127 @@
+#include "server/server.h"
+
+#include "absl/strings/str_cat.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "server/grpc/tapsim_service.h"
+#include "server/grpc/worker_queue_service.h"
+#include "server/store/sqlite_store.h"
+#include "sim/models/model_params.h"
+
+namespace tapsim::server {
+namespace {
+
+constexpr absl::Duration kHealthInterval = absl::Seconds(2);
+constexpr const char* kServices[] = {"", "tapsim.v1.TapSim", "tapsim.v1.WorkerQueue"};
+
+}  // namespace
+
+std::string CodeVersion() {
+  std::string v = "0.1.0";
+  for (sim::ModelKind m : {sim::ModelKind::kA, sim::ModelKind::kB, sim::ModelKind::kC,
+                           sim::ModelKind::kD}) {
+    if (sim::ModelAvailable(m)) absl::StrAppend(&v, " ", sim::ModelName(m), sim::ModelVersion(m));
+  }
+  return v;
+}
+
+absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions options) {
+  auto store = store::SqliteStore::Open(options.db_path);
+  if (!store.ok()) {
+    return absl::Status(store.status().code(), absl::StrCat("--db ", options.db_path, ": ",
+                                                            store.status().message()));
+  }
+  std::unique_ptr<TapsimServer> s(new TapsimServer());
+  if (options.service.code_version.empty()) options.service.code_version = CodeVersion();
+  s->options_ = std::move(options);
+  s->core_ = std::make_unique<ServiceCore>(std::move(*store), s->options_.service);
+  s->core_->Start();
+  s->tapsim_service_ = std::make_unique<TapSimService>(s->core_.get());
+  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get());
+
+  grpc::EnableDefaultHealthCheckService(true);
+  // --as-needed drops the reflection library unless something calls into it.
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  if (!s->options_.listen.empty()) {
+    builder.AddListeningPort(s->options_.listen, grpc::InsecureServerCredentials(), &s->port_);
+  }
+  // Workers ping idle channels (keepalive); allow it.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+  builder.SetMaxReceiveMessageSize(64 << 20);  // checkpoints of big beds
+  builder.RegisterService(s->tapsim_service_.get());
+  builder.RegisterService(s->worker_service_.get());
+  s->server_ = builder.BuildAndStart();
+  if (s->server_ == nullptr || (!s->options_.listen.empty() && s->port_ == 0)) {
+    s->core_->Shutdown();
+    return absl::UnavailableError(absl::StrCat(
+        "--listen ", s->options_.listen,
+        ": cannot listen there (address in use, or not an address of this host?)"));
+  }
+  s->SetServing(s->core_->CheckHealth().ok());
+  s->health_ = std::thread([p = s.get()] { p->HealthLoop(); });
+  if (s->options_.embedded_workers > 0) {
+    worker::WorkerOptions wo = s->options_.worker;
+    wo.slots = s->options_.embedded_workers;
+    if (wo.worker_id.empty()) wo.worker_id = "embedded";
+    s->workers_ = std::make_unique<worker::Worker>(
+        s->server_->InProcessChannel(worker::WorkerChannelArguments()), wo);
+    s->workers_->Start();
+  }
+  s->Log(absl::StrCat("tapsim-server ", s->options_.service.code_version, ": database ",
+                      s->options_.db_path, s->port_ > 0 ? absl::StrCat(", listening on port ", s->port_) : "",
+                      s->options_.embedded_workers > 0
+                          ? absl::StrCat(", ", s->options_.embedded_workers, " embedded workers")
+                          : ""));
+  return s;
+}
+
+TapsimServer::~TapsimServer() { Shutdown(); }
+
+std::shared_ptr<grpc::Channel> TapsimServer::InProcessChannel() {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(64 << 20);
+  return server_->InProcessChannel(args);
+}
+
+void TapsimServer::SetServing(bool serving) {
+  serving_ = serving;
+  grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
+  if (health == nullptr) return;
+  for (const char* name : kServices) health->SetServingStatus(name, serving);
+}
+
+void TapsimServer::HealthLoop() {
+  while (!stop_health_.WaitForNotificationWithTimeout(kHealthInterval)) {
+    const absl::Status st = core_->CheckHealth();
+    if (st.ok() != serving_) {
+      Log(st.ok() ? std::string("health: SERVING again")
+                  : absl::StrCat("health: NOT_SERVING: ", st.message()));
+      SetServing(st.ok());
+    }
+  }
+}
+
+void TapsimServer::Shutdown(absl::Duration grace) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (shut_down_) return;
+    shut_down_ = true;
+  }
+  Log("shutting down: no more leases; workers release their tasks");
+  stop_health_.Notify();
+  if (health_.joinable()) health_.join();
+  SetServing(false);
+  core_->Drain();
+  if (workers_) {
+    workers_->Shutdown();
+    workers_->Wait();
+  }
+  server_->Shutdown(std::chrono::system_clock::now() + absl::ToChronoMilliseconds(grace));
+  core_->Shutdown();
+  Log("stopped");
+}
+
+}  // namespace tapsim::server
