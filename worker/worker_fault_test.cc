@@ -1,0 +1,183 @@
+// The worker against a server that cancels, fences, goes away, or outlives
+// the worker's shutdown.
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/time/clock.h"
+#include "gtest/gtest.h"
+#include "sim/sweep/task_run.h"
+#include "worker/fake_worker_queue.h"
+#include "worker/test_util.h"
+#include "worker/worker.h"
+
+namespace tapsim::worker {
+namespace {
+
+namespace v1 = ::tapsim::v1;
+using ::tapsim::worker::testing::EndlessSpec;
+using ::tapsim::worker::testing::ExpectSameBits;
+using ::tapsim::worker::testing::FakeServer;
+using ::tapsim::worker::testing::FakeWorkerQueue;
+using ::tapsim::worker::testing::FreePort;
+using ::tapsim::worker::testing::kPatience;
+using ::tapsim::worker::testing::LeaseFor;
+using ::tapsim::worker::testing::LogLines;
+using ::tapsim::worker::testing::RunLocally;
+using ::tapsim::worker::testing::TaskName;
+using ::tapsim::worker::testing::TestOptions;
+using ::tapsim::worker::testing::TinySpec;
+using State = FakeWorkerQueue::State;
+
+TEST(WorkerFaultTest, ACancelStopsTheTaskWithoutCompletingIt) {
+  FakeWorkerQueue::Options fake_options;
+  fake_options.cancel_on_heartbeat = true;
+  FakeWorkerQueue fake(fake_options);
+  fake.AddTask(LeaseFor(EndlessSpec(), 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await(
+      [](const State& s) { return s.stream_ended_after_cancel != absl::InfiniteFuture(); },
+      kPatience))
+      << log.All();
+  ASSERT_TRUE(log.Await("cancelled by the server (run cancelled by a test)", kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+
+  const State state = fake.Snapshot();
+  // The task stops at the end of the tap in progress (a millisecond here).
+  EXPECT_LT(state.stream_ended_after_cancel - state.cancel_sent, absl::Seconds(2));
+  EXPECT_TRUE(state.completed.empty());
+  EXPECT_TRUE(state.failed.empty());
+  EXPECT_EQ(worker.stats().tasks_cancelled, 1);
+  EXPECT_EQ(worker.stats().tasks_released, 0);
+}
+
+TEST(WorkerFaultTest, AnAbortedStreamAbandonsTheTaskAndTheWorkerLeasesAgain) {
+  sim::SweepSpec spec = TinySpec();
+  spec.intensities = {0.5};
+  FakeWorkerQueue::Options fake_options;
+  fake_options.abort_first_stream_after = 1;  // after the first message (a batch, or a heartbeat)
+  FakeWorkerQueue fake(fake_options);
+  fake.AddTask(LeaseFor(spec, 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+
+  const State state = fake.Snapshot();
+  EXPECT_EQ(state.completed.at(TaskName(0)).attempt(), 2);
+  EXPECT_TRUE(state.failed.empty());
+  const std::vector<std::string> want = {"lease runs/1/tasks/0 1", "abort runs/1/tasks/0 1",
+                                         "lease runs/1/tasks/0 2", "complete runs/1/tasks/0 2"};
+  std::vector<std::string> got;
+  for (const std::string& e : state.events) {
+    if (!absl::StartsWith(e, "checkpoint")) got.push_back(e);
+  }
+  EXPECT_EQ(got, want);
+  ExpectSameBits(fake.Samples(TaskName(0)), RunLocally(spec, 0).samples);
+  EXPECT_EQ(log.Count("lease lost (ABORTED: lease expired): abandoning the task"), 1) << log.All();
+  const Worker::Stats stats = worker.stats();
+  EXPECT_EQ(stats.tasks_abandoned, 1);
+  EXPECT_EQ(stats.tasks_completed, 1);
+  EXPECT_EQ(stats.leases, 2);
+}
+
+TEST(WorkerFaultTest, ShutdownMidTaskUploadsACheckpointThenReleasesTheTask) {
+  const sim::SweepSpec spec = EndlessSpec();
+  FakeWorkerQueue fake;
+  fake.AddTask(LeaseFor(spec, 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(
+      fake.Await([](const State& s) { return s.batches >= 3 && s.heartbeats >= 2; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+
+  const State state = fake.Snapshot();
+  EXPECT_GT(state.last_heartbeat.taps_done(), 0);
+  EXPECT_EQ(state.last_heartbeat.current_point(), 0);
+  EXPECT_GT(state.last_heartbeat.taps_per_second(), 0);
+  ASSERT_GE(state.events.size(), 3u);
+  EXPECT_EQ(state.events[state.events.size() - 2], "checkpoint runs/1/tasks/0 1");
+  EXPECT_EQ(state.events.back(), "fail runs/1/tasks/0 1 RELEASED");
+  EXPECT_TRUE(state.checkpoints_ordered);  // every sample of the checkpointed taps came first
+  EXPECT_TRUE(state.completed.empty());
+  // The checkpoint resumes where the samples stop.
+  const v1::Checkpoint& checkpoint = state.checkpoints.at(TaskName(0));
+  EXPECT_EQ(checkpoint.attempt(), 1);
+  EXPECT_GT(checkpoint.taps_done(), spec.equilibrate);
+  v1::TaskCheckpointState saved;
+  ASSERT_TRUE(saved.ParseFromString(checkpoint.state()));
+  absl::StatusOr<sim::TaskRun> run = sim::TaskRun::Resume(spec, 0, saved.run_state());
+  ASSERT_TRUE(run.ok()) << run.status();
+  EXPECT_EQ(run->taps_done(), checkpoint.taps_done());
+  EXPECT_EQ(static_cast<int64_t>(fake.Samples(TaskName(0)).size()),
+            checkpoint.taps_done() - spec.equilibrate);
+  const Worker::Stats stats = worker.stats();
+  EXPECT_EQ(stats.tasks_released, 1);
+  EXPECT_EQ(stats.samples_sent, checkpoint.taps_done() - spec.equilibrate);
+}
+
+TEST(WorkerFaultTest, ShutdownWhileLeasingReturnsAtOnce) {
+  FakeWorkerQueue fake;  // no tasks: LeaseTask waits its whole wait
+  FakeServer server(&fake);
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.lease_wait = absl::Seconds(30);
+  Worker worker(MakeWorkerChannel(server.address()), options);
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.lease_calls >= 1; }, kPatience));
+  const absl::Time start = absl::Now();
+  worker.Shutdown();
+  worker.Wait();
+  EXPECT_LT(absl::Now() - start, absl::Seconds(10));  // far less than the 30 s wait
+  EXPECT_EQ(worker.stats().leases, 0);
+}
+
+TEST(WorkerFaultTest, RetriesWhileTheServerIsAwayAndWorksWhenItComesBack) {
+  const int port = FreePort();
+  LogLines log;
+  Worker worker(MakeWorkerChannel(absl::StrCat("127.0.0.1:", port)), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(log.Await("server unreachable", kPatience)) << log.All();
+  absl::SleepFor(absl::Milliseconds(300));                     // several retries, all failing
+  EXPECT_EQ(log.Count("server unreachable"), 1) << log.All();  // once per outage
+  EXPECT_TRUE(absl::StrContains(log.All(), "retrying in")) << log.All();
+
+  const sim::SweepSpec spec = TinySpec();
+  FakeWorkerQueue fake;
+  fake.AddTask(LeaseFor(spec, 0));
+  FakeServer server(&fake, port);
+  ASSERT_EQ(server.port(), port);
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
+      << log.All();
+  EXPECT_EQ(log.Count("server reachable again"), 1) << log.All();
+  ExpectSameBits(fake.Samples(TaskName(0)), RunLocally(spec, 0).samples);
+}
+
+TEST(WorkerFaultTest, ShutdownIsPromptWhileBackingOff) {
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.min_backoff = options.max_backoff = absl::Seconds(60);
+  Worker worker(MakeWorkerChannel(absl::StrCat("127.0.0.1:", FreePort())), options);
+  worker.Start();
+  ASSERT_TRUE(log.Await("retrying in", kPatience)) << log.All();
+  const absl::Time start = absl::Now();
+  worker.Shutdown();
+  worker.Wait();
+  EXPECT_LT(absl::Now() - start, absl::Seconds(10));  // far less than the 60 s backoff
+}
+
+}  // namespace
+}  // namespace tapsim::worker

@@ -1,0 +1,142 @@
+// tapsim-worker: leases tasks from a tapsim server and runs them.
+//
+//   tapsim-worker --server 10.0.0.5:7070 --slots 8
+//
+// SIGTERM or SIGINT: stop leasing, checkpoint and release the running tasks
+// (each stops at the end of its current tap), exit 0. A second signal exits
+// at once (status 1); the server requeues those tasks when their leases
+// expire. Bad flags exit 2.
+#include <signal.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "CLI/CLI.hpp"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "worker/worker.h"
+
+namespace {
+
+constexpr int kExitBadInput = 2;
+
+constexpr char kDescription[] =
+    "tapsim-worker: runs the tasks of tapsim sweeps. Each slot leases one task (an intensity\n"
+    "point, or a whole annealing walk) from the server, runs the model, and streams its samples,\n"
+    "heartbeats and checkpoints back. Start as many workers on as many hosts as you like.\n"
+    "SIGTERM/SIGINT: running tasks stop after their current tap, are checkpointed and given back\n"
+    "to the queue (another worker resumes them bit-identically); then the worker exits 0.\n"
+    "Events are logged to stderr, one line each, with a UTC timestamp.";
+
+void LogLine(absl::string_view line) {
+  const std::string text =
+      absl::StrCat(absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(), absl::UTCTimeZone()),
+                   " tapsim-worker: ", line, "\n");
+  std::fputs(text.c_str(), stderr);  // one call per line: lines from threads do not mix
+}
+
+struct Flags {
+  std::string server;
+  int slots = 1;
+  std::string id;
+  double checkpoint_every = 60;
+  bool quiet = false;
+};
+
+// Parses the command line; returns an exit status if the program should stop.
+std::optional<int> Parse(int argc, char** argv, Flags& f) {
+  const char* env = std::getenv("TAPSIM_SERVER");
+  f.server = env != nullptr && env[0] != '\0' ? env : "127.0.0.1:7070";
+  f.slots = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  CLI::App app(kDescription, "tapsim-worker");
+  app.add_option("--server", f.server,
+                 "the tapsim server's worker endpoint (default: $TAPSIM_SERVER, then "
+                 "127.0.0.1:7070)")
+      ->type_name("HOST:PORT");
+  app.add_option("--slots", f.slots, "tasks run at once, 1 to 4096 (default: one per core)")
+      ->type_name("K");
+  app.add_option("--id", f.id,
+                 "worker name shown in the server's leases (default: HOSTNAME:PID); slot i "
+                 "leases as NAME/i")
+      ->type_name("NAME");
+  app.add_option("--checkpoint-every", f.checkpoint_every,
+                 "wall seconds between checkpoints of a running task, > 0 (default 60)")
+      ->type_name("SECONDS");
+  app.add_flag("--quiet,-q", f.quiet, "log nothing but startup errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string what = e.what();
+    absl::FPrintF(stderr, "tapsim-worker: %s\nRun 'tapsim-worker --help' for the options.\n",
+                  what.empty() ? "bad command line" : what);
+    return kExitBadInput;
+  }
+  std::string error;
+  if (f.server.empty()) error = "--server: must be HOST:PORT";
+  if (f.slots < 1 || f.slots > 4096) error = "--slots: must be between 1 and 4096";
+  if (!(f.checkpoint_every > 0) || f.checkpoint_every > 1e7) {
+    error = "--checkpoint-every: must be a number of seconds > 0";
+  }
+  if (!error.empty()) {
+    absl::FPrintF(stderr, "tapsim-worker: %s\n", error);
+    return kExitBadInput;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  if (std::optional<int> exit = Parse(argc, argv, flags)) return *exit;
+
+  // Block the signals before any thread exists, so every thread inherits the
+  // mask and only the sigwait thread below ever sees them.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  tapsim::worker::WorkerOptions options;
+  options.worker_id = flags.id;
+  options.slots = flags.slots;
+  options.checkpoint_interval = absl::Seconds(flags.checkpoint_every);
+  if (!flags.quiet) options.log = LogLine;
+  tapsim::worker::Worker worker(tapsim::worker::MakeWorkerChannel(flags.server), options);
+
+  std::thread waiter([&worker, signals, quiet = flags.quiet] {
+    int signal = 0;
+    sigwait(&signals, &signal);
+    if (!quiet) LogLine(absl::StrCat(strsignal(signal), ": releasing the running tasks"));
+    worker.Shutdown();
+    sigwait(&signals, &signal);
+    if (!quiet) LogLine(absl::StrCat(strsignal(signal), " again: exiting now"));
+    std::_Exit(1);
+  });
+  waiter.detach();  // after Wait() it only waits for a second signal
+
+  if (!flags.quiet) {
+    LogLine(absl::StrFormat("%s, %d slot%s, server %s, %s", worker.id(), flags.slots,
+                            flags.slots == 1 ? "" : "s", flags.server,
+                            tapsim::worker::WorkerCodeVersion()));
+  }
+  worker.Start();
+  worker.Wait();
+  const tapsim::worker::Worker::Stats s = worker.stats();
+  if (!flags.quiet) {
+    LogLine(absl::StrFormat(
+        "exiting: %d tasks completed, %d released, %d failed, %d cancelled, %d abandoned",
+        s.tasks_completed, s.tasks_released, s.tasks_failed, s.tasks_cancelled, s.tasks_abandoned));
+  }
+  return 0;
+}

@@ -1,0 +1,148 @@
+#include "worker/worker.h"
+
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "gtest/gtest.h"
+#include "server/proto_convert.h"
+#include "sim/sweep/task_run.h"
+#include "worker/fake_worker_queue.h"
+#include "worker/test_util.h"
+
+namespace tapsim::worker {
+namespace {
+
+namespace v1 = ::tapsim::v1;
+using ::tapsim::worker::testing::ExpectSameBits;
+using ::tapsim::worker::testing::FakeServer;
+using ::tapsim::worker::testing::FakeWorkerQueue;
+using ::tapsim::worker::testing::kPatience;
+using ::tapsim::worker::testing::LeaseFor;
+using ::tapsim::worker::testing::LogLines;
+using ::tapsim::worker::testing::Measured;
+using ::tapsim::worker::testing::RunLocally;
+using ::tapsim::worker::testing::TaskName;
+using ::tapsim::worker::testing::TestOptions;
+using ::tapsim::worker::testing::TinySpec;
+using ::tapsim::worker::testing::Vec;
+using State = FakeWorkerQueue::State;
+
+TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
+  const sim::SweepSpec spec = TinySpec();
+  ASSERT_TRUE(sim::Validate(spec).ok());
+  FakeWorkerQueue fake;
+  fake.AddTask(LeaseFor(spec, 0));
+  fake.AddTask(LeaseFor(spec, 1));
+  FakeServer server(&fake);
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.slots = 2;
+  options.checkpoint_interval = absl::ZeroDuration();  // one after every tap
+  Worker worker(MakeWorkerChannel(server.address()), options);
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 2; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+
+  const State state = fake.Snapshot();
+  int64_t samples = 0;
+  for (int task = 0; task < 2; ++task) {
+    SCOPED_TRACE(task);
+    const Measured want = RunLocally(spec, task);
+    ExpectSameBits(fake.Samples(TaskName(task)), want.samples);
+    const v1::CompleteTaskRequest& done = state.completed.at(TaskName(task));
+    ExpectSameBits(Vec(done.summaries()), want.summaries);
+    EXPECT_EQ(done.attempt(), 1);
+    EXPECT_EQ(done.taps_done(), sim::TapsPerTask(spec, task));
+    samples += want.samples.size();
+  }
+  EXPECT_EQ(state.checkpoints.size(), 2u);
+  EXPECT_TRUE(state.checkpoints_ordered);  // each after the samples of its taps
+  EXPECT_EQ(state.duplicates, 0);
+  EXPECT_TRUE(state.ids_increasing);
+  EXPECT_TRUE(state.failed.empty());
+  const Worker::Stats stats = worker.stats();
+  EXPECT_EQ(stats.tasks_completed, 2);
+  EXPECT_EQ(stats.leases, 2);
+  EXPECT_EQ(stats.samples_sent, samples);  // every batch was acked
+  EXPECT_EQ(log.Count("runs/1/tasks/1 attempt 1: done"), 1) << log.All();
+}
+
+TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
+  const sim::SweepSpec spec = TinySpec(sim::Protocol::kAnnealing);  // one task, both points
+  const Measured want = RunLocally(spec, 0);
+  // An earlier attempt stopped after 9 of 14 taps: point 0 finished, point 1 begun.
+  Measured before;
+  absl::StatusOr<sim::TaskRun> run = sim::TaskRun::Start(spec, 0);
+  ASSERT_TRUE(run.ok());
+  while (run->taps_done() < 9) ASSERT_TRUE(run->Step(before.Sink()).ok());
+  ASSERT_EQ(before.summaries.size(), 1u);
+  v1::TaskCheckpointState state;
+  state.set_run_state(run->Checkpoint());
+  *state.add_summaries() = before.summaries[0];
+  v1::Lease lease = LeaseFor(spec, 0);
+  lease.mutable_checkpoint()->set_task(TaskName(0));
+  lease.mutable_checkpoint()->set_attempt(1);
+  lease.mutable_checkpoint()->set_taps_done(9);
+  lease.mutable_checkpoint()->set_state(state.SerializeAsString());
+
+  FakeWorkerQueue fake;
+  fake.SetAttempts(TaskName(0), 1);
+  fake.StoreSamples(TaskName(0), before.samples);
+  fake.AddTask(lease);
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
+      << log.All();
+  const v1::CompleteTaskRequest done = fake.Snapshot().completed.at(TaskName(0));
+  EXPECT_EQ(done.attempt(), 2);
+  EXPECT_EQ(done.taps_done(), 14);
+  ExpectSameBits(fake.Samples(TaskName(0)), want.samples);
+  ExpectSameBits(Vec(done.summaries()), want.summaries);
+  EXPECT_EQ(log.Count("resumed at tap 9 of 14"), 1) << log.All();
+}
+
+TEST(WorkerTest, ACorruptCheckpointStartsFromScratch) {
+  const sim::SweepSpec spec = TinySpec();
+  v1::Lease lease = LeaseFor(spec, 1);
+  lease.mutable_checkpoint()->set_taps_done(3);
+  lease.mutable_checkpoint()->set_state("not a checkpoint");
+  FakeWorkerQueue fake;
+  fake.AddTask(lease);
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
+      << log.All();
+  ExpectSameBits(fake.Samples(TaskName(1)), RunLocally(spec, 1).samples);
+  EXPECT_EQ(log.Count("checkpoint unusable"), 1) << log.All();
+}
+
+TEST(WorkerTest, ABadSpecFailsPermanently) {
+  sim::SweepSpec spec = TinySpec();
+  v1::Lease lease = LeaseFor(spec, 0);
+  lease.mutable_spec()->set_particles(0);
+  FakeWorkerQueue fake;
+  fake.AddTask(lease);
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
+      << log.All();
+  const v1::FailTaskRequest failed = fake.Snapshot().failed[0];
+  EXPECT_EQ(failed.kind(), v1::FailTaskRequest::PERMANENT);
+  EXPECT_TRUE(absl::StrContains(failed.error(), "particles")) << failed.error();
+  EXPECT_EQ(fake.Snapshot().streams, 0);
+  worker.Shutdown();
+  worker.Wait();
+  EXPECT_EQ(worker.stats().tasks_failed, 1);
+}
+
+}  // namespace
+}  // namespace tapsim::worker
