@@ -1,0 +1,179 @@
+// The service's overhead and rates, through gRPC on 127.0.0.1:
+// - one sweep run by a worker through the server vs by sim::RunTask alone
+//   (target: under 3% more wall time);
+// - samples ingested through a TaskStream into SQLite (target: 50,000/s);
+// - submits per second (target: 500/s).
+//
+//   build-bench/bench/tapsim_bench_service --benchmark_repetitions=5
+//       --benchmark_enable_random_interleaving=true --benchmark_report_aggregates_only=true
+// (random interleaving runs the direct and the service sweeps alternately, so
+// the machine's drift hits both alike).
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/notification.h"
+#include "benchmark/benchmark.h"
+#include "grpcpp/grpcpp.h"
+#include "proto/tapsim/v1/tapsim.grpc.pb.h"
+#include "proto/tapsim/v1/worker_queue.grpc.pb.h"
+#include "server/proto_convert.h"
+#include "server/server.h"
+#include "sim/sweep/task_run.h"
+#include "worker/worker.h"
+
+namespace tapsim {
+namespace {
+
+namespace pb = ::tapsim::v1;
+
+std::string FreshDatabase(const std::string& name) {
+  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+  return path;
+}
+
+std::unique_ptr<server::TapsimServer> StartOrDie(const std::string& db) {
+  server::ServerOptions opt;
+  opt.db_path = FreshDatabase(db);
+  opt.listen = "127.0.0.1:0";
+  auto s = server::TapsimServer::Start(opt);
+  if (!s.ok()) std::abort();
+  return std::move(*s);
+}
+
+std::shared_ptr<grpc::Channel> ChannelTo(const server::TapsimServer& s) {
+  return grpc::CreateChannel(absl::StrCat("127.0.0.1:", s.port()),
+                             grpc::InsecureChannelCredentials());
+}
+
+// Two points of a 150-disk model-C bed: a few seconds of physics in all.
+sim::SweepSpec SweepSpec(uint64_t seed) {
+  sim::SweepSpec s;
+  s.container.dim = 2;
+  s.container.width = 10;
+  s.particles = 150;
+  s.intensities = {0.5, 2};
+  s.equilibrate = 5;
+  s.average = 60;
+  s.seed = seed;
+  return s;
+}
+
+void BM_SweepDirect(benchmark::State& state) {
+  uint64_t seed = 1;
+  int64_t samples = 0;
+  for (auto _ : state) {
+    const sim::SweepSpec spec = SweepSpec(seed++);
+    for (int t = 0; t < sim::TaskCount(spec); ++t) {
+      if (!sim::RunTask(spec, t, {[&](const sim::Sample&) { ++samples; }, {}}).ok()) std::abort();
+    }
+  }
+  state.counters["samples"] = static_cast<double>(samples);
+}
+
+// The same sweeps (same seeds), submitted to a server and run by one worker
+// slot over TCP, timed from submit to SUCCEEDED as the watch sees it.
+void BM_SweepThroughService(benchmark::State& state) {
+  auto server = StartOrDie("tapsim_bench_service_sweep.db");
+  worker::Worker worker(worker::MakeWorkerChannel(absl::StrCat("127.0.0.1:", server->port())),
+                        worker::WorkerOptions{});
+  worker.Start();
+  auto stub = pb::TapSim::NewStub(ChannelTo(*server));
+  uint64_t seed = 1;
+  for (auto _ : state) {
+    pb::SubmitSweepRequest req;
+    *req.mutable_spec() = server::ToProto(SweepSpec(seed++));
+    req.set_force(true);
+    pb::SubmitSweepResponse resp;
+    grpc::ClientContext ctx;
+    if (!stub->SubmitSweep(&ctx, req, &resp).ok()) std::abort();
+    pb::WatchRunRequest watch;
+    watch.set_name(resp.run().name());
+    grpc::ClientContext wctx;
+    auto reader = stub->WatchRun(&wctx, watch);
+    pb::WatchRunEvent ev;
+    pb::Run::State final_state = pb::Run::STATE_UNSPECIFIED;
+    while (reader->Read(&ev)) {
+      if (ev.has_run()) final_state = ev.run().state();
+    }
+    if (!reader->Finish().ok() || final_state != pb::Run::SUCCEEDED) std::abort();
+  }
+  worker.Shutdown();
+  worker.Wait();
+}
+
+// A worker's sample stream: batches of state.range(0) samples, each acked
+// (stored in one SQLite transaction) before the next is sent.
+void BM_IngestThroughTaskStream(benchmark::State& state) {
+  auto server = StartOrDie("tapsim_bench_service_ingest.db");
+  auto channel = ChannelTo(*server);
+  sim::SweepSpec spec = SweepSpec(1);
+  spec.intensities = {1};
+  spec.average = 100000000;
+  {
+    pb::SubmitSweepRequest req;
+    *req.mutable_spec() = server::ToProto(spec);
+    pb::SubmitSweepResponse resp;
+    grpc::ClientContext ctx;
+    if (!pb::TapSim::NewStub(channel)->SubmitSweep(&ctx, req, &resp).ok()) std::abort();
+  }
+  auto queue = pb::WorkerQueue::NewStub(channel);
+  pb::LeaseTaskResponse lease;
+  {
+    pb::LeaseTaskRequest req;
+    req.set_worker("bench");
+    grpc::ClientContext ctx;
+    if (!queue->LeaseTask(&ctx, req, &lease).ok() || !lease.has_lease()) std::abort();
+  }
+  grpc::ClientContext ctx;
+  auto stream = queue->TaskStream(&ctx);
+  const int batch = static_cast<int>(state.range(0));
+  int64_t tap = 0, stored = 0, id = 0;
+  for (auto _ : state) {
+    pb::TaskStreamRequest req;
+    req.set_task(lease.lease().task());
+    req.set_attempt(lease.lease().attempt());
+    req.set_message_id(++id);
+    for (int i = 0; i < batch; ++i) {
+      sim::Sample s;
+      s.tap = ++tap;
+      s.phi = 0.78 + 1e-9 * tap;
+      *req.mutable_samples()->add_samples() = server::ToProto(s);
+    }
+    pb::TaskStreamResponse resp;
+    if (!stream->Write(req) || !stream->Read(&resp)) std::abort();
+    stored += resp.ack().samples_stored();
+  }
+  stream->WritesDone();
+  stream->Finish();
+  state.counters["samples_per_s"] =
+      benchmark::Counter(static_cast<double>(stored), benchmark::Counter::kIsRate);
+}
+
+void BM_Submit(benchmark::State& state) {
+  auto server = StartOrDie("tapsim_bench_service_submit.db");
+  auto stub = pb::TapSim::NewStub(ChannelTo(*server));
+  uint64_t seed = 1;
+  for (auto _ : state) {
+    pb::SubmitSweepRequest req;
+    sim::SweepSpec spec = SweepSpec(seed++);
+    spec.intensities = {0.1, 0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5};  // 10 tasks
+    *req.mutable_spec() = server::ToProto(spec);
+    pb::SubmitSweepResponse resp;
+    grpc::ClientContext ctx;
+    if (!stub->SubmitSweep(&ctx, req, &resp).ok()) std::abort();
+  }
+  state.counters["submits_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_SweepDirect)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_SweepThroughService)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_IngestThroughTaskStream)->Arg(100)->Arg(1000)->UseRealTime();
+BENCHMARK(BM_Submit)->UseRealTime();
+
+}  // namespace
+}  // namespace tapsim
