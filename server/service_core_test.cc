@@ -1,0 +1,267 @@
+// ServiceCore over an in-memory SQLite store: submit validation and dedupe,
+// the long-poll lease, checks on what workers send, cancellation reaching a
+// heartbeat, the lease sweeper, and the watch stream.
+#include "server/service_core.h"
+
+#include <thread>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "server/store/sqlite_store.h"
+
+namespace tapsim::server {
+namespace {
+
+using ::testing::HasSubstr;
+
+SubmittedSpec SmallSpec(int points = 2) {
+  SubmittedSpec s;
+  s.spec.model = sim::ModelKind::kC;
+  s.spec.container.dim = 2;
+  s.spec.container.width = 5;
+  s.spec.container.boundary = sim::Boundary::kWalls;
+  s.spec.particles = 20;
+  for (int i = 0; i < points; ++i) s.spec.intensities.push_back(0.5 + i);
+  s.spec.equilibrate = 2;
+  s.spec.average = 3;
+  s.spec.seed = 7;
+  s.label = "test";
+  s.tags = {"unit"};
+  return s;
+}
+
+sim::Sample SampleAt(int point, int64_t tap) {
+  sim::Sample s;
+  s.point = point;
+  s.tap = tap;
+  s.phi = 0.8 + 0.001 * tap;
+  return s;
+}
+
+class ServiceCoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ServiceOptions opt;
+    opt.lease_ttl = absl::Milliseconds(300);
+    opt.sweep_interval = absl::Milliseconds(50);
+    opt.code_version = "test";
+    core_ = std::make_unique<ServiceCore>(std::move(*store::SqliteStore::Open(":memory:")), opt);
+    core_->Start();
+  }
+
+  int64_t Submit(const SubmittedSpec& spec, bool force = false) {
+    auto r = core_->Submit({spec, "alice@lab", "", force});
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r.ok() ? r->run.id : 0;
+  }
+
+  LeaseGrant Lease() {
+    auto g = core_->LeaseTask("w1", absl::Seconds(2));
+    EXPECT_TRUE(g.ok() && g->has_value());
+    return **g;
+  }
+
+  std::unique_ptr<ServiceCore> core_;
+};
+
+TEST_F(ServiceCoreTest, SubmitStoresTheSpecAsSubmitted) {
+  const int64_t id = Submit(SmallSpec());
+  auto run = core_->GetRun(id);
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(run->model, "C");
+  EXPECT_EQ(run->owner, "alice@lab");
+  EXPECT_EQ(run->label, "test");
+  EXPECT_EQ(run->tasks_total, 2);
+  EXPECT_EQ(run->taps_total, 10);
+  auto spec = core_->SpecOf(*run);
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->spec.intensities, SmallSpec().spec.intensities);
+  EXPECT_EQ(spec->tags, SmallSpec().tags);
+}
+
+TEST_F(ServiceCoreTest, UnavailableModelIsRefusedAndNothingStored) {
+  SubmittedSpec s = SmallSpec();
+  s.spec.model = sim::ModelKind::kB;
+  auto r = core_->Submit({s, "alice", "", false});
+  ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(r.status().message()), HasSubstr("spec.model"));
+  EXPECT_TRUE(core_->ListRuns("", {})->runs.empty());
+}
+
+TEST_F(ServiceCoreTest, IdenticalSpecAndRepeatedRequestIdReturnTheExistingRun) {
+  const int64_t id = Submit(SmallSpec());
+  auto again = core_->Submit({SmallSpec(), "alice@lab", "", false});
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->existing);
+  EXPECT_EQ(again->run.id, id);
+  EXPECT_NE(Submit(SmallSpec(), /*force=*/true), id);
+  SubmittedSpec other = SmallSpec();
+  other.spec.seed = 8;
+  auto first = core_->Submit({other, "alice@lab", "req-1", false});
+  auto retry = core_->Submit({other, "alice@lab", "req-1", false});
+  ASSERT_TRUE(first.ok() && retry.ok());
+  EXPECT_FALSE(first->existing);
+  EXPECT_TRUE(retry->existing);
+  EXPECT_EQ(first->run.id, retry->run.id);
+}
+
+TEST_F(ServiceCoreTest, ListFiltersAndRefusesBadFilters) {
+  const int64_t id = Submit(SmallSpec());
+  auto page = core_->ListRuns("model=C state=QUEUED tag=unit", {});
+  ASSERT_TRUE(page.ok()) << page.status();
+  ASSERT_EQ(page->runs.size(), 1u);
+  EXPECT_EQ(page->runs[0].id, id);
+  EXPECT_TRUE(core_->ListRuns("model=A", {})->runs.empty());
+  EXPECT_EQ(core_->ListRuns("model=Q", {}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(ServiceCoreTest, LongPollLeaseWakesWhenARunIsSubmitted) {
+  std::optional<LeaseGrant> got;
+  std::thread poller([&] {
+    auto g = core_->LeaseTask("w1", absl::Seconds(10));
+    ASSERT_TRUE(g.ok());
+    got = *g;
+  });
+  absl::SleepFor(absl::Milliseconds(100));
+  const absl::Time submitted = absl::Now();
+  const int64_t id = Submit(SmallSpec(1));
+  poller.join();
+  ASSERT_TRUE(got.has_value());
+  EXPECT_LT(absl::Now() - submitted, absl::Seconds(5));
+  EXPECT_EQ(got->lease.token.run_id, id);
+  EXPECT_EQ(got->points, std::vector<int>{0});
+  EXPECT_EQ(got->spec.spec.seed, 7u);
+}
+
+TEST_F(ServiceCoreTest, EmptyQueueLeaseReturnsNothingAfterTheWait) {
+  auto g = core_->LeaseTask("w1", absl::Milliseconds(50));
+  ASSERT_TRUE(g.ok());
+  EXPECT_FALSE(g->has_value());
+}
+
+TEST_F(ServiceCoreTest, SamplesAndSummariesAreCheckedAgainstTheTask) {
+  Submit(SmallSpec());
+  LeaseGrant g = Lease();
+  const store::LeaseToken& t = g.lease.token;
+  const int other = 1 - g.points[0];
+  EXPECT_EQ(core_->AppendSamples(t, {SampleAt(other, 1)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(core_->AppendSamples(t, {SampleAt(g.points[0], 6)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  auto ok = core_->AppendSamples(t, {SampleAt(g.points[0], 3), SampleAt(g.points[0], 4)});
+  ASSERT_TRUE(ok.ok()) << ok.status();
+  EXPECT_EQ(ok->inserted, 2);
+  sim::PointSummary s;
+  s.point = g.points[0];
+  EXPECT_EQ(core_->CompleteTask(t, {s}, 4).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(core_->CompleteTask(t, {}, 5).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(core_->CompleteTask(t, {s}, 5).ok());
+}
+
+TEST_F(ServiceCoreTest, CancelReachesTheNextHeartbeatAndEndsTheTask) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant g = Lease();
+  auto hb = core_->Heartbeat(g.lease.token, 1, 0, 2.5);
+  ASSERT_TRUE(hb.ok());
+  EXPECT_FALSE(hb->cancelled);
+  ASSERT_TRUE(core_->CancelRun(id).ok());
+  hb = core_->Heartbeat(g.lease.token, 2, 0, 2.5);
+  ASSERT_TRUE(hb.ok()) << hb.status();
+  EXPECT_TRUE(hb->cancelled);
+  auto snap = core_->Snapshot(id);
+  ASSERT_TRUE(snap.ok());
+  EXPECT_EQ(snap->run.state, store::RunState::kCancelled);
+  EXPECT_EQ(snap->tasks[0].task.state, store::TaskState::kCancelled);
+  // The worker's lease is gone: anything more it sends is refused.
+  EXPECT_EQ(core_->AppendSamples(g.lease.token, {SampleAt(0, 3)}).status().code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->CancelRun(id).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {
+  Submit(SmallSpec(1));
+  LeaseGrant first = Lease();
+  // No heartbeat: the 300 ms lease expires and the sweeper requeues it.
+  auto second = core_->LeaseTask("w2", absl::Seconds(5));
+  ASSERT_TRUE(second.ok() && second->has_value());
+  EXPECT_EQ((*second)->lease.token.attempt, first.lease.token.attempt + 1);
+  EXPECT_EQ(core_->Heartbeat(first.lease.token, 1, 0, 1).status().code(),
+            absl::StatusCode::kAborted);
+}
+
+TEST_F(ServiceCoreTest, DrainingStopsLeasing) {
+  Submit(SmallSpec(1));
+  core_->Drain();
+  EXPECT_EQ(core_->LeaseTask("w1", absl::Seconds(1)).status().code(),
+            absl::StatusCode::kUnavailable);
+  EXPECT_EQ(core_->CheckHealth().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun) {
+  const int64_t id = Submit(SmallSpec(1));
+  auto watch = core_->Watch(id, 0, /*include_samples=*/true);
+  ASSERT_TRUE(watch.ok());
+  auto first = (*watch)->Next(absl::Now() + absl::Seconds(1));
+  ASSERT_TRUE(first.ok());
+  ASSERT_EQ(first->size(), 1u);
+  EXPECT_EQ((*first)[0].kind, WatchUpdate::Kind::kSnapshot);
+  EXPECT_EQ((*first)[0].snapshot.run.state, store::RunState::kQueued);
+
+  LeaseGrant g = Lease();
+  std::vector<sim::Sample> samples;
+  for (int tap = 1; tap <= 5; ++tap) samples.push_back(SampleAt(0, tap));
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
+  sim::PointSummary s;
+  s.point = 0;
+  s.samples = 3;
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+
+  std::vector<WatchUpdate> all;
+  int64_t last_seq = (*first)[0].seq;
+  while (!(*watch)->done()) {
+    auto next = (*watch)->Next(absl::Now() + absl::Seconds(1));
+    ASSERT_TRUE(next.ok()) << next.status();
+    for (auto& u : *next) {
+      EXPECT_GE(u.seq, last_seq);
+      last_seq = u.seq;
+      all.push_back(u);
+    }
+  }
+  ASSERT_FALSE(all.empty());
+  EXPECT_EQ(all.back().kind, WatchUpdate::Kind::kRun);
+  EXPECT_EQ(all.back().run.state, store::RunState::kSucceeded);
+  int sample_count = 0, summaries = 0, progress = 0;
+  for (const auto& u : all) {
+    if (u.kind == WatchUpdate::Kind::kSamples) sample_count += u.samples.size();
+    if (u.kind == WatchUpdate::Kind::kSummary) ++summaries;
+    if (u.kind == WatchUpdate::Kind::kProgress) ++progress;
+  }
+  EXPECT_EQ(sample_count, 5);
+  EXPECT_EQ(summaries, 1);
+  EXPECT_GE(progress, 1);
+
+  // A watch resumed after the last event ends at once with the final run.
+  auto resumed = core_->Watch(id, last_seq, false);
+  ASSERT_TRUE(resumed.ok());
+  auto tail = (*resumed)->Next(absl::Now() + absl::Milliseconds(100));
+  ASSERT_TRUE(tail.ok());
+  ASSERT_EQ(tail->size(), 1u);
+  EXPECT_EQ((*tail)[0].kind, WatchUpdate::Kind::kRun);
+  EXPECT_TRUE((*resumed)->done());
+}
+
+TEST(RunNameTest, ParsesBothForms) {
+  EXPECT_EQ(*ParseRunName("runs/12"), 12);
+  EXPECT_EQ(*ParseRunName("12"), 12);
+  EXPECT_FALSE(ParseRunName("runs/x").ok());
+  EXPECT_FALSE(ParseRunName("0").ok());
+  auto t = ParseTaskName("runs/3/tasks/1");
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->first, 3);
+  EXPECT_EQ(t->second, 1);
+  EXPECT_FALSE(ParseTaskName("runs/3").ok());
+  EXPECT_EQ(TaskName(3, 1), "runs/3/tasks/1");
+}
+
+}  // namespace
+}  // namespace tapsim::server
