@@ -2,11 +2,22 @@ tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
     local_runner.cc
+    rpc.cc
+    commands/cancel.cc
+    commands/list.cc
+    commands/plot.cc
+    commands/results.cc
     commands/run.cc
+    commands/status.cc
+    commands/submit.cc
+    commands/watch.cc
     output/plot.cc
     output/progress.cc
     output/results_format.cc
-  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
+    output/run_format.cc
+    output/watch_view.cc
+  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format absl::synchronization
+       absl::time PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.
 add_executable(tapsim main.cc cli.cc)
@@ -17,4 +28,14 @@ if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_client_test
     SRCS spec_options_test.cc output/results_format_test.cc output/plot_test.cc
     DEPS tapsim_client PkgConfig::FONTCONFIG)
+  # The commands over gRPC, against a fake TapSim server on 127.0.0.1.
+  tapsim_cc_test(NAME tapsim_client_rpc_test
+    SRCS
+      rpc_test.cc
+      commands/commands_test.cc
+      commands/watch_test.cc
+      output/run_format_test.cc
+      output/watch_view_test.cc
+      testing/fake_tapsim.cc
+    DEPS tapsim_client)
 endif()

@@ -7,7 +7,15 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/commands/cancel.h"
+#include "client/commands/list.h"
+#include "client/commands/plot.h"
+#include "client/commands/results.h"
 #include "client/commands/run.h"
+#include "client/commands/status.h"
+#include "client/commands/submit.h"
+#include "client/commands/watch.h"
+#include "client/rpc.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
 #include "util/format.h"
@@ -90,6 +98,166 @@ void AddSpecOptions(CLI::App& app, SpecFlags& f) {
       ->type_name("FILE.json")
       ->group(g);
   app.add_option("--param", f.params, ParamHelp())->type_name("NAME=VALUE")->group(g);
+  app.add_option("--label", f.label,
+                 "free text for people, kept with the run (not in the spec hash)")
+      ->type_name("TEXT")
+      ->group(g);
+  app.add_option("--tag", f.tags, "a tag to find the run by (tapsim list --tag), repeatable")
+      ->type_name("NAME")
+      ->group(g);
+}
+
+// An example under the help text (CLI11 ends the help with it, without a newline).
+void Footer(CLI::App& cmd, const std::string& text) { cmd.footer(text + "\n"); }
+
+// --server and --timeout, on every command that talks to a server.
+void AddServerOptions(CLI::App& cmd, CallOptions& call) {
+  const std::string g = "Server";
+  call.server = DefaultServer();
+  cmd.add_option("--server", call.server,
+                 "the tapsim server (default $TAPSIM_SERVER, then 127.0.0.1:7070)")
+      ->type_name("HOST:PORT")
+      ->group(g);
+  cmd.add_option("--timeout", call.timeout_seconds,
+                 "deadline of each call to the server, in seconds (default 30)")
+      ->type_name("SECONDS")
+      ->group(g);
+}
+
+void AddFormat(CLI::App& cmd, std::string& format, const std::string& json_is) {
+  cmd.add_option("--format", format, "table (default), csv or json (" + json_is + ")")
+      ->type_name("FORMAT")
+      ->group("Output");
+}
+
+void AddRunArgument(CLI::App& cmd, std::string& run) {
+  cmd.add_option("RUN", run, "the run: runs/N or N (as submit and list print it)")->required();
+}
+
+void AddSubmit(CLI::App& app, SubmitOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "submit",
+      "queue a sweep on a tapsim server; prints a line about the run, then its id (runs/N) as\n"
+      "the last line. An identical spec (same hash, same seed) returns the existing run.");
+  Footer(
+      *cmd,
+      "Example: tapsim submit --preset paper-C2 --particles 300 --label 'C2 small' --tag survey\n"
+      "         run=$(tapsim submit --preset paper-C3 | tail -n 1); tapsim watch \"$run\"");
+  AddSpecOptions(*cmd, o.spec);
+  cmd->add_flag("--force", o.force, "make a new run even if an identical spec already has one");
+  cmd->add_option("--request-id", o.request_id,
+                  "an id of your choice (a UUID): a retried submit with it never makes two runs")
+      ->type_name("ID");
+  AddFormat(*cmd, o.format, "the Run in protobuf's JSON mapping");
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddStatus(CLI::App& app, StatusOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "status",
+      "show one run: state, spec, label, owner, times, progress, error, and each task (points,\n"
+      "state, taps, rate, worker, heartbeat age)");
+  Footer(*cmd, "Example: tapsim status 12\n         tapsim status runs/12 --format json");
+  AddRunArgument(*cmd, o.run);
+  AddFormat(*cmd, o.format, "the Run; csv: its row as in tapsim list");
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddList(CLI::App& app, ListOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "list", "list runs, newest first: run, model, state, progress, label, created, owner");
+  Footer(*cmd,
+         "Example: tapsim list --model C --state RUNNING --tag survey --owner alice@lab\n"
+         "         tapsim list --created-after 2026-01-01 --limit 500 --format csv > runs.csv");
+  const std::string g = "Filters (all must hold)";
+  cmd->add_option("--model", o.filter.model, "only this model: A, B, C or D")
+      ->type_name("M")
+      ->group(g);
+  cmd->add_option("--state", o.filter.state,
+                  "only this state: QUEUED, RUNNING, SUCCEEDED, FAILED or CANCELLED")
+      ->type_name("S")
+      ->group(g);
+  cmd->add_option("--label", o.filter.label, "only runs with exactly this label")
+      ->type_name("TEXT")
+      ->group(g);
+  cmd->add_option("--tag", o.filter.tag, "only runs with this tag")->type_name("T")->group(g);
+  cmd->add_option("--owner", o.filter.owner, "only runs submitted by USER@HOST")
+      ->type_name("USER@HOST")
+      ->group(g);
+  cmd->add_option("--created-after", o.filter.created_after,
+                  "created after T: RFC 3339 (2026-01-31T17:00:00Z) or a date (UTC)")
+      ->type_name("T")
+      ->group(g);
+  cmd->add_option("--created-before", o.filter.created_before, "created before T (as above)")
+      ->type_name("T")
+      ->group(g);
+  cmd->add_option("--limit", o.limit, "show at most N runs (default 50)")->type_name("N");
+  cmd->add_option("--page-token", o.page_token,
+                  "continue after an earlier list (it prints the token on stderr)")
+      ->type_name("TOK");
+  AddFormat(*cmd, o.format, "a ListRunsResponse in protobuf's JSON mapping");
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddWatch(CLI::App& app, WatchOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "watch",
+      "follow a run live until it ends: on a terminal, per-point bars with rate, ETA, worker and\n"
+      "heartbeat age, and the phi table filling in; elsewhere a line per change and progress\n"
+      "every 5 s. Exit 0 SUCCEEDED, 1 FAILED or CANCELLED; Ctrl-C (130) leaves the run going.");
+  Footer(*cmd, "Example: tapsim watch 12 && tapsim results 12 --format csv > phi.csv");
+  AddRunArgument(*cmd, o.run);
+  cmd->add_flag("--quiet,-q", o.quiet, "show nothing; only the exit status tells the outcome");
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddResults(CLI::App& app, ResultsOptions& o, int& point, CLI::Option*& point_option) {
+  CLI::App* cmd = app.add_subcommand(
+      "results",
+      "print a run's results as tapsim run does: one row per intensity point (or, with --samples,\n"
+      "per measured tap); the CSV is the contract's (DESIGN.md), byte for byte");
+  Footer(*cmd,
+         "Example: tapsim results 12 --format csv > phi.csv\n"
+         "         tapsim results 12 --samples --point 0 --format csv --out taps.csv");
+  AddRunArgument(*cmd, o.run);
+  const std::string g = "Output";
+  cmd->add_flag("--samples", o.output.samples, "one row per measured tap instead of one per point")
+      ->group(g);
+  point_option = cmd->add_option("--point", point, "only this intensity point (0-based)")
+                     ->type_name("P")
+                     ->group(g);
+  AddFormat(*cmd, o.output.format, "spec, points and samples");
+  cmd->add_option("--out", o.output.out,
+                  "write the results (in --format) to FILE; the table still goes to stdout")
+      ->type_name("FILE")
+      ->group(g);
+  cmd->add_flag("--quiet,-q", o.output.quiet, "no messages on stderr")->group(g);
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddPlot(CLI::App& app, PlotOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "plot",
+      "draw a run's results: phi (main and half-width windows) against epsilon with error bars,\n"
+      "and the number of arches and mean arch size when the model has arches");
+  Footer(*cmd, "Example: tapsim plot 12 -o phi.png");
+  AddRunArgument(*cmd, o.run);
+  cmd->add_option("-o,--out", o.out, "the figure: FILE.png or FILE.svg")
+      ->type_name("FILE")
+      ->required();
+  cmd->add_flag("--quiet,-q", o.quiet, "no message on stderr");
+  AddServerOptions(*cmd, o.call);
+}
+
+void AddCancel(CLI::App& app, CancelOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "cancel",
+      "cancel a queued or running run (its workers stop within 2 s) and print its new state;\n"
+      "a run that has already finished cannot be cancelled (exit 1)");
+  Footer(*cmd, "Example: tapsim cancel runs/12");
+  AddRunArgument(*cmd, o.run);
+  AddFormat(*cmd, o.format, "the Run");
+  AddServerOptions(*cmd, o.call);
 }
 
 CLI::App* AddRun(CLI::App& app, RunOptions& o) {
@@ -128,6 +296,22 @@ int Main(int argc, char** argv) {
   app.set_help_all_flag("--help-all", "help for every command");
   RunOptions run_options;
   CLI::App* run = AddRun(app, run_options);
+  SubmitOptions submit;
+  AddSubmit(app, submit);
+  StatusOptions status;
+  AddStatus(app, status);
+  ListOptions list;
+  AddList(app, list);
+  WatchOptions watch;
+  AddWatch(app, watch);
+  ResultsOptions results;
+  int point = 0;
+  CLI::Option* point_option = nullptr;
+  AddResults(app, results, point, point_option);
+  PlotOptions plot;
+  AddPlot(app, plot);
+  CancelOptions cancel;
+  AddCancel(app, cancel);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -143,6 +327,17 @@ int Main(int argc, char** argv) {
     return kExitBadInput;
   }
   if (run->parsed()) return RunCommand(run_options);
+  const std::string name = app.get_subcommands().front()->get_name();
+  if (name == "submit") return SubmitCommand(submit);
+  if (name == "status") return StatusCommand(status);
+  if (name == "list") return ListCommand(list);
+  if (name == "watch") return WatchCommand(watch);
+  if (name == "results") {
+    if (point_option->count() > 0) results.point = point;
+    return ResultsCommand(results);
+  }
+  if (name == "plot") return PlotCommand(plot);
+  if (name == "cancel") return CancelCommand(cancel);
   return kExitBadInput;
 }
 

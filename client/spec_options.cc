@@ -170,14 +170,19 @@ sim::SweepSpec DefaultSpec() {
   return s;
 }
 
-absl::StatusOr<sim::SweepSpec> ReadSpecFile(const std::string& path) {
+absl::StatusOr<tapsim::v1::SweepSpec> ReadSpecFileProto(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Bad("spec", absl::StrCat("cannot read ", path));
   std::stringstream text;
   text << in.rdbuf();
   auto proto = server::SpecFromJson(text.str());
   if (!proto.ok()) return Bad("spec", absl::StrCat(path, ": ", proto.status().message()));
-  auto spec = server::FromProto(*proto);
+  return *proto;
+}
+
+absl::StatusOr<sim::SweepSpec> ReadSpecFile(const std::string& path) {
+  TAPSIM_ASSIGN_OR_RETURN(tapsim::v1::SweepSpec proto, ReadSpecFileProto(path));
+  auto spec = server::FromProto(proto);
   if (!spec.ok()) return Bad("spec", absl::StrCat(path, ": ", spec.status().message()));
   return *spec;
 }
@@ -228,6 +233,29 @@ absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& f) {
   if (!st.ok()) return AsOptionError(st);
   TAPSIM_RETURN_IF_ERROR(AsOptionError(sim::Validate(spec)));
   return spec;
+}
+
+absl::StatusOr<tapsim::v1::SweepSpec> BuildSpecProto(const SpecFlags& f) {
+  TAPSIM_ASSIGN_OR_RETURN(sim::SweepSpec spec, BuildSpec(f));
+  tapsim::v1::SweepSpec proto = server::ToProto(spec);
+  if (!f.spec_file.empty() && (f.label.empty() || f.tags.empty())) {
+    TAPSIM_ASSIGN_OR_RETURN(tapsim::v1::SweepSpec file, ReadSpecFileProto(f.spec_file));
+    proto.set_label(file.label());
+    *proto.mutable_tags() = file.tags();
+  }
+  if (!f.label.empty()) proto.set_label(f.label);
+  if (!f.tags.empty()) {
+    proto.clear_tags();
+    for (const std::string& tag : f.tags) proto.add_tags(tag);
+  }
+  // The limits on label and tags, with the options' names.
+  if (auto submitted = server::SubmittedFromProto(proto); !submitted.ok()) {
+    absl::string_view msg = submitted.status().message();
+    if (absl::ConsumePrefix(&msg, "tags: ")) return Bad("tag", msg);
+    if (absl::ConsumePrefix(&msg, "label: ")) return Bad("label", msg);
+    return submitted.status();
+  }
+  return proto;
 }
 
 }  // namespace tapsim::client

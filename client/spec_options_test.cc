@@ -138,5 +138,47 @@ TEST(BuildSpecTest, BadSpecFilesNameTheFileAndTheField) {
   EXPECT_THAT(std::string(BuildSpec(both).status().message()), HasSubstr("not both"));
 }
 
+TEST(BuildSpecProtoTest, CarriesLabelAndTags) {
+  SpecFlags f;
+  f.particles = "40";
+  f.label = "C2 small";
+  f.tags = {"survey", "paper"};
+  auto proto = BuildSpecProto(f);
+  ASSERT_TRUE(proto.ok()) << proto.status();
+  EXPECT_EQ(proto->particles(), 40);
+  EXPECT_EQ(proto->model(), tapsim::v1::SweepSpec::C);
+  EXPECT_EQ(proto->label(), "C2 small");
+  EXPECT_THAT(proto->tags(), ElementsAre("survey", "paper"));
+}
+
+TEST(BuildSpecProtoTest, SpecFileLabelAndTagsUnlessFlagsGiveThem) {
+  tapsim::v1::SweepSpec file = server::ToProto(*sim::Preset("paper-C2"));
+  file.set_label("from the file");
+  file.add_tags("filetag");
+  SpecFlags f;
+  f.spec_file = WriteFile("labelled.json", server::SpecToJson(file));
+  auto proto = BuildSpecProto(f);
+  ASSERT_TRUE(proto.ok()) << proto.status();
+  EXPECT_EQ(proto->label(), "from the file");
+  EXPECT_THAT(proto->tags(), ElementsAre("filetag"));
+  f.tags = {"mine"};
+  proto = BuildSpecProto(f);
+  ASSERT_TRUE(proto.ok()) << proto.status();
+  EXPECT_EQ(proto->label(), "from the file");
+  EXPECT_THAT(proto->tags(), ElementsAre("mine"));
+}
+
+TEST(BuildSpecProtoTest, LimitsNameTheOptions) {
+  SpecFlags f;
+  f.tags = {"two words"};
+  EXPECT_THAT(std::string(BuildSpecProto(f).status().message()), HasSubstr("--tag: "));
+  f.tags.clear();
+  f.label = std::string(server::kMaxLabelLength + 1, 'x');
+  EXPECT_THAT(std::string(BuildSpecProto(f).status().message()), HasSubstr("--label: "));
+  f.label.clear();
+  f.particles = "0";
+  EXPECT_THAT(std::string(BuildSpecProto(f).status().message()), HasSubstr("--particles"));
+}
+
 }  // namespace
 }  // namespace tapsim::client

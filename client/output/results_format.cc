@@ -6,6 +6,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "google/protobuf/util/json_util.h"
+#include "server/proto_convert.h"
 #include "sim/geometry/container.h"
 #include "util/format.h"
 
@@ -13,7 +15,6 @@ namespace tapsim::client {
 namespace {
 
 std::string Num(double v) { return std::isnan(v) ? "" : ShortestDouble(v); }
-std::string JsonNum(double v) { return std::isfinite(v) ? ShortestDouble(v) : "null"; }
 
 std::string JsonString(absl::string_view s) {
   std::string out = "\"";
@@ -74,7 +75,8 @@ std::string JsonObject(const std::vector<std::string>& keys,
   std::vector<std::string> parts;
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string& v = csv_fields[i];
-    parts.push_back(absl::StrCat(JsonString(keys[i]), ":", v.empty() ? "null" : v));
+    const bool null = v.empty() || v == "inf" || v == "-inf";  // JSON has no infinities
+    parts.push_back(absl::StrCat(JsonString(keys[i]), ":", null ? "null" : v));
   }
   return absl::StrCat("{", absl::StrJoin(parts, ","), "}");
 }
@@ -126,25 +128,19 @@ std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::Poin
   return out;
 }
 
-std::string SpecJson(const sim::SweepSpec& s) {
-  std::vector<std::string> ints;
-  for (double v : s.intensities) ints.push_back(JsonNum(v));
-  std::vector<std::string> params;
-  for (const auto& [k, v] : s.params)
-    params.push_back(absl::StrCat(JsonString(k), ":", JsonNum(v)));
-  return absl::StrCat(
-      "{\"model\":", JsonString(sim::ModelName(s.model)), ",\"dim\":", s.container.dim,
-      ",\"particles\":", s.particles, ",\"width\":", JsonNum(s.container.width),
-      ",\"depth\":", JsonNum(s.container.depth),
-      ",\"boundary\":", JsonString(sim::BoundaryName(s.container.boundary)),
-      ",\"intensity_kind\":", JsonString(sim::IntensityKindName(s.intensity_kind)),
-      ",\"intensities\":[", absl::StrJoin(ints, ","), "],\"equilibrate\":", s.equilibrate,
-      ",\"average\":", s.average, ",\"every\":", s.every, ",\"seed\":", s.seed,
-      ",\"protocol\":", JsonString(sim::ProtocolName(s.protocol)), ",\"params\":{",
-      absl::StrJoin(params, ","), "},\"preset\":", JsonString(s.preset), "}");
+std::string SpecJson(const tapsim::v1::SweepSpec& spec) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  // Cannot fail for a message without Any fields.
+  (void)google::protobuf::util::MessageToJsonString(spec, &json, options);
+  return json;
 }
 
-std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points,
+std::string SpecJson(const sim::SweepSpec& spec) { return SpecJson(server::ToProto(spec)); }
+
+std::string ResultsJson(const tapsim::v1::SweepSpec& spec,
+                        const std::vector<sim::PointSummary>& points,
                         const std::vector<sim::Sample>* samples) {
   const std::vector<std::string> pkeys = Split(kSummaryCsvHeader);
   std::vector<std::string> rows;
@@ -158,6 +154,11 @@ std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::Point
     absl::StrAppend(&out, ",\"samples\":[", absl::StrJoin(srows, ","), "]");
   }
   return out + "}\n";
+}
+
+std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points,
+                        const std::vector<sim::Sample>* samples) {
+  return ResultsJson(server::ToProto(spec), points, samples);
 }
 
 Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "client/output/plot.h"
+#include "proto/tapsim/v1/sweep.pb.h"
 #include "sim/sweep/sample.h"
 #include "sim/sweep/sweep_spec.h"
 
@@ -25,9 +26,20 @@ std::string SamplesCsv(const std::vector<sim::Sample>& samples);
 // Aligned columns: point, epsilon, A, phi +- err, phi_half +- err, samples
 // (and arches where the model has them).
 std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points);
-// {"spec": {...}, "points": [...], "samples": [...]} (samples only if given).
+// {"spec": {...}, "points": [...], "samples": [...]} (samples only if given),
+// on one line. "spec" is SpecJson's: the spec in protobuf's JSON mapping, so
+// it reads back with `--spec` (after extracting it: `jq .spec`). Points and
+// samples have the CSV columns as keys and null for missing values.
+std::string ResultsJson(const tapsim::v1::SweepSpec& spec,
+                        const std::vector<sim::PointSummary>& points,
+                        const std::vector<sim::Sample>* samples);
+// The same with server::ToProto(spec) (label and tags empty).
 std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points,
                         const std::vector<sim::Sample>* samples);
+// tapsim.v1.SweepSpec in protobuf's JSON mapping, compact, every field present
+// (lowerCamelCase names, enums by name, the seed as a string); what
+// server::SpecToJson writes, without the whitespace.
+std::string SpecJson(const tapsim::v1::SweepSpec& spec);
 std::string SpecJson(const sim::SweepSpec& spec);
 
 // phi and phi_half against epsilon with error bars; with arches, two more

@@ -1,12 +1,16 @@
 #include "client/output/results_format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
+#include "server/proto_convert.h"
 
 namespace tapsim::client {
 namespace {
@@ -65,6 +69,43 @@ TEST(ResultsFormatTest, JsonHasNullsForMissingValues) {
   EXPECT_THAT(json, HasSubstr("\"phi\":0.30000000000000004"));
   EXPECT_THAT(json, HasSubstr("\"model\":\"C\""));
   EXPECT_FALSE(absl::StrContains(json, "samples\":["));
+}
+
+// The spec of a results file is protobuf's JSON mapping: it reads back as a
+// --spec file does.
+TEST(ResultsFormatTest, JsonSpecReadsBackAsASpecFile) {
+  sim::SweepSpec spec;
+  spec.intensities = {0.5, 2};
+  spec.particles = 40;
+  spec.container.width = 5;
+  spec.seed = 3;
+  spec.params["window"] = 25;
+  spec.preset = "paper-C2";
+  const std::string json = ResultsJson(spec, {Point()}, nullptr);
+  EXPECT_THAT(json, StartsWith("{\"spec\":{\"model\":\"C\",\"dim\":2,\"particles\":40,"));
+  EXPECT_THAT(json, HasSubstr("\"intensityKind\":\"EPSILON\""));
+  EXPECT_THAT(json, HasSubstr("\"seed\":\"3\""));
+  google::protobuf::Struct root;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &root).ok());
+  std::string spec_json;
+  ASSERT_TRUE(
+      google::protobuf::util::MessageToJsonString(root.fields().at("spec"), &spec_json).ok());
+  auto proto = server::SpecFromJson(spec_json);
+  ASSERT_TRUE(proto.ok()) << proto.status();
+  auto back = server::FromProto(*proto);
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->intensities, spec.intensities);
+  EXPECT_EQ(back->particles, 40);
+  EXPECT_EQ(back->seed, 3u);
+  EXPECT_EQ(back->params.at("window"), 25);
+  EXPECT_EQ(back->preset, "paper-C2");
+  // One line, and the run's label and tags when the spec carries them.
+  tapsim::v1::SweepSpec with_label = server::ToProto(spec);
+  with_label.set_label("C2 \"small\"");
+  with_label.add_tags("survey");
+  const std::string labelled = ResultsJson(with_label, {Point()}, nullptr);
+  EXPECT_THAT(labelled, HasSubstr("\"label\":\"C2 \\\"small\\\"\",\"tags\":[\"survey\"]"));
+  EXPECT_EQ(std::count(labelled.begin(), labelled.end(), '\n'), 1);
 }
 
 TEST(ResultsFormatTest, TableShowsPhiWithError) {

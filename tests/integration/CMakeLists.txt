@@ -3,3 +3,17 @@ tapsim_cc_test(NAME tapsim_integration_test LABEL integration
   DEPS tapsim_testing absl::strings)
 target_compile_definitions(tapsim_integration_test PRIVATE TAPSIM_BINARY="$<TARGET_FILE:tapsim>")
 add_dependencies(tapsim_integration_test tapsim)
+
+# The service end to end: tapsim-server, tapsim-worker and the CLI as
+# separate processes on 127.0.0.1.
+if(TARGET tapsim-server AND TARGET tapsim-worker)
+  tapsim_cc_test(NAME tapsim_service_e2e_test LABEL integration
+    SRCS service_test.cc
+    DEPS tapsim_testing tapsim_client tapsim_sim SQLite::SQLite3 protobuf::libprotobuf
+      absl::strings absl::time)
+  target_compile_definitions(tapsim_service_e2e_test PRIVATE
+    TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
+    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+    TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
+  add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
+endif()

@@ -1,4 +1,6 @@
 // The real `tapsim` binary, as a user's script runs it.
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -142,6 +144,88 @@ TEST(CliTest, UnavailableModelFailsWithExitOne) {
   const ProcessResult r = Tapsim({"run", "--preset", "paper-B", "-q"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, HasSubstr("model B is not available"));
+}
+
+// The commands that talk to a server: their help, their bad input, and a
+// server that is not there. (With a real server: see the server's tests.)
+TEST(CliTest, ServerCommandsExplainTheirOptions) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
+      {"submit",
+       {"--preset", "--particles", "--eps", "--label", "--tag", "--force", "--request-id",
+        "--format", "--server", "--timeout", "Example: "}},
+      {"status", {"RUN", "--format", "--server", "--timeout", "Example: "}},
+      {"list",
+       {"--model", "--state", "--label", "--tag", "--owner", "--created-after", "--created-before",
+        "--limit", "--page-token", "--format", "--server", "--timeout", "Example: "}},
+      {"watch", {"RUN", "--quiet", "--server", "--timeout", "Ctrl-C", "Example: "}},
+      {"results",
+       {"RUN", "--samples", "--point", "--format", "--out", "--server", "--timeout", "Example: "}},
+      {"plot", {"RUN", "-o,--out", ".png", ".svg", "--server", "--timeout", "Example: "}},
+      {"cancel", {"RUN", "--format", "--server", "--timeout", "Example: "}},
+  };
+  const ProcessResult top = Tapsim({"--help"});
+  for (const auto& [command, options] : commands) {
+    EXPECT_THAT(top.out, HasSubstr(command));
+    const ProcessResult r = Tapsim({command, "--help"});
+    EXPECT_EQ(r.exit_code, 0) << command;
+    for (const std::string& option : options) {
+      EXPECT_THAT(r.out, HasSubstr(option)) << command;
+    }
+  }
+}
+
+TEST(CliTest, ServerCommandsRefuseBadInputWithExitTwo) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string names;
+  } cases[] = {
+      {{"submit", "--particles", "0"}, "--particles"},
+      {{"submit", "--tag", "two words"}, "--tag"},
+      {{"submit", "--format", "xml"}, "--format"},
+      {{"submit", "--timeout", "0"}, "--timeout"},
+      {{"status"}, "RUN"},
+      {{"status", "5", "--timeout", "soon"}, "--timeout"},
+      {{"status", "runs/5/tasks/0"}, "RUN"},
+      {{"list", "--limit", "0"}, "--limit"},
+      {{"list", "--state", "DONE"}, "--state"},
+      {{"list", "--model", "E"}, "--model"},
+      {{"list", "--created-after", "yesterday"}, "--created-after"},
+      {{"list", "--tag", "a b"}, "--tag"},
+      {{"watch", "5", "--no-such-option"}, "--no-such-option"},
+      {{"results", "5", "--format", "xml"}, "--format"},
+      {{"results", "5", "--point", "-1"}, "--point"},
+      {{"plot", "5"}, "-o"},
+      {{"plot", "5", "-o", "phi.jpg"}, "-o"},
+      {{"cancel", "a/b"}, "RUN"},
+  };
+  for (const Case& c : cases) {
+    const ProcessResult r = Tapsim(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args[0] << " " << c.names << ": " << r.err;
+    EXPECT_THAT(r.err, HasSubstr(c.names)) << c.args[0];
+    EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;
+    EXPECT_EQ(r.out, "");
+  }
+}
+
+TEST(CliTest, NoServerListeningExitsOneAndSaysHowToStartOne) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"status", "5"},
+                                               {"watch", "5"},
+                                               {"list"},
+                                               {"results", "5"},
+                                               {"cancel", "5"},
+                                               {"submit", "--particles", "40"}}) {
+    std::vector<std::string> full = args;
+    for (const char* extra : {"--server", "127.0.0.1:1", "--timeout", "3"}) full.push_back(extra);
+    const auto start = std::chrono::steady_clock::now();
+    const ProcessResult r = Tapsim(full);
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3)) << args[0];
+    EXPECT_EQ(r.exit_code, 1) << args[0] << ": " << r.err;
+    EXPECT_THAT(r.err, StartsWith("tapsim " + args[0] +
+                                  ": the server at 127.0.0.1:1 is not "
+                                  "reachable"));
+    EXPECT_THAT(r.err, HasSubstr("tapsim-server --db FILE"));
+    EXPECT_EQ(r.out, "");
+  }
 }
 
 }  // namespace

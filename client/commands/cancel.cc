@@ -1,0 +1,48 @@
+#include "client/commands/cancel.h"
+
+#include <cstdio>
+
+#include "absl/strings/str_format.h"
+#include "client/output/run_format.h"
+#include "server/status_mapping.h"
+
+namespace tapsim::client {
+
+namespace v1 = ::tapsim::v1;
+
+absl::StatusOr<v1::Run> CancelRun(v1::TapSim::StubInterface& stub, const std::string& name,
+                                  const CallOptions& call) {
+  v1::CancelRunRequest request;
+  request.set_name(name);
+  v1::Run run;
+  auto context = NewCallContext(call);
+  const grpc::Status st = stub.CancelRun(context.get(), request, &run);
+  if (!st.ok()) return server::FromGrpcStatus(st);
+  return run;
+}
+
+int CancelCommand(const CancelOptions& o, v1::TapSim::StubInterface& stub) {
+  for (const absl::Status& st : {CheckFormat(o.format), CheckCallOptions(o.call)}) {
+    if (!st.ok()) return ReportBadInput("cancel", st.message());
+  }
+  auto name = RunName(o.run);
+  if (!name.ok()) return ReportBadInput("cancel", name.status().message());
+  auto run = CancelRun(stub, *name, o.call);
+  if (!run.ok()) return ReportError("cancel", run.status(), o.call);
+  if (o.format == "json") {
+    std::fputs(ProtoJson(*run).c_str(), stdout);
+  } else if (o.format == "csv") {
+    std::fputs(RunsCsv({*run}).c_str(), stdout);
+  } else {
+    absl::PrintF("%s: %s (%d/%d taps done)\n", run->name(), StateName(run->state()),
+                 run->taps_done(), run->taps_total());
+  }
+  return 0;
+}
+
+int CancelCommand(const CancelOptions& o) {
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  return CancelCommand(o, *stub);
+}
+
+}  // namespace tapsim::client

@@ -1,0 +1,57 @@
+#include "client/commands/plot.h"
+
+#include <cstdio>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "client/commands/results.h"
+#include "client/output/plot.h"
+#include "client/output/results_format.h"
+#include "client/output/run_format.h"
+
+namespace tapsim::client {
+
+namespace v1 = ::tapsim::v1;
+
+int PlotCommand(const PlotOptions& o, v1::TapSim::StubInterface& stub) {
+  if (absl::Status st = CheckCallOptions(o.call); !st.ok()) {
+    return ReportBadInput("plot", st.message());
+  }
+  if (o.out.empty())
+    return ReportBadInput("plot", "-o: give the figure's file, FILE.png or FILE.svg");
+  if (absl::Status st = CheckFigurePath(o.out, "-o"); !st.ok()) {
+    return ReportBadInput("plot", st.message());
+  }
+  auto name = RunName(o.run);
+  if (!name.ok()) return ReportBadInput("plot", name.status().message());
+  auto results = FetchResults(stub, *name, /*samples=*/false, std::nullopt, o.call);
+  if (!results.ok()) return ReportError("plot", results.status(), o.call);
+  if (results->points.empty()) {
+    absl::FPrintF(stderr, "tapsim plot: %s (%s) has no finished point to plot yet\n", *name,
+                  StateName(results->run.state()));
+    return 1;
+  }
+  Figure figure = ResultsFigure(results->spec, results->points);
+  const v1::Run& run = results->run;
+  figure.title =
+      absl::StrCat(run.name(), run.label().empty() ? "" : absl::StrCat(" \"", run.label(), "\""),
+                   ": ", figure.title);
+  if (absl::Status st = WriteFigure(figure, o.out); !st.ok()) {
+    absl::FPrintF(stderr, "tapsim plot: %s\n", st.message());
+    return 1;
+  }
+  if (!o.quiet) {
+    absl::FPrintF(stderr, "tapsim plot: wrote %s (%d points%s)\n", o.out, results->points.size(),
+                  run.state() == v1::Run::SUCCEEDED
+                      ? ""
+                      : absl::StrCat("; the run is ", StateName(run.state()), ", results partial"));
+  }
+  return 0;
+}
+
+int PlotCommand(const PlotOptions& o) {
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  return PlotCommand(o, *stub);
+}
+
+}  // namespace tapsim::client

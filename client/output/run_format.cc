@@ -1,0 +1,208 @@
+#include "client/output/run_format.h"
+
+#include <algorithm>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "client/output/progress.h"
+#include "google/protobuf/util/json_util.h"
+#include "util/format.h"
+
+namespace tapsim::client {
+namespace {
+
+namespace v1 = ::tapsim::v1;
+
+std::string OrDash(const std::string& s) { return s.empty() ? "-" : s; }
+
+std::string Age(const google::protobuf::Timestamp& t, absl::Time now) {
+  if (!IsSet(t)) return "";
+  return absl::StrCat(" (", Progress::FormatDuration(absl::ToDoubleSeconds(now - ToAbslTime(t))),
+                      " ago)");
+}
+
+// "epsilon 0.1, 0.5, 1" or, for long lists, "epsilon 0.1 .. 3 (12 points)".
+std::string Intensities(const v1::SweepSpec& s) {
+  const std::string kind =
+      absl::AsciiStrToLower(v1::SweepSpec::IntensityKind_Name(s.intensity_kind()));
+  std::vector<std::string> values;
+  for (double v : s.intensities()) values.push_back(ShortestDouble(v));
+  if (values.size() <= 6) return absl::StrCat(kind, " ", absl::StrJoin(values, ", "));
+  return absl::StrCat(kind, " ", values.front(), " .. ", values.back(), " (", values.size(),
+                      " points)");
+}
+
+}  // namespace
+
+std::string SpecSummary(const v1::SweepSpec& s) {
+  return absl::StrFormat(
+      "model %s, %d %s, W=%s%s %s; %s; (%d + %d) taps per point, %s, seed %d", ModelName(s),
+      s.particles(), s.dim() == 3 ? "spheres" : "disks", ShortestDouble(s.width()),
+      s.dim() == 3 ? absl::StrCat(" D=", ShortestDouble(s.depth())) : "",
+      absl::AsciiStrToLower(v1::SweepSpec::Boundary_Name(s.boundary())), Intensities(s),
+      s.equilibrate(), s.average(),
+      absl::AsciiStrToLower(v1::SweepSpec::Protocol_Name(s.protocol())), s.seed());
+}
+
+namespace {
+
+std::string TaskLines(const v1::RunSnapshot& snapshot, absl::Time now) {
+  std::string out = absl::StrFormat("  %-6s  %-10s  %-9s  %-21s  %10s  %-24s  %s\n", "task",
+                                    "points", "state", "taps", "taps/s", "worker", "heartbeat");
+  for (const v1::TaskProgress& t : snapshot.tasks()) {
+    std::string task = t.task();
+    if (const size_t slash = task.rfind('/'); slash != std::string::npos)
+      task = task.substr(slash + 1);
+    std::vector<int> points(t.points().begin(), t.points().end());
+    std::string pts = points.size() <= 3 ? absl::StrJoin(points, ",")
+                                         : absl::StrCat(points.front(), "-", points.back());
+    const std::string taps = absl::StrFormat("%d/%d (%.0f%%)", t.taps_done(), t.taps_total(),
+                                             ProgressPercent(t.taps_done(), t.taps_total()));
+    const std::string rate =
+        t.taps_per_second() > 0 ? absl::StrFormat("%.3g", t.taps_per_second()) : "-";
+    const std::string beat =
+        IsSet(t.last_heartbeat_time())
+            ? absl::StrCat(
+                  Progress::FormatDuration(std::max(
+                      0.0, absl::ToDoubleSeconds(now - ToAbslTime(t.last_heartbeat_time())))),
+                  " ago")
+            : "-";
+    absl::StrAppendFormat(&out, "  %-6s  %-10s  %-9s  %-21s  %10s  %-24s  %s\n", task, pts,
+                          TaskStateName(t.state()), taps, rate, OrDash(t.worker()), beat);
+  }
+  return out;
+}
+
+}  // namespace
+
+const char kRunsCsvHeader[] =
+    "run,model,state,taps_done,taps_total,progress,label,tags,owner,created,started,finished,"
+    "spec_hash,code_version,error";
+
+bool IsSet(const google::protobuf::Timestamp& t) { return t.seconds() != 0 || t.nanos() != 0; }
+
+absl::Time ToAbslTime(const google::protobuf::Timestamp& t) {
+  return absl::FromUnixSeconds(t.seconds()) + absl::Nanoseconds(t.nanos());
+}
+
+std::string FormatTimestamp(const google::protobuf::Timestamp& t) {
+  if (!IsSet(t)) return "";
+  return absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", ToAbslTime(t), absl::UTCTimeZone());
+}
+
+std::string StateName(v1::Run::State state) {
+  return state == v1::Run::STATE_UNSPECIFIED ? "?" : v1::Run::State_Name(state);
+}
+
+std::string TaskStateName(v1::Task::State state) {
+  return state == v1::Task::STATE_UNSPECIFIED ? "?" : v1::Task::State_Name(state);
+}
+
+std::string ModelName(const v1::SweepSpec& spec) {
+  return spec.model() == v1::SweepSpec::MODEL_UNSPECIFIED ? "?"
+                                                          : v1::SweepSpec::Model_Name(spec.model());
+}
+
+bool IsFinal(v1::Run::State state) {
+  return state == v1::Run::SUCCEEDED || state == v1::Run::FAILED || state == v1::Run::CANCELLED;
+}
+
+double ProgressPercent(int64_t done, int64_t total) {
+  if (total <= 0) return 0;
+  return std::clamp(100.0 * static_cast<double>(done) / static_cast<double>(total), 0.0, 100.0);
+}
+
+std::string ProtoJson(const google::protobuf::Message& message) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  // Cannot fail for messages without Any fields.
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  if (json.empty() || json.back() != '\n') json += '\n';
+  return json;
+}
+
+std::string CsvField(absl::string_view text) {
+  if (text.find_first_of(",\"\r\n") == absl::string_view::npos) return std::string(text);
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string RunsCsv(const std::vector<v1::Run>& runs) {
+  std::string out = absl::StrCat(kRunsCsvHeader, "\n");
+  for (const v1::Run& r : runs) {
+    const std::vector<std::string> fields = {
+        CsvField(r.name()),
+        ModelName(r.spec()),
+        StateName(r.state()),
+        absl::StrCat(r.taps_done()),
+        absl::StrCat(r.taps_total()),
+        ShortestDouble(ProgressPercent(r.taps_done(), r.taps_total())),
+        CsvField(r.label()),
+        CsvField(absl::StrJoin(r.tags(), ";")),
+        CsvField(r.owner()),
+        FormatTimestamp(r.create_time()),
+        FormatTimestamp(r.start_time()),
+        FormatTimestamp(r.finish_time()),
+        r.spec_hash(),
+        CsvField(r.code_version()),
+        CsvField(r.error())};
+    absl::StrAppend(&out, absl::StrJoin(fields, ","), "\n");
+  }
+  return out;
+}
+
+std::string RunsTable(const std::vector<v1::Run>& runs) {
+  constexpr size_t kLabelWidth = 32;
+  std::string out = absl::StrFormat("%-10s  %-5s  %-9s  %8s  %-*s  %-20s  %s\n", "run", "model",
+                                    "state", "progress", kLabelWidth, "label", "created", "owner");
+  for (const v1::Run& r : runs) {
+    std::string label = r.label();
+    for (char& c : label) {
+      if (c == '\n' || c == '\t' || c == '\r') c = ' ';
+    }
+    if (label.size() > kLabelWidth) label = label.substr(0, kLabelWidth - 3) + "...";
+    absl::StrAppendFormat(
+        &out, "%-10s  %-5s  %-9s  %7.1f%%  %-*s  %-20s  %s\n", r.name(), ModelName(r.spec()),
+        StateName(r.state()), ProgressPercent(r.taps_done(), r.taps_total()), kLabelWidth,
+        OrDash(label), OrDash(FormatTimestamp(r.create_time())), OrDash(r.owner()));
+  }
+  return out;
+}
+
+std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl::Time now) {
+  std::string out = absl::StrCat(run.name(), ": ", StateName(run.state()), "\n");
+  absl::StrAppend(&out, "  spec      ", SpecSummary(run.spec()), "\n");
+  if (!run.spec().preset().empty())
+    absl::StrAppend(&out, "  preset    ", run.spec().preset(), "\n");
+  if (!run.label().empty()) absl::StrAppend(&out, "  label     ", run.label(), "\n");
+  if (!run.tags().empty())
+    absl::StrAppend(&out, "  tags      ", absl::StrJoin(run.tags(), " "), "\n");
+  absl::StrAppend(&out, "  owner     ", OrDash(run.owner()), "\n");
+  absl::StrAppend(&out, "  created   ", OrDash(FormatTimestamp(run.create_time())),
+                  Age(run.create_time(), now), "\n");
+  absl::StrAppend(&out, "  started   ", OrDash(FormatTimestamp(run.start_time())),
+                  Age(run.start_time(), now), "\n");
+  absl::StrAppend(&out, "  finished  ", OrDash(FormatTimestamp(run.finish_time())),
+                  Age(run.finish_time(), now), "\n");
+  absl::StrAppendFormat(&out, "  progress  %d/%d taps (%.1f%%)\n", run.taps_done(),
+                        run.taps_total(), ProgressPercent(run.taps_done(), run.taps_total()));
+  if (!run.code_version().empty()) absl::StrAppend(&out, "  code      ", run.code_version(), "\n");
+  absl::StrAppend(&out, "  spec hash ", OrDash(run.spec_hash()), "\n");
+  if (!run.error().empty()) absl::StrAppend(&out, "  error     ", run.error(), "\n");
+  if (snapshot != nullptr && snapshot->tasks_size() > 0) {
+    absl::StrAppendFormat(&out, "  %d of %d points finished\n", snapshot->summaries_size(),
+                          run.spec().intensities_size());
+    absl::StrAppend(&out, TaskLines(*snapshot, now));
+  }
+  return out;
+}
+
+}  // namespace tapsim::client

@@ -1,0 +1,279 @@
+// End to end: a real tapsim-server on 127.0.0.1 (an OS-chosen port, a
+// temporary database), real tapsim-worker processes and the real tapsim CLI.
+// Every process is stopped by its pid.
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/match.h"
+#include "absl/time/clock.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "client/output/results_format.h"
+#include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "gtest/gtest.h"
+#include "sim/sweep/task_run.h"
+#include "tests/testing/child_process.h"
+#include "tests/testing/subprocess.h"
+
+namespace tapsim {
+namespace {
+
+using ::tapsim::testing::ChildProcess;
+using ::tapsim::testing::MakeTempDir;
+using ::tapsim::testing::ProcessResult;
+using ::tapsim::testing::RunProcess;
+using ::tapsim::testing::WaitForFile;
+using ::testing::HasSubstr;
+
+// A 4-point model-C sweep, a few seconds of work in all (with average 40).
+std::vector<std::string> SweepFlags(int average = 40, int seed = 11) {
+  return {"--model",       "C",  "--particles", "40", "--width", "6", "--eps", "0.5,1,1.5,2",
+          "--equilibrate", "10", "--average",   std::to_string(average),   "--every", "2",
+          "--seed",        std::to_string(seed)};
+}
+
+sim::SweepSpec SweepSpecOfFlags() {
+  sim::SweepSpec s;
+  s.model = sim::ModelKind::kC;
+  s.container.dim = 2;
+  s.container.width = 6;
+  s.container.boundary = sim::Boundary::kWalls;
+  s.particles = 40;
+  s.intensities = {0.5, 1, 1.5, 2};
+  s.equilibrate = 10;
+  s.average = 40;
+  s.every = 2;
+  s.seed = 11;
+  return s;
+}
+
+// Rows of one SQL query, each row's columns joined by '|', read with a
+// connection of the test's own (the server has stopped, or is only read).
+std::vector<std::string> Query(const std::string& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  std::vector<std::string> rows;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << "cannot open " << db_path;
+    return rows;
+  }
+  sqlite3_stmt* stmt = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
+  while (stmt != nullptr && sqlite3_step(stmt) == SQLITE_ROW) {
+    std::string row;
+    for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
+      const unsigned char* t = sqlite3_column_text(stmt, c);
+      absl::StrAppend(&row, c ? "|" : "", t ? reinterpret_cast<const char*>(t) : "NULL");
+    }
+    rows.push_back(row);
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return rows;
+}
+
+std::string LastLine(const std::string& text) {
+  std::vector<std::string> lines = absl::StrSplit(text, '\n', absl::SkipEmpty());
+  return lines.empty() ? "" : lines.back();
+}
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    db_ = dir_ + "/lab.db";
+  }
+
+  void StartServer(std::vector<std::string> extra = {}) {
+    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
+    std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
+                                      port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
+                                      "--port-file", port_file, "--lease-ttl", "3"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    server_ = ChildProcess::Start(argv, absl::StrCat(dir_, "/server", server_starts_));
+    ASSERT_NE(server_, nullptr);
+    const std::string port = WaitForFile(port_file, 30);
+    ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
+    ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &port_));
+    address_ = absl::StrCat("127.0.0.1:", port_);
+  }
+
+  void StopServer() {
+    ASSERT_TRUE(server_->Signal(SIGTERM));
+    EXPECT_EQ(server_->Wait(30), 0) << server_->err();
+  }
+
+  void StartWorker(const std::string& id) {
+    auto w = ChildProcess::Start({TAPSIM_WORKER_BINARY, "--server", address_, "--slots", "1",
+                                  "--id", id},
+                                 absl::StrCat(dir_, "/", id));
+    ASSERT_NE(w, nullptr);
+    workers_.push_back(std::move(w));
+  }
+
+  void StopWorkers() {
+    for (auto& w : workers_) w->Signal(SIGTERM);
+    for (auto& w : workers_) EXPECT_EQ(w->Wait(30), 0) << w->err();
+  }
+
+  ProcessResult Cli(std::vector<std::string> args, int timeout = 120) {
+    args.insert(args.begin(), TAPSIM_BINARY);
+    args.push_back("--server");
+    args.push_back(address_);
+    return RunProcess(args, timeout);
+  }
+
+  std::string Submit(std::vector<std::string> extra = {}, int average = 40, int seed = 11) {
+    std::vector<std::string> args = {"submit"};
+    const std::vector<std::string> sweep = SweepFlags(average, seed);
+    args.insert(args.end(), sweep.begin(), sweep.end());
+    args.insert(args.end(), extra.begin(), extra.end());
+    ProcessResult r = Cli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    const std::string run = LastLine(r.out);
+    EXPECT_TRUE(absl::StartsWith(run, "runs/")) << r.out;
+    return run;
+  }
+
+  std::string dir_, db_, address_;
+  int port_ = 0, server_starts_ = 0;
+  std::unique_ptr<ChildProcess> server_;
+  std::vector<std::unique_ptr<ChildProcess>> workers_;
+};
+
+// The samples of the sweep run by sim directly, in the contract's CSV.
+std::string DirectSamplesCsv() {
+  const sim::SweepSpec spec = SweepSpecOfFlags();
+  std::vector<sim::Sample> samples;
+  for (int t = 0; t < sim::TaskCount(spec); ++t) {
+    EXPECT_TRUE(sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
+  }
+  return client::SamplesCsv(samples);
+}
+
+TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
+  StartServer();
+  StartWorker("w1");
+  StartWorker("w2");
+  // Both workers long-poll before the submit, so both get work.
+  absl::SleepFor(absl::Seconds(1));
+  const std::string run = Submit({"--label", "e2e", "--tag", "ci"});
+
+  ProcessResult watch = Cli({"watch", run});
+  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+
+  ProcessResult summary = Cli({"results", run, "--format", "csv"});
+  ASSERT_EQ(summary.exit_code, 0) << summary.err;
+  std::vector<std::string> rows = absl::StrSplit(summary.out, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 5u) << summary.out;
+  EXPECT_TRUE(absl::StartsWith(rows[0], client::kSummaryCsvHeader)) << rows[0];
+  for (int p = 0; p < 4; ++p) {
+    std::vector<std::string> cols = absl::StrSplit(rows[p + 1], ',');
+    EXPECT_EQ(cols[0], std::to_string(p));
+    EXPECT_EQ(cols[14], "20") << "samples of point " << p;  // average 40, every 2
+  }
+
+  ProcessResult samples = Cli({"results", run, "--samples", "--format", "csv"});
+  ASSERT_EQ(samples.exit_code, 0) << samples.err;
+  EXPECT_EQ(samples.out, DirectSamplesCsv()) << "service and sweep runner differ";
+
+  ProcessResult json = Cli({"results", run, "--format", "json"});
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  google::protobuf::Struct parsed;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json.out, &parsed).ok()) << json.out;
+  const auto& points = parsed.fields().at("points").list_value().values();
+  ASSERT_EQ(points.size(), 4);
+
+  StopWorkers();
+  StopServer();
+  // The database agrees: 20 samples per point, each once; both workers leased.
+  EXPECT_THAT(Query(db_, "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples GROUP BY point"),
+              ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
+  const std::vector<std::string> phis = Query(db_, "SELECT phi_mean FROM summaries ORDER BY point");
+  ASSERT_EQ(phis.size(), 4u);
+  for (int p = 0; p < 4; ++p) {
+    const double json_phi = points[p].struct_value().fields().at("phi").number_value();
+    double db_phi = 0;
+    ASSERT_TRUE(absl::SimpleAtod(phis[p], &db_phi));
+    // SQLite prints 15 significant digits; JSON holds the double exactly.
+    EXPECT_NEAR(json_phi, db_phi, 1e-13) << "point " << p;
+  }
+  std::vector<std::string> leases =
+      Query(db_, "SELECT DISTINCT substr(payload, instr(payload, 'worker=') + 7) FROM events "
+                 "WHERE kind = 3 AND payload LIKE 'state=LEASED%' ORDER BY 1");
+  EXPECT_EQ(leases.size(), 2u) << absl::StrJoin(leases, ", ");
+  EXPECT_THAT(Query(db_, "SELECT state, label FROM runs"), ::testing::ElementsAre("3|e2e"));
+}
+
+TEST_F(ServiceTest, BadSpecIsRefusedWithTheFieldNamedAndNothingStored) {
+  StartServer();
+  ProcessResult r = Cli({"submit", "--model", "C", "--particles", "0", "--eps", "1"});
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_THAT(r.err, HasSubstr("particles"));
+  ProcessResult list = Cli({"list", "--format", "csv"});
+  EXPECT_EQ(list.exit_code, 0) << list.err;
+  StopServer();
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ::testing::ElementsAre("0"));
+}
+
+TEST_F(ServiceTest, CancelStopsARunningSweepWithinTwoSeconds) {
+  StartServer();
+  StartWorker("w1");
+  // Long enough to be running when cancelled: 4 points of 2000 taps.
+  const std::string run = Submit({}, 2000, 12);
+  for (int i = 0; i < 100; ++i) {
+    ProcessResult s = Cli({"status", run, "--format", "json"});
+    if (s.out.find("RUNNING") != std::string::npos) break;
+    absl::SleepFor(absl::Milliseconds(100));
+  }
+  absl::SleepFor(absl::Milliseconds(500));
+  ProcessResult cancel = Cli({"cancel", run});
+  EXPECT_EQ(cancel.exit_code, 0) << cancel.out << cancel.err;
+  const absl::Time cancelled = absl::Now();
+  ProcessResult watch = Cli({"watch", run});
+  EXPECT_EQ(watch.exit_code, 1) << "a cancelled run's watch fails: " << watch.out << watch.err;
+  // The worker hears it at its next heartbeat and stops after the current tap.
+  std::string task_states;
+  while (absl::Now() - cancelled < absl::Seconds(2)) {
+    task_states = absl::StrJoin(Query(db_, "SELECT state FROM tasks ORDER BY task_index"), ",");
+    if (task_states == "5,5,5,5") break;
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  EXPECT_EQ(task_states, "5,5,5,5") << "tasks not all CANCELLED 2 s after the cancel";
+  ProcessResult again = Cli({"cancel", run});
+  EXPECT_EQ(again.exit_code, 1) << "cancelling a finished run is refused";
+  StopWorkers();
+  StopServer();
+}
+
+TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
+  StartServer();
+  StartWorker("w1");
+  StartWorker("w2");
+  const std::string run = Submit({}, 400);
+  for (int i = 0; i < 200; ++i) {
+    if (!Query(db_, "SELECT 1 FROM samples LIMIT 1").empty()) break;
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  StopServer();
+  StartServer();  // same port, same database; the workers reconnect
+  ProcessResult watch = Cli({"watch", run}, 300);
+  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(Query(db_, "SELECT point, COUNT(*) FROM samples GROUP BY point"),
+              ::testing::ElementsAre("0|200", "1|200", "2|200", "3|200"));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ::testing::ElementsAre("3"));
+}
+
+}  // namespace
+}  // namespace tapsim
