@@ -1,7 +1,6 @@
 tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
-    local_runner.cc
     rpc.cc
     commands/cancel.cc
     commands/list.cc
@@ -16,7 +15,7 @@ tapsim_cc_library(NAME tapsim_client
     output/results_format.cc
     output/run_format.cc
     output/watch_view.cc
-  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format absl::synchronization
+  DEPS tapsim_sim tapsim_server tapsim_host tapsim_util absl::strings absl::str_format absl::synchronization
        absl::time PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.

@@ -263,14 +263,25 @@ void AddCancel(CLI::App& app, CancelOptions& o) {
 CLI::App* AddRun(CLI::App& app, RunOptions& o) {
   CLI::App* run = app.add_subcommand(
       "run",
-      "run a sweep here, on this machine's cores, and print its results.\n"
+      "run a sweep on this machine and print its results: an embedded server and worker slots\n"
+      "in this process, on a local database file that keeps every run. An identical spec\n"
+      "already done there is shown, not run again (--force runs it anew); one left unfinished\n"
+      "(Ctrl-C) continues from its checkpoints.\n"
       "Example: tapsim run --preset paper-C2 --particles 300 --eps 0.1:3:0.3 --plot phi.png");
   AddSpecOptions(*run, o.spec);
-  const std::string g = "Output";
+  const std::string e = "Where it runs";
   run->add_option("--workers", o.workers,
-                  "threads running intensity points at once (default: one per core)")
+                  "worker slots running intensity points at once (default: one per core)")
       ->type_name("N")
-      ->group(g);
+      ->group(e);
+  run->add_option("--db", o.db,
+                  "the database file, created if missing (default ./tapsim.db); :memory: keeps "
+                  "nothing; tapsim-server --db FILE serves the same file to others")
+      ->type_name("FILE")
+      ->group(e);
+  run->add_flag("--force", o.force, "run even if an identical spec is already done in --db")
+      ->group(e);
+  const std::string g = "Output";
   run->add_flag("--samples", o.samples, "one row per measured tap instead of one per point")
       ->group(g);
   run->add_option("--format", o.format, "table (default), csv or json")

@@ -5,6 +5,8 @@
 # model-c-disks.sh: 300 disks, W = 12.39 d, hard walls, 20 + 100 taps per
 # point. One task, so one core: about 10 minutes.
 #
+# Runs are kept in reproduce/out/reproduce.db: a second call shows the stored
+# sweep at once (add --force to compute it again).
 # Usage: reproduce/model-c-disks-annealing.sh [more 'tapsim run' options]
 # Writes reproduce/out/model-c-disks-annealing.csv and .png, and checks the shape.
 set -euo pipefail
@@ -16,5 +18,5 @@ tapsim=${TAPSIM_BUILD_DIR:-$root/build}/client/tapsim
 
 "$tapsim" run --preset paper-C2 --particles 300 --protocol annealing \
   --eps 3,2.5,2,1.5,1.25,1,0.75,0.5,0.3,0.2,0.1 --equilibrate 20 --average 100 --seed 2008 \
-  --format csv --out "$out/model-c-disks-annealing.csv" --plot "$out/model-c-disks-annealing.png" "$@"
+  --db "$out/reproduce.db" --format csv --out "$out/model-c-disks-annealing.csv" --plot "$out/model-c-disks-annealing.png" "$@"
 awk -F, -f "$root/reproduce/check-shape.awk" "$out/model-c-disks-annealing.csv"

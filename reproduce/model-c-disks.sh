@@ -7,6 +7,8 @@
 # from 0.1 to 3, 20 equilibration and 100 averaging taps each (the paper:
 # 1210 disks, 100 + 900 taps). About 10 minutes on two cores.
 #
+# Runs are kept in reproduce/out/reproduce.db: a second call shows the stored
+# sweep at once (add --force to compute it again).
 # Usage: reproduce/model-c-disks.sh [more 'tapsim run' options]
 # Writes reproduce/out/model-c-disks.csv and .png, and checks the shape.
 set -euo pipefail
@@ -18,6 +20,6 @@ tapsim=${TAPSIM_BUILD_DIR:-$root/build}/client/tapsim
 
 "$tapsim" run --preset paper-C2 --particles 300 \
   --eps 0.1,0.2,0.3,0.5,0.75,1,1.25,1.5,2,2.5,3 --equilibrate 20 --average 100 --seed 2008 \
-  --format csv --out "$out/model-c-disks.csv" --plot "$out/model-c-disks.png" "$@"
+  --db "$out/reproduce.db" --format csv --out "$out/model-c-disks.csv" --plot "$out/model-c-disks.png" "$@"
 
 awk -F, -f "$root/reproduce/check-shape.awk" "$out/model-c-disks.csv"

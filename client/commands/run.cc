@@ -2,22 +2,26 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/local_runner.h"
-#include "client/output/plot.h"
-#include "client/output/progress.h"
-#include "client/output/results_format.h"
+#include "client/commands/results.h"
+#include "client/commands/submit.h"
+#include "client/commands/watch.h"
+#include "client/rpc.h"
+#include "server/proto_convert.h"
+#include "server/server.h"
 #include "sim/models/model_params.h"
 
 namespace tapsim::client {
 namespace {
+
+namespace v1 = ::tapsim::v1;
 
 std::atomic<bool> g_interrupted{false};
 void OnSignal(int) { g_interrupted = true; }
@@ -27,97 +31,98 @@ int BadInput(absl::string_view message) {
   return kExitBadInput;
 }
 
-absl::Status WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return absl::PermissionDeniedError(absl::StrCat("cannot open ", path, " for writing"));
-  f << text;
-  f.close();
-  if (!f) return absl::DataLossError(absl::StrCat("could not write ", path));
-  return absl::OkStatus();
-}
-
-std::string Describe(const sim::SweepSpec& s, int workers) {
+std::string Describe(const sim::SweepSpec& s, int workers, const std::string& db) {
   int64_t taps = 0;
   for (int t = 0; t < sim::TaskCount(s); ++t) taps += sim::TapsPerTask(s, t);
   return absl::StrFormat(
       "model %s, %d %s, W=%g%s %s, %d points x (%d + %d) taps, %s protocol, seed %d, %d worker%s; "
-      "%d taps in all",
+      "%d taps in all; database %s",
       sim::ModelName(s.model), s.particles, s.container.dim == 2 ? "disks" : "spheres",
       s.container.width, s.container.dim == 3 ? absl::StrFormat(" D=%g", s.container.depth) : "",
       sim::BoundaryName(s.container.boundary), sim::PointCount(s), s.equilibrate, s.average,
-      sim::ProtocolName(s.protocol), s.seed, workers, workers == 1 ? "" : "s", taps);
+      sim::ProtocolName(s.protocol), s.seed, workers, workers == 1 ? "" : "s", taps, db);
+}
+
+absl::Status CheckOptions(const RunOptions& o) {
+  if (absl::Status st = CheckFormat(o.format); !st.ok()) return st;
+  if (o.workers < 0 || o.workers > 4096) {
+    return absl::InvalidArgumentError("--workers: must be between 0 (one per core) and 4096");
+  }
+  if (o.db.empty()) return absl::InvalidArgumentError("--db: give a file (or :memory:)");
+  if (!o.plot.empty()) return CheckFigurePath(o.plot, "--plot");
+  return absl::OkStatus();
+}
+
+// Watches the run to its end, or to Ctrl-C (CANCELLED).
+absl::StatusOr<v1::Run> Follow(v1::TapSim::StubInterface& stub, const v1::Run& run,
+                               const CallOptions& call, bool quiet) {
+  WatchViewOptions view = TerminalWatchView(call, quiet);
+  view.interrupted = &g_interrupted;
+  return WatchUntilDone(stub, run.name(), view);
 }
 
 }  // namespace
 
 int RunCommand(const RunOptions& o) {
-  if (o.format != "table" && o.format != "csv" && o.format != "json") {
-    return BadInput(absl::StrCat("--format: '", o.format, "' is not one of table, csv, json"));
-  }
-  if (o.workers < 0 || o.workers > 4096)
-    return BadInput("--workers: must be between 0 (one per core) and 4096");
-  if (!o.plot.empty()) {
-    const std::string ext = o.plot.size() >= 4 ? o.plot.substr(o.plot.size() - 4) : "";
-    if (ext != ".png" && ext != ".svg" && ext != ".PNG" && ext != ".SVG") {
-      return BadInput(absl::StrCat("--plot: '", o.plot, "' must end in .png or .svg"));
-    }
-  }
-  auto spec = BuildSpec(o.spec);
-  if (!spec.ok()) return BadInput(spec.status().message());
-  if (!sim::ModelAvailable(spec->model)) {
+  if (absl::Status st = CheckOptions(o); !st.ok()) return BadInput(st.message());
+  auto proto = BuildSpecProto(o.spec);
+  if (!proto.ok()) return BadInput(proto.status().message());
+  auto submitted = server::SubmittedFromProto(*proto);
+  if (!submitted.ok()) return BadInput(submitted.status().message());
+  const sim::SweepSpec& spec = submitted->spec;
+  if (!sim::ModelAvailable(spec.model)) {
     absl::FPrintF(stderr, "tapsim run: model %s is not available in this build yet (model C is)\n",
-                  sim::ModelName(spec->model));
+                  sim::ModelName(spec.model));
     return kExitFailure;
   }
   const int workers = o.workers > 0 ? o.workers : std::max(1u, std::thread::hardware_concurrency());
-  int64_t taps = 0;
-  for (int t = 0; t < sim::TaskCount(*spec); ++t) taps += sim::TapsPerTask(*spec, t);
-  if (!o.quiet) absl::FPrintF(stderr, "tapsim run: %s\n", Describe(*spec, workers));
+  if (!o.quiet) absl::FPrintF(stderr, "tapsim run: %s\n", Describe(spec, workers, o.db));
 
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
-  Progress progress(taps, "taps", stderr, isatty(STDERR_FILENO) != 0, !o.quiet);
-  auto results = RunSweepLocally(
-      *spec, workers, [&] { progress.Advance(); }, &g_interrupted);
-  progress.Finish();
-  if (!results.ok()) {
-    absl::FPrintF(stderr, "tapsim run: %s\n", results.status().ToString());
+  server::ServerOptions server_options;
+  server_options.db_path = o.db;
+  server_options.listen = "";  // in-process only: nothing listens on the network
+  server_options.embedded_workers = workers;
+  auto server = server::TapsimServer::Start(server_options);
+  if (!server.ok()) {
+    absl::FPrintF(stderr, "tapsim run: %s\n", server.status().message());
     return kExitFailure;
   }
+  auto stub = v1::TapSim::NewStub((*server)->InProcessChannel());
+  CallOptions call;
+  call.server = absl::StrCat("the embedded server on ", o.db);
 
-  std::string formatted;
-  if (o.format == "csv") {
-    formatted = o.samples ? SamplesCsv(results->samples) : SummaryCsv(results->points);
-  } else if (o.format == "json") {
-    formatted = ResultsJson(*spec, results->points, o.samples ? &results->samples : nullptr);
-  } else {
-    formatted = o.samples ? SamplesCsv(results->samples) : SummaryTable(*spec, results->points);
+  auto response = SubmitSpec(*stub, *proto, call, o.force, "");
+  if (!response.ok()) return ReportError("run", response.status(), call);
+  const v1::Run& run = response->run();
+  if (response->existing() && !o.quiet) {
+    absl::FPrintF(stderr,
+                  "tapsim run: %s in %s already has this spec (%s); %s (--force runs it anew)\n",
+                  run.name(), o.db, v1::Run::State_Name(run.state()),
+                  run.state() == v1::Run::SUCCEEDED ? "showing its results" : "continuing it");
   }
-  if (o.out.empty()) {
-    std::fputs(formatted.c_str(), stdout);
-  } else {
-    if (absl::Status st = WriteFile(o.out, formatted); !st.ok()) {
-      absl::FPrintF(stderr, "tapsim run: --out: %s\n", st.message());
-      return kExitFailure;
-    }
-    std::fputs(SummaryTable(*spec, results->points).c_str(), stdout);
-    if (!o.quiet) absl::FPrintF(stderr, "tapsim run: wrote %s\n", o.out);
+
+  g_interrupted = false;
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  absl::StatusOr<v1::Run> final_run = Follow(*stub, run, call, o.quiet);
+  if (!final_run.ok() && g_interrupted) {
+    // The workers checkpoint and hand their tasks back before the server stops.
+    (*server)->Shutdown();
+    absl::FPrintF(stderr,
+                  "tapsim run: interrupted; %s is kept in %s: run the same command again to "
+                  "continue it from its checkpoints\n",
+                  run.name(), o.db);
+    return kExitInterrupted;
   }
-  if (!o.plot.empty()) {
-    if (absl::Status st = WriteFigure(ResultsFigure(*spec, results->points), o.plot); !st.ok()) {
-      absl::FPrintF(stderr, "tapsim run: --plot: %s\n", st.message());
-      return kExitFailure;
-    }
-    if (!o.quiet) absl::FPrintF(stderr, "tapsim run: wrote plot %s\n", o.plot);
-  }
-  int capped = 0;
-  for (const auto& p : results->points) capped += p.capped_taps;
-  if (capped > 0) {
-    absl::FPrintF(
-        stderr, "tapsim run: warning: %d measured taps hit the deposition sweep cap (max_sweeps)\n",
-        capped);
-  }
-  return kExitOk;
+  if (!final_run.ok()) return ReportError("run", final_run.status(), call);
+  if (int code = FinalRunExitCode(*final_run, "run"); code != kExitOk) return code;
+
+  auto results = FetchResults(*stub, run.name(), o.samples, std::nullopt, call);
+  if (!results.ok()) return ReportError("run", results.status(), call);
+  const int code = PrintResults(
+      *results, ResultsOutput{o.format, o.samples, o.out, o.plot, o.quiet}, "run");
+  (*server)->Shutdown();
+  return code;
 }
 
 }  // namespace tapsim::client

@@ -245,21 +245,26 @@ int FinalRunExitCode(const v1::Run& run, absl::string_view command) {
   }
 }
 
-int WatchCommand(const WatchOptions& o, v1::TapSim::StubInterface& stub) {
-  if (absl::Status st = CheckCallOptions(o.call); !st.ok()) {
-    return ReportBadInput("watch", st.message());
-  }
-  auto name = RunName(o.run);
-  if (!name.ok()) return ReportBadInput("watch", name.status().message());
+WatchViewOptions TerminalWatchView(const CallOptions& call, bool quiet) {
   WatchViewOptions view;
-  view.call = o.call;
-  view.quiet = o.quiet;
+  view.call = call;
+  view.quiet = quiet;
   view.tty = isatty(STDERR_FILENO) != 0 || isatty(STDOUT_FILENO) != 0;
   view.out = isatty(STDERR_FILENO) != 0 || !view.tty ? stderr : stdout;
   if (winsize ws{}; view.tty && ioctl(fileno(view.out), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) {
     view.columns = ws.ws_col - 1;  // a full line would leave the cursor pending a wrap
     view.rows = std::max<int>(ws.ws_row - 1, 4);
   }
+  return view;
+}
+
+int WatchCommand(const WatchOptions& o, v1::TapSim::StubInterface& stub) {
+  if (absl::Status st = CheckCallOptions(o.call); !st.ok()) {
+    return ReportBadInput("watch", st.message());
+  }
+  auto name = RunName(o.run);
+  if (!name.ok()) return ReportBadInput("watch", name.status().message());
+  WatchViewOptions view = TerminalWatchView(o.call, o.quiet);
   g_interrupted = false;
   view.interrupted = &g_interrupted;
   auto previous = std::signal(SIGINT, OnInterrupt);

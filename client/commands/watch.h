@@ -55,6 +55,11 @@ absl::StatusOr<tapsim::v1::Run> WatchUntilDone(tapsim::v1::TapSim::StubInterface
                                                const std::string& run_name,
                                                const WatchViewOptions& options);
 
+// The view for this process's terminal: a frame redrawn on stderr if it is a
+// terminal (else on stdout if that is one), sized to it; else plain lines on
+// stderr.
+WatchViewOptions TerminalWatchView(const CallOptions& call, bool quiet);
+
 // 0 SUCCEEDED, 1 FAILED or CANCELLED (with a message on stderr).
 int FinalRunExitCode(const tapsim::v1::Run& run, absl::string_view command);
 

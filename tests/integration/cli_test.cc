@@ -24,11 +24,12 @@ ProcessResult Tapsim(std::vector<std::string> args) {
   return RunProcess(args);
 }
 
-// A sweep small enough for CI: 40 disks, two points, a few taps.
+// A sweep small enough for CI: 40 disks, two points, a few taps, on a
+// database that keeps nothing (so every call really runs).
 std::vector<std::string> Tiny(std::vector<std::string> extra) {
-  std::vector<std::string> args = {"run",   "--particles",   "40", "--width",   "5", "--eps",
-                                   "0.5,2", "--equilibrate", "1",  "--average", "3", "--seed",
-                                   "3"};
+  std::vector<std::string> args = {"run",     "--particles",   "40", "--width",   "5",
+                                   "--eps",   "0.5,2",         "--equilibrate", "1",
+                                   "--average", "3",           "--seed",  "3", "--db", ":memory:"};
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }
@@ -112,7 +113,8 @@ TEST(CliTest, TableJsonAndPlotFiles) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("phi_half"));  // the table still goes to stdout
   EXPECT_THAT(r.out, HasSubstr(" +- "));
-  EXPECT_THAT(r.err, HasSubstr("progress: "));  // not a terminal: plain progress lines
+  // Not a terminal: plain lines of the watch, ending with the run's state.
+  EXPECT_THAT(r.err, HasSubstr("runs/1: SUCCEEDED"));
   const std::string text = testing::ReadFileOrEmpty(json);
   EXPECT_THAT(text, StartsWith("{\"spec\":{\"model\":\"C\""));
   EXPECT_THAT(text, HasSubstr("\"points\":[{\"point\":0,"));
@@ -129,7 +131,7 @@ TEST(CliTest, SpecFileRunsLikeTheFlags) {
   std::ofstream(path) << R"({"model": "C", "dim": 2, "particles": 40, "width": 5, "depth": 0,
       "boundary": "WALLS", "intensityKind": "EPSILON", "intensities": [0.5, 2],
       "equilibrate": 1, "average": 3, "every": 1, "seed": "3", "protocol": "INDEPENDENT"})";
-  const ProcessResult from_file = Tapsim({"run", "--spec", path, "--format", "csv", "-q"});
+  const ProcessResult from_file = Tapsim({"run", "--spec", path, "--format", "csv", "-q", "--db", ":memory:"});
   const ProcessResult from_flags = Tapsim(Tiny({"--format", "csv", "-q"}));
   ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
   EXPECT_EQ(from_file.out, from_flags.out);
@@ -138,6 +140,32 @@ TEST(CliTest, SpecFileRunsLikeTheFlags) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--spec: "));
   EXPECT_THAT(bad.err, HasSubstr("particles"));
+}
+
+// The database keeps the run: the same spec again is shown, not rerun;
+// --force runs it anew, with the same bytes.
+TEST(CliTest, RunKeepsItsRunsInTheDatabase) {
+  const std::string dir = testing::MakeTempDir("rundb");
+  const std::string db = dir + "/lab.db";
+  std::vector<std::string> base = {"run",       "--particles",   "40", "--width",   "5",
+                                   "--eps",     "0.5,2",         "--equilibrate", "1",
+                                   "--average", "3",             "--seed",  "3", "--db", db,
+                                   "--format", "csv", "--samples"};
+  const ProcessResult first = Tapsim(base);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_TRUE(std::filesystem::exists(db));
+  const ProcessResult again = Tapsim(base);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_THAT(again.err, HasSubstr("runs/1 in " + db + " already has this spec (SUCCEEDED)"));
+  EXPECT_EQ(again.out, first.out);
+  base.push_back("--force");
+  const ProcessResult forced = Tapsim(base);
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_THAT(forced.err, HasSubstr("runs/2"));
+  EXPECT_EQ(forced.out, first.out);
+  const ProcessResult memory = Tapsim(Tiny({"--format", "csv", "--samples", "-q"}));
+  ASSERT_EQ(memory.exit_code, 0) << memory.err;
+  EXPECT_EQ(memory.out, first.out);
 }
 
 TEST(CliTest, UnavailableModelFailsWithExitOne) {
