@@ -297,9 +297,10 @@ std::vector<std::string> WatchView::TakeLogLines(absl::Time now, absl::Duration 
     const Totals t = ComputeTotals();
     if (t.done != last_logged_done_) {
       out.push_back(
-          absl::StrFormat("%s: %d/%d taps (%.1f%%), %s taps/s, ETA %s; %d tasks running, %d queued",
+          absl::StrFormat("%s: %d/%d taps (%.1f%%), %s taps/s, ETA %s; %d task%s running, %d "
+                          "queued",
                           name_, t.done, t.total, ProgressPercent(t.done, t.total), Rate(t.rate),
-                          Eta(t.eta_seconds), t.running, t.queued));
+                          Eta(t.eta_seconds), t.running, t.running == 1 ? "" : "s", t.queued));
       last_logged_done_ = t.done;
     }
     last_progress_log_ = now;
