@@ -347,14 +347,40 @@ absl::StatusOr<tapsim::v1::SweepSpec> SpecFromJson(absl::string_view json) {
   return proto;
 }
 
-std::string SpecToJson(const tapsim::v1::SweepSpec& spec) {
+std::string MessageToJson(const google::protobuf::Message& message) {
   google::protobuf::util::JsonPrintOptions options;
   options.add_whitespace = true;
   options.always_print_primitive_fields = true;
   std::string json;
-  // Cannot fail for a message without Any fields.
-  (void)google::protobuf::util::MessageToJsonString(spec, &json, options);
+  // Cannot fail for messages without Any fields (ours have none).
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
   return json;
+}
+
+std::string SpecToJson(const tapsim::v1::SweepSpec& spec) { return MessageToJson(spec); }
+
+google::protobuf::Timestamp ToProtoTime(absl::Time t) {
+  google::protobuf::Timestamp out;
+  const int64_t s = absl::ToUnixSeconds(t);
+  out.set_seconds(s);
+  out.set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(t - absl::FromUnixSeconds(s))));
+  return out;
+}
+
+absl::Time FromProtoTime(const google::protobuf::Timestamp& t) {
+  return absl::FromUnixSeconds(t.seconds()) + absl::Nanoseconds(t.nanos());
+}
+
+google::protobuf::Duration ToProtoDuration(absl::Duration d) {
+  google::protobuf::Duration out;
+  const int64_t s = absl::IDivDuration(d, absl::Seconds(1), &d);
+  out.set_seconds(s);
+  out.set_nanos(static_cast<int32_t>(absl::ToInt64Nanoseconds(d)));
+  return out;
+}
+
+absl::Duration FromProtoDuration(const google::protobuf::Duration& d) {
+  return absl::Seconds(d.seconds()) + absl::Nanoseconds(d.nanos());
 }
 
 }  // namespace tapsim::server

@@ -17,6 +17,10 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "google/protobuf/duration.pb.h"
+#include "google/protobuf/message.h"
+#include "google/protobuf/timestamp.pb.h"
 #include "proto/tapsim/v1/sweep.pb.h"
 #include "sim/sweep/sample.h"
 #include "sim/sweep/statistics.h"
@@ -54,6 +58,17 @@ tapsim::v1::Sample ToProto(const sim::Sample& sample);
 sim::Sample FromProto(const tapsim::v1::Sample& proto);
 tapsim::v1::PointSummary ToProto(const sim::PointSummary& summary);
 sim::PointSummary FromProto(const tapsim::v1::PointSummary& proto);
+
+// absl::Time and absl::Duration <-> the well-known types (nanosecond exact
+// within their ranges).
+google::protobuf::Timestamp ToProtoTime(absl::Time t);
+absl::Time FromProtoTime(const google::protobuf::Timestamp& t);
+google::protobuf::Duration ToProtoDuration(absl::Duration d);
+absl::Duration FromProtoDuration(const google::protobuf::Duration& d);
+
+// Any message in protobuf's JSON mapping: indented, every field present
+// (zeros too), lowerCamelCase names.
+std::string MessageToJson(const google::protobuf::Message& message);
 
 // Protobuf's JSON mapping of a spec. Parsing is strict: malformed JSON, an
 // unknown field or a value of the wrong type is INVALID_ARGUMENT, with the

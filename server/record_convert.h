@@ -1,24 +1,18 @@
 // The service's records on the wire: store::RunRecord -> tapsim.v1.Run,
 // TaskProgressInfo -> TaskProgress / Task, watch updates -> WatchRunEvent,
-// and absl::Time <-> google.protobuf.Timestamp. Used by the gRPC face (and
-// the REST face, which speaks protobuf's JSON mapping of the same messages).
+// grants -> Lease. Used by the gRPC face (and the REST face, which speaks
+// protobuf's JSON mapping of the same messages). Time conversions and the
+// spec's are in proto_convert.h.
 #ifndef TAPSIM_SERVER_RECORD_CONVERT_H_
 #define TAPSIM_SERVER_RECORD_CONVERT_H_
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
-#include "google/protobuf/duration.pb.h"
-#include "google/protobuf/timestamp.pb.h"
 #include "proto/tapsim/v1/tapsim.pb.h"
 #include "proto/tapsim/v1/worker_queue.pb.h"
 #include "server/service_core.h"
 
 namespace tapsim::server {
-
-google::protobuf::Timestamp ToProtoTime(absl::Time t);
-absl::Time FromProtoTime(const google::protobuf::Timestamp& t);
-google::protobuf::Duration ToProtoDuration(absl::Duration d);
-absl::Duration FromProtoDuration(const google::protobuf::Duration& d);
 
 // Needs the run's spec, which `core` parses (DATA_LOSS if unreadable).
 absl::StatusOr<tapsim::v1::Run> RunToProto(ServiceCore& core, const store::RunRecord& run);

@@ -5,23 +5,12 @@
 #include "absl/strings/str_cat.h"
 #include "grpcpp/security/server_credentials.h"
 #include "grpcpp/server_builder.h"
+#include "server/proto_convert.h"
 
 namespace tapsim::worker::testing {
 namespace {
 
 namespace v1 = ::tapsim::v1;
-
-google::protobuf::Timestamp ToProto(absl::Time t) {
-  google::protobuf::Timestamp out;
-  const int64_t nanos = absl::ToUnixNanos(t);
-  out.set_seconds(nanos / 1000000000);
-  out.set_nanos(static_cast<int32_t>(nanos % 1000000000));
-  return out;
-}
-
-absl::Duration FromProto(const google::protobuf::Duration& d) {
-  return absl::Seconds(d.seconds()) + absl::Nanoseconds(d.nanos());
-}
 
 // Samples an independent-protocol task measures in its first `taps` taps.
 int64_t MeasuredIn(const v1::SweepSpec& spec, int64_t taps) {
@@ -87,12 +76,12 @@ grpc::Status FakeWorkerQueue::LeaseTask(grpc::ServerContext* context,
     return stopping_ || !state_.queue.empty();
   };
   mu_.AwaitWithTimeout(absl::Condition(&ready),
-                       std::min(FromProto(request->wait()), absl::Seconds(30)));
+                       std::min(server::FromProtoDuration(request->wait()), absl::Seconds(30)));
   if (stopping_ || state_.queue.empty()) return grpc::Status::OK;
   v1::Lease lease = std::move(state_.queue.front());
   state_.queue.pop_front();
   lease.set_attempt(++state_.attempts[lease.task()]);
-  *lease.mutable_expire_time() = ToProto(absl::Now() + absl::Seconds(30));
+  *lease.mutable_expire_time() = server::ToProtoTime(absl::Now() + absl::Seconds(30));
   const int64_t ms = absl::ToInt64Milliseconds(options_.heartbeat_interval);
   lease.mutable_heartbeat_interval()->set_seconds(ms / 1000);
   lease.mutable_heartbeat_interval()->set_nanos(static_cast<int32_t>(ms % 1000 * 1000000));
@@ -151,7 +140,7 @@ bool FakeWorkerQueue::Handle(const v1::TaskStreamRequest& request, int messages,
   }
   v1::Ack* ack = response->mutable_ack();
   ack->set_message_id(request.message_id());
-  *ack->mutable_lease_expire_time() = ToProto(absl::Now() + absl::Seconds(30));
+  *ack->mutable_lease_expire_time() = server::ToProtoTime(absl::Now() + absl::Seconds(30));
   if (request.has_samples()) {
     auto& stored = state_.samples[task];
     for (const v1::Sample& s : request.samples().samples()) {

@@ -15,14 +15,6 @@ namespace {
 namespace v1 = ::tapsim::v1;
 using Kind = v1::FailTaskRequest::Kind;
 
-absl::Duration FromProto(const google::protobuf::Duration& d) {
-  return absl::Seconds(d.seconds()) + absl::Nanoseconds(d.nanos());
-}
-
-absl::Time FromProto(const google::protobuf::Timestamp& t) {
-  return absl::FromUnixSeconds(t.seconds()) + absl::Nanoseconds(t.nanos());
-}
-
 // Errors a retry cannot fix fail the task for good.
 Kind KindOf(const absl::Status& status) {
   switch (status.code()) {
@@ -50,12 +42,12 @@ TaskRunner::TaskRunner(v1::WorkerQueue::StubInterface* stub, v1::Lease lease, st
       name_(absl::StrCat(lease_.task(), " attempt ", lease_.attempt())),
       heartbeat_interval_(
           std::max(absl::Milliseconds(10), lease_.has_heartbeat_interval()
-                                               ? FromProto(lease_.heartbeat_interval())
+                                               ? server::FromProtoDuration(lease_.heartbeat_interval())
                                                : absl::Seconds(1))) {
   absl::MutexLock lock(&mu_);
   taps_done_ = taps_at_start_ = lease_.has_checkpoint() ? lease_.checkpoint().taps_done() : 0;
   current_point_ = lease_.points_size() > 0 ? lease_.points(0) : 0;
-  lease_expire_ = FromProto(lease_.expire_time());
+  lease_expire_ = server::FromProtoTime(lease_.expire_time());
 }
 
 TaskRunner::~TaskRunner() { TearDown(); }
@@ -449,7 +441,7 @@ void TaskRunner::ReaderLoop() {
         samples_acked_ += it->second;
         unacked_.erase(it);
       }
-      if (ack.has_lease_expire_time()) lease_expire_ = FromProto(ack.lease_expire_time());
+      if (ack.has_lease_expire_time()) lease_expire_ = server::FromProtoTime(ack.lease_expire_time());
     } else if (response.has_cancel()) {
       cancel_ = true;
       cancel_reason_ = response.cancel().reason();

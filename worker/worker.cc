@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
+#include "server/proto_convert.h"
 #include "server/status_mapping.h"
 #include "sim/models/model_params.h"
 #include "worker/task_runner.h"
@@ -30,14 +31,6 @@ std::string DefaultWorkerId() {
     absl::SNPrintF(host, sizeof(host), "localhost");
   }
   return absl::StrCat(host, ":", getpid());
-}
-
-google::protobuf::Duration ToProto(absl::Duration d) {
-  google::protobuf::Duration out;
-  const int64_t nanos = absl::ToInt64Nanoseconds(d);
-  out.set_seconds(nanos / 1000000000);
-  out.set_nanos(static_cast<int32_t>(nanos % 1000000000));
-  return out;
 }
 
 // Exponential backoff with jitter: each delay is drawn from [b/2, b], where b
@@ -131,7 +124,7 @@ void Worker::SlotLoop(int slot) {
   Backoff backoff(options_.min_backoff, options_.max_backoff);
   v1::LeaseTaskRequest request;
   request.set_worker(worker);
-  *request.mutable_wait() = ToProto(options_.lease_wait);
+  *request.mutable_wait() = server::ToProtoDuration(options_.lease_wait);
   request.set_code_version(WorkerCodeVersion());
   while (true) {
     grpc::ClientContext context;

@@ -7,7 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/output/progress.h"
-#include "google/protobuf/util/json_util.h"
+#include "server/proto_convert.h"
 #include "util/format.h"
 
 namespace tapsim::client {
@@ -115,12 +115,7 @@ double ProgressPercent(int64_t done, int64_t total) {
 }
 
 std::string ProtoJson(const google::protobuf::Message& message) {
-  google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
-  options.always_print_primitive_fields = true;
-  std::string json;
-  // Cannot fail for messages without Any fields.
-  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  std::string json = server::MessageToJson(message);
   if (json.empty() || json.back() != '\n') json += '\n';
   return json;
 }
