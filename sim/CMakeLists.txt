@@ -6,6 +6,8 @@ tapsim_cc_library(NAME tapsim_sim
     rng/philox.cc
     spatial/cell_list.cc
     analysis/packing_fraction.cc
+    analysis/supports.cc
+    analysis/arches.cc
     models/initial_column.cc
     models/model_params.cc
     models/tapping_model.cc
@@ -25,6 +27,8 @@ if(TAPSIM_BUILD_TESTS)
       rng/philox_test.cc
       spatial/cell_list_test.cc
       analysis/packing_fraction_test.cc
+      analysis/supports_test.cc
+      analysis/arches_test.cc
       models/monte_carlo/mc_deposition_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
