@@ -10,6 +10,7 @@
 #define TAPSIM_SIM_MODELS_TAPPING_MODEL_H_
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -30,6 +31,9 @@ struct Observation {
   double expansion = 0;   // A of the last tap: applied (A-C) or measured (D)
   bool has_arches = false;
   double arches = 0, mean_arch_size = 0, in_arches = 0;  // only if has_arches
+  // Only if has_arches: this tap's arch size distribution, size s (>= 2
+  // particles) -> arches of that size. The sweep sums it over a point.
+  std::map<int, int64_t> arch_sizes;
   int64_t deposition_sweeps = 0;                         // model C: sweeps of the last deposition
   bool capped = false;                                   // the last deposition hit its sweep cap
 };

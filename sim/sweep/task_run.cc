@@ -10,7 +10,8 @@ namespace tapsim::sim {
 namespace {
 
 constexpr uint32_t kTaskTag = 0x4B534154;  // "TASK"
-constexpr uint32_t kTaskVersion = 1;
+// Version 2 adds the point's arch size distribution so far; 1 is still read.
+constexpr uint32_t kTaskVersion = 2;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void WriteSample(ByteWriter& w, const Sample& s) {
@@ -84,7 +85,7 @@ absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task,
   TAPSIM_ASSIGN_OR_RETURN(auto model, MakeModel(spec, task));
   TaskRun run(spec, task, std::move(model));
   ByteReader r(checkpoint);
-  TAPSIM_RETURN_IF_ERROR(r.Header(kTaskTag, kTaskVersion).status());
+  TAPSIM_ASSIGN_OR_RETURN(const uint32_t version, r.Header(kTaskTag, kTaskVersion));
   TAPSIM_ASSIGN_OR_RETURN(uint32_t saved_task, r.U32());
   TAPSIM_ASSIGN_OR_RETURN(uint32_t current, r.U32());
   TAPSIM_ASSIGN_OR_RETURN(uint32_t tap_in_point, r.U32());
@@ -101,6 +102,15 @@ absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task,
     TAPSIM_ASSIGN_OR_RETURN(Sample s, ReadSample(r));
     run.samples_.push_back(s);
   }
+  if (version >= 2) {
+    TAPSIM_ASSIGN_OR_RETURN(uint64_t sizes, r.U64());
+    for (uint64_t i = 0; i < sizes; ++i) {
+      TAPSIM_ASSIGN_OR_RETURN(uint32_t size, r.U32());
+      TAPSIM_ASSIGN_OR_RETURN(int64_t count, r.I64());
+      if (size < 2 || count < 0) return absl::DataLossError("checkpoint: bad arch sizes");
+      run.arch_sizes_[static_cast<int>(size)] = count;
+    }
+  }
   TAPSIM_ASSIGN_OR_RETURN(std::string model_state, r.Str());
   if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
   TAPSIM_RETURN_IF_ERROR(run.model_->RestoreState(model_state));
@@ -116,6 +126,11 @@ std::string TaskRun::Checkpoint() const {
   w.I64(taps_done_);
   w.U64(samples_.size());
   for (const Sample& s : samples_) WriteSample(w, s);
+  w.U64(arch_sizes_.size());
+  for (const auto& [size, count] : arch_sizes_) {
+    w.U32(static_cast<uint32_t>(size));
+    w.I64(count);
+  }
   w.Str(model_->SaveState());
   return w.Release();
 }
@@ -144,12 +159,20 @@ absl::Status TaskRun::Step(const SweepSink& sink) {
     s.in_arches = o.has_arches ? o.in_arches : kNaN;
     s.deposition_sweeps = o.deposition_sweeps;
     s.capped = o.capped;
+    if (o.has_arches) {
+      for (const auto& [size, count] : o.arch_sizes) arch_sizes_[size] += count;
+    }
     samples_.push_back(s);
     if (sink.on_sample) sink.on_sample(s);
   }
   if (tap_in_point_ == spec_.equilibrate + spec_.average) {
-    if (sink.on_summary) sink.on_summary(Summarize(spec_, point, samples_));
+    if (sink.on_summary) {
+      PointSummary summary = Summarize(spec_, point, samples_);
+      summary.arch_sizes = arch_sizes_;
+      sink.on_summary(summary);
+    }
     samples_.clear();
+    arch_sizes_.clear();
     tap_in_point_ = 0;
     ++current_;
   }

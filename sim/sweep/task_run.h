@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,7 +35,8 @@ struct SweepSink {
   std::function<void(const PointSummary&)> on_summary;  // may be empty
 };
 
-// Summary of one point from its measured samples.
+// Summary of one point from its measured samples (arch_sizes left empty:
+// samples do not carry n(s); TaskRun fills it from the model's observations).
 PointSummary Summarize(const SweepSpec& spec, int point, const std::vector<Sample>& samples);
 
 class TaskRun {
@@ -71,6 +73,7 @@ class TaskRun {
   int tap_in_point_ = 0;   // taps done at the current point
   int64_t taps_done_ = 0;  // taps done in the task; the next tap's stream index is taps_done_+1
   std::vector<Sample> samples_;  // measured so far at the current point
+  std::map<int, int64_t> arch_sizes_;  // n(s) summed over them
 };
 
 // Runs a whole task to the end (or until `cancelled` returns true: CANCELLED).
