@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "tests/testing/uniform.h"
 
 namespace tapsim::sim {
 namespace {
@@ -30,15 +31,7 @@ const double kRowSpacing = std::sqrt(3.0) / 2;  // triangular lattice, touching 
 
 // ---- Numerical references, by methods other than the code under test ----
 
-// Deterministic uniform numbers in [a, b) (fixed seed, portable mapping).
-class Uniform {
- public:
-  explicit Uniform(uint64_t seed) : gen_(seed) {}
-  double operator()(double a, double b) { return a + (b - a) * ((gen_() >> 11) * 0x1p-53); }
-
- private:
-  std::mt19937_64 gen_;
-};
+using ::tapsim::testing::Uniform;
 
 // Integral of f over [a, b], split at the `cuts` that fall inside. Each piece
 // goes through t = ta + L (3u^2 - 2u^3), which turns sqrt behaviour at its ends

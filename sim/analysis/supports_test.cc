@@ -13,6 +13,7 @@
 
 #include "gtest/gtest.h"
 #include "sim/analysis/arches.h"
+#include "tests/testing/uniform.h"
 
 namespace tapsim::sim {
 namespace {
@@ -311,15 +312,7 @@ TEST(GeometricSupportsTest, RefusesBadInput) {
 // ---- Random dense packings: every support is a contact, every stable
 // ---- particle's segment passes below its centre, and the rule is complete.
 
-// Deterministic uniform numbers in [a, b) (fixed seed, portable mapping).
-class Uniform {
- public:
-  explicit Uniform(uint64_t seed) : gen_(seed) {}
-  double operator()(double a, double b) { return a + (b - a) * ((gen_() >> 11) * 0x1p-53); }
-
- private:
-  std::mt19937_64 gen_;
-};
+using ::tapsim::testing::Uniform;
 
 // Adds disk (x, z, r) to `bed` (wrapping x in a periodic box).
 void Place(Bed& bed, double x, double z, double r) {
@@ -444,7 +437,7 @@ int CheckRandomPacking(const Bed& bed) {
   EXPECT_TRUE(ValidateSupports(s).ok()) << ValidateSupports(s);
   int stable_off_floor = 0;
   for (int i = 0; i < bed.size(); ++i) {
-    SCOPED_TRACE(testing::Message() << "particle " << i);
+    SCOPED_TRACE(::testing::Message() << "particle " << i);
     const bool floor = bed.pos[i].z() - bed.radius[i] <= tol;
     EXPECT_EQ(s.OnFloor(i), floor);
     if (floor) continue;
@@ -527,7 +520,7 @@ TEST(GeometricSupportsPropertyTest, RandomPocketDepositPeriodic) {
 TEST(GeometricSupportsPropertyTest, LatticeWithVacancies) {
   for (const Boundary boundary : {Boundary::kWalls, Boundary::kPeriodic}) {
     for (uint64_t seed = 1; seed <= 3; ++seed) {
-      SCOPED_TRACE(testing::Message() << BoundaryName(boundary) << " seed " << seed);
+      SCOPED_TRACE(::testing::Message() << BoundaryName(boundary) << " seed " << seed);
       const Bed bed = LatticeWithVacancies(boundary, 12, 12, 0.75, seed);
       EXPECT_GT(CheckRandomPacking(bed), 60);
       EXPECT_GT(FindArches(GeometricOrDie(bed)).arches, 0);
