@@ -13,6 +13,7 @@ tapsim_cc_library(NAME tapsim_sim
     models/tapping_model.cc
     models/monte_carlo/mc_deposition.cc
     models/monte_carlo/monte_carlo_model.cc
+    models/pseudodynamics/contact_geometry.cc
     sweep/presets.cc
     sweep/statistics.cc
     sweep/sweep_spec.cc
@@ -30,6 +31,7 @@ if(TAPSIM_BUILD_TESTS)
       analysis/supports_test.cc
       analysis/arches_test.cc
       models/monte_carlo/mc_deposition_test.cc
+      models/pseudodynamics/contact_geometry_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc
