@@ -2,6 +2,8 @@ tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
     rpc.cc
+    packing_file.cc
+    commands/arches.cc
     commands/cancel.cc
     commands/list.cc
     commands/plot.cc
@@ -10,6 +12,8 @@ tapsim_cc_library(NAME tapsim_client
     commands/status.cc
     commands/submit.cc
     commands/watch.cc
+    output/packing_picture.cc
+    output/cairo_file.cc
     output/plot.cc
     output/progress.cc
     output/results_format.cc
@@ -26,6 +30,7 @@ tapsim_apply_flags(tapsim)
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_client_test
     SRCS spec_options_test.cc output/results_format_test.cc output/plot_test.cc
+         packing_file_test.cc commands/arches_test.cc
     DEPS tapsim_client PkgConfig::FONTCONFIG)
   # The commands over gRPC, against a fake TapSim server on 127.0.0.1.
   tapsim_cc_test(NAME tapsim_client_rpc_test

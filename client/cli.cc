@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/commands/arches.h"
 #include "client/commands/cancel.h"
 #include "client/commands/list.h"
 #include "client/commands/plot.h"
@@ -260,6 +261,53 @@ void AddCancel(CLI::App& app, CancelOptions& o) {
   AddServerOptions(*cmd, o.call);
 }
 
+void AddArches(CLI::App& app, ArchesOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "arches",
+      "find the supports and arches of a packing made elsewhere (an experiment, another code):\n"
+      "contacts within --tolerance, supports by the geometric rule (MODELS.md, \"Supports and\n"
+      "arches\"), arches of mutually stable particles. Prints particles, stable particles,\n"
+      "arches, mean arch size, particles in arches and n(s). Runs here, without a server.\n"
+      "PACKING: CSV with a header naming x,z,r (2D) or x,y,z,r (3D), r the radius (or d the\n"
+      "diameter), in particle diameters; or extended XYZ (line 1 N, line 2 a comment with\n"
+      "Properties=species:S:1:pos:R:3:radius:R:1 and optionally Lattice=\"...\" giving the\n"
+      "width and depth). 2D walls default to x = 0 and x = max(x + r).");
+  Footer(*cmd,
+         "Example: printf 'x,z,r\\n2,0.5,0.5\\n4.6,0.5,0.5\\n2.8,1.1,0.5\\n3.8,1.1,0.5\\n' > p.csv\n"
+         "         tapsim arches p.csv --width 10 --picture p.png   # 1 arch of 2 particles\n"
+         "         tapsim arches frame.xyz --width 20 --depth 20 --format json");
+  cmd->add_option("PACKING", o.packing, "the packing: FILE.csv or an extended XYZ file")
+      ->required();
+  const std::string g = "Container";
+  cmd->add_option("--dim", o.container.dim,
+                  "2 or 3 (default: 2 when the CSV has no y column or every XYZ y is 0);\n"
+                  "--dim 2 projects a 3D packing on x-z")
+      ->type_name("2|3")
+      ->group(g);
+  cmd->add_option("--width", o.container.width,
+                  "container width W in d: 2D walls at x = 0 and W (default max(x + r));\n"
+                  "the period in x when periodic (required, unless the XYZ Lattice gives it)")
+      ->type_name("W")
+      ->group(g);
+  cmd->add_option("--depth", o.container.depth, "3D: the period D in y, in d")
+      ->type_name("D")
+      ->group(g);
+  cmd->add_option("--boundary", o.container.boundary,
+                  "2D: walls (default) or periodic; 3D packings are periodic in x and y")
+      ->type_name("KIND")
+      ->group(g);
+  cmd->add_option("--tolerance", o.tolerance,
+                  absl::StrCat("contact when the surface gap is at most T mean diameters (default ",
+                               ShortestDouble(o.tolerance), ")"))
+      ->type_name("T");
+  cmd->add_option("--picture", o.picture,
+                  "draw the packing, each arch in its colour, supports as segments:\n"
+                  "FILE.png or FILE.svg (3D: projected on x-z)")
+      ->type_name("FILE")
+      ->group("Output");
+  AddFormat(*cmd, o.format, "an object with the counts and size_counts");
+}
+
 CLI::App* AddRun(CLI::App& app, RunOptions& o) {
   CLI::App* run = app.add_subcommand(
       "run",
@@ -323,6 +371,8 @@ int Main(int argc, char** argv) {
   AddPlot(app, plot);
   CancelOptions cancel;
   AddCancel(app, cancel);
+  ArchesOptions arches;
+  AddArches(app, arches);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -349,6 +399,7 @@ int Main(int argc, char** argv) {
   }
   if (name == "plot") return PlotCommand(plot);
   if (name == "cancel") return CancelCommand(cancel);
+  if (name == "arches") return ArchesCommand(arches);
   return kExitBadInput;
 }
 

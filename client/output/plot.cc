@@ -23,7 +23,6 @@
 // - Series colours come from the Okabe-Ito palette, by position in the panel.
 #include "client/output/plot.h"
 
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -42,6 +41,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
+#include "client/output/cairo_file.h"
 #include "util/status_macros.h"
 
 namespace tapsim::client {
@@ -100,13 +100,6 @@ constexpr Rgb kLegendEdge = Hex(0xA0A0A0);
 
 // ---- Validation -----------------------------------------------------------
 
-enum class Format { kUnknown, kPng, kSvg };
-
-Format FormatOf(const std::string& path) {
-  if (absl::EndsWithIgnoreCase(path, ".png")) return Format::kPng;
-  if (absl::EndsWithIgnoreCase(path, ".svg")) return Format::kSvg;
-  return Format::kUnknown;
-}
 
 absl::Status ValidateSeries(const PlotSeries& s, size_t panel, size_t index) {
   const std::string where = absl::StrCat("panel ", panel, " series ", index);
@@ -652,58 +645,16 @@ void DrawFigure(cairo_t* cr, const Figure& f, const Plan& plan) {
   DrawTitleAndXLabel(cr, f, plan);
 }
 
-// ---- Surfaces -------------------------------------------------------------
-
-struct SurfaceDeleter {
-  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
-};
-struct ContextDeleter {
-  void operator()(cairo_t* cr) const { cairo_destroy(cr); }
-};
-using SurfacePtr = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
-using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
-
-absl::Status CairoStatus(cairo_status_t status, const std::string& what) {
-  if (status == CAIRO_STATUS_SUCCESS) return absl::OkStatus();
-  return absl::UnknownError(absl::StrCat(what, ": ", cairo_status_to_string(status)));
-}
-
-// Draws `f` on `surface`; the context is gone when this returns.
-absl::Status Render(cairo_surface_t* surface, const Figure& f) {
-  TAPSIM_RETURN_IF_ERROR(CairoStatus(cairo_surface_status(surface), "cairo surface"));
-  ContextPtr cr(cairo_create(surface));
-  TAPSIM_RETURN_IF_ERROR(CairoStatus(cairo_status(cr.get()), "cairo context"));
-  DrawFigure(cr.get(), f, BuildPlan(cr.get(), f));
-  return CairoStatus(cairo_status(cr.get()), "cairo drawing");
-}
-
-absl::Status WritePng(const Figure& f, const std::string& path, int height) {
-  SurfacePtr surface(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, f.width_px, height));
-  TAPSIM_RETURN_IF_ERROR(Render(surface.get(), f));
-  return CairoStatus(cairo_surface_write_to_png(surface.get(), path.c_str()),
-                     absl::StrCat("writing ", path));
-}
-
-absl::Status WriteSvg(const Figure& f, const std::string& path, int height) {
-  SurfacePtr surface(cairo_svg_surface_create(path.c_str(), f.width_px, height));
-  TAPSIM_RETURN_IF_ERROR(
-      CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("opening ", path)));
-  cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
-  TAPSIM_RETURN_IF_ERROR(Render(surface.get(), f));
-  cairo_surface_finish(surface.get());  // writes and closes the file
-  return CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("writing ", path));
-}
-
 }  // namespace
 
 absl::Status WriteFigure(const Figure& figure, const std::string& path) {
-  const Format format = FormatOf(path);
-  if (format == Format::kUnknown) {
+  if (!IsPictureFileName(path)) {
     return absl::InvalidArgumentError(absl::StrCat("'", path, "': want a .png or .svg file name"));
   }
   TAPSIM_RETURN_IF_ERROR(ValidateFigure(figure));
   const int height = static_cast<int>(figure.panels.size()) * figure.panel_height_px;
-  return format == Format::kPng ? WritePng(figure, path, height) : WriteSvg(figure, path, height);
+  return DrawToFile(path, figure.width_px, height,
+                    [&](cairo_t* cr) { DrawFigure(cr, figure, BuildPlan(cr, figure)); });
 }
 
 }  // namespace tapsim::client

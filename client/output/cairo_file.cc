@@ -1,0 +1,63 @@
+#include "client/output/cairo_file.h"
+
+#include <cairo-svg.h>
+
+#include <memory>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "util/status_macros.h"
+
+namespace tapsim::client {
+namespace {
+
+struct SurfaceDeleter {
+  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
+};
+struct ContextDeleter {
+  void operator()(cairo_t* cr) const { cairo_destroy(cr); }
+};
+using SurfacePtr = std::unique_ptr<cairo_surface_t, SurfaceDeleter>;
+using ContextPtr = std::unique_ptr<cairo_t, ContextDeleter>;
+
+absl::Status CairoStatus(cairo_status_t status, const std::string& what) {
+  if (status == CAIRO_STATUS_SUCCESS) return absl::OkStatus();
+  return absl::UnknownError(absl::StrCat(what, ": ", cairo_status_to_string(status)));
+}
+
+}  // namespace
+
+bool IsPictureFileName(const std::string& path) {
+  return absl::EndsWithIgnoreCase(path, ".png") || absl::EndsWithIgnoreCase(path, ".svg");
+}
+
+absl::Status DrawToFile(const std::string& path, int width_px, int height_px,
+                        const std::function<void(cairo_t*)>& draw) {
+  if (!IsPictureFileName(path)) {
+    return absl::InvalidArgumentError(absl::StrCat("'", path, "': want a .png or .svg file name"));
+  }
+  if (width_px < 1 || height_px < 1 || width_px > 32767 || height_px > 32767) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("picture: ", width_px, " x ", height_px, " pixels is not a size to draw"));
+  }
+  const bool png = absl::EndsWithIgnoreCase(path, ".png");
+  SurfacePtr surface(png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_px, height_px)
+                         : cairo_svg_surface_create(path.c_str(), width_px, height_px));
+  TAPSIM_RETURN_IF_ERROR(
+      CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("opening ", path)));
+  if (!png) cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
+  {
+    ContextPtr cr(cairo_create(surface.get()));
+    TAPSIM_RETURN_IF_ERROR(CairoStatus(cairo_status(cr.get()), "cairo context"));
+    draw(cr.get());
+    TAPSIM_RETURN_IF_ERROR(CairoStatus(cairo_status(cr.get()), "cairo drawing"));
+  }
+  if (png) {
+    return CairoStatus(cairo_surface_write_to_png(surface.get(), path.c_str()),
+                       absl::StrCat("writing ", path));
+  }
+  cairo_surface_finish(surface.get());  // writes and closes the file
+  return CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("writing ", path));
+}
+
+}  // namespace tapsim::client
