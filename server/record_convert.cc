@@ -41,22 +41,6 @@ pb::TaskProgress TaskProgressToProto(int64_t run_id, const TaskProgressInfo& inf
   return out;
 }
 
-pb::Task TaskToProto(int64_t run_id, const TaskProgressInfo& info) {
-  pb::Task out;
-  out.set_name(TaskName(run_id, info.task.task_index));
-  out.set_index(info.task.task_index);
-  for (int p : info.points) out.add_points(p);
-  out.set_state(static_cast<pb::Task::State>(info.task.state));
-  out.set_attempt(info.task.attempt);
-  out.set_lease_owner(info.task.lease_owner);
-  if (info.task.lease_expires) *out.mutable_lease_expire_time() = ToProtoTime(*info.task.lease_expires);
-  out.set_taps_done(info.task.taps_done);
-  out.set_taps_total(info.task.taps_total);
-  out.set_checkpoint_taps(info.task.checkpoint_bytes > 0 ? info.task.checkpoint_taps_done : 0);
-  out.set_error(info.task.error);
-  return out;
-}
-
 absl::StatusOr<pb::WatchRunEvent> WatchUpdateToProto(ServiceCore& core, int64_t run_id,
                                                      const WatchUpdate& u) {
   pb::WatchRunEvent out;

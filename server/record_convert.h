@@ -1,5 +1,5 @@
 // The service's records on the wire: store::RunRecord -> tapsim.v1.Run,
-// TaskProgressInfo -> TaskProgress / Task, watch updates -> WatchRunEvent,
+// TaskProgressInfo -> TaskProgress, watch updates -> WatchRunEvent,
 // grants -> Lease. Used by the gRPC face (and the REST face, which speaks
 // protobuf's JSON mapping of the same messages). Time conversions and the
 // spec's are in proto_convert.h.
@@ -17,7 +17,6 @@ namespace tapsim::server {
 // Needs the run's spec, which `core` parses (DATA_LOSS if unreadable).
 absl::StatusOr<tapsim::v1::Run> RunToProto(ServiceCore& core, const store::RunRecord& run);
 tapsim::v1::TaskProgress TaskProgressToProto(int64_t run_id, const TaskProgressInfo& info);
-tapsim::v1::Task TaskToProto(int64_t run_id, const TaskProgressInfo& info);
 absl::StatusOr<tapsim::v1::WatchRunEvent> WatchUpdateToProto(ServiceCore& core, int64_t run_id,
                                                              const WatchUpdate& update);
 tapsim::v1::Lease LeaseToProto(const LeaseGrant& grant);

@@ -33,6 +33,16 @@ absl::Status DoSubmit(ServiceCore& core, const grpc::ServerContext& ctx,
   return absl::OkStatus();
 }
 
+// GetRun and CancelRun: a run by name, one core call, the run after it.
+absl::Status DoOnRun(ServiceCore& core, const std::string& name,
+                     absl::StatusOr<store::RunRecord> (ServiceCore::*op)(int64_t),
+                     pb::Run& resp) {
+  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(name));
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, (core.*op)(id));
+  TAPSIM_ASSIGN_OR_RETURN(resp, RunToProto(core, run));
+  return absl::OkStatus();
+}
+
 absl::Status DoList(ServiceCore& core, const pb::ListRunsRequest& req, pb::ListRunsResponse& resp) {
   TAPSIM_RETURN_IF_ERROR(CheckPageSize(req.page_size(), store::kMaxRunPageSize, "page_size"));
   store::PageRequest page{req.page_size() == 0 ? kDefaultRunPage : req.page_size(),
@@ -104,14 +114,7 @@ grpc::Status TapSimService::SubmitSweep(grpc::ServerContext* context,
 
 grpc::Status TapSimService::GetRun(grpc::ServerContext*, const pb::GetRunRequest* req,
                                    pb::Run* resp) {
-  auto id = ParseRunName(req->name());
-  if (!id.ok()) return ToGrpcStatus(id.status());
-  auto run = core_->GetRun(*id);
-  if (!run.ok()) return ToGrpcStatus(run.status());
-  auto proto = RunToProto(*core_, *run);
-  if (!proto.ok()) return ToGrpcStatus(proto.status());
-  *resp = std::move(*proto);
-  return grpc::Status::OK;
+  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::GetRun, *resp));
 }
 
 grpc::Status TapSimService::ListRuns(grpc::ServerContext*, const pb::ListRunsRequest* req,
@@ -126,14 +129,7 @@ grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::Wat
 
 grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunRequest* req,
                                       pb::Run* resp) {
-  auto id = ParseRunName(req->name());
-  if (!id.ok()) return ToGrpcStatus(id.status());
-  auto run = core_->CancelRun(*id);
-  if (!run.ok()) return ToGrpcStatus(run.status());
-  auto proto = RunToProto(*core_, *run);
-  if (!proto.ok()) return ToGrpcStatus(proto.status());
-  *resp = std::move(*proto);
-  return grpc::Status::OK;
+  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::CancelRun, *resp));
 }
 
 grpc::Status TapSimService::GetResults(grpc::ServerContext*, const pb::GetResultsRequest* req,
