@@ -137,7 +137,7 @@ absl::StatusOr<SubmittedSpec> ServiceCore::SpecOf(const store::RunRecord& run) {
   return submitted;
 }
 
-absl::StatusOr<sim::SweepSpec> ServiceCore::PhysicsOf(int64_t run_id) {
+absl::StatusOr<SubmittedSpec> ServiceCore::SubmittedOf(int64_t run_id) {
   {
     absl::MutexLock lock(&mu_);
     if (auto it = specs_.find(run_id); it != specs_.end()) return it->second;
@@ -145,8 +145,13 @@ absl::StatusOr<sim::SweepSpec> ServiceCore::PhysicsOf(int64_t run_id) {
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(run_id));
   TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SpecOf(run));
   absl::MutexLock lock(&mu_);
-  specs_[run_id] = submitted.spec;
-  return submitted.spec;
+  specs_[run_id] = submitted;
+  return submitted;
+}
+
+absl::StatusOr<sim::SweepSpec> ServiceCore::PhysicsOf(int64_t run_id) {
+  TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SubmittedOf(run_id));
+  return std::move(submitted.spec);
 }
 
 absl::StatusOr<std::vector<TaskProgressInfo>> ServiceCore::Tasks(int64_t run_id) {
@@ -229,18 +234,16 @@ absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_vi
                             store_->LeaseTask(worker, options_.lease_ttl, Now()));
     if (lease) {
       Notify();
-      auto spec = PhysicsOf(lease->token.run_id);
-      if (!spec.ok()) {
+      auto submitted = SubmittedOf(lease->token.run_id);
+      if (!submitted.ok()) {
         // A run this build cannot read can never run here: fail it, look on.
-        (void)store_->FailTask(lease->token, spec.status().message(), store::FailKind::kPermanent,
-                               Now());
+        (void)store_->FailTask(lease->token, submitted.status().message(),
+                               store::FailKind::kPermanent, Now());
         continue;
       }
-      TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(lease->token.run_id));
-      TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SpecOf(run));
       LeaseGrant grant;
-      grant.points = sim::PointsOfTask(*spec, lease->token.task_index);
-      grant.spec = std::move(submitted);
+      grant.points = sim::PointsOfTask(submitted->spec, lease->token.task_index);
+      grant.spec = std::move(*submitted);
       grant.lease = std::move(*lease);
       grant.heartbeat_interval = options_.heartbeat_interval;
       absl::MutexLock lock(&mu_);

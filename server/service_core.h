@@ -215,6 +215,8 @@ class ServiceCore {
   int64_t generation();
   void SweepLoop();
 
+  // A run's submitted spec, parsed once and cached; PhysicsOf is its physics.
+  absl::StatusOr<SubmittedSpec> SubmittedOf(int64_t run_id);
   absl::StatusOr<sim::SweepSpec> PhysicsOf(int64_t run_id);
   absl::StatusOr<TaskPlan> PlanOf(const store::LeaseToken& token);
   absl::StatusOr<std::vector<TaskProgressInfo>> Tasks(int64_t run_id);
@@ -232,7 +234,7 @@ class ServiceCore {
 
   absl::Mutex mu_;
   absl::flat_hash_map<TaskKey, Live> live_ ABSL_GUARDED_BY(mu_);
-  absl::flat_hash_map<int64_t, sim::SweepSpec> specs_ ABSL_GUARDED_BY(mu_);  // parsed, by run
+  absl::flat_hash_map<int64_t, SubmittedSpec> specs_ ABSL_GUARDED_BY(mu_);  // parsed, by run
 
   std::thread sweeper_;
 };
