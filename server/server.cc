@@ -6,7 +6,6 @@
 #include "server/grpc/tapsim_service.h"
 #include "server/grpc/worker_queue_service.h"
 #include "server/store/sqlite_store.h"
-#include "sim/models/model_params.h"
 
 namespace tapsim::server {
 namespace {
@@ -16,14 +15,6 @@ constexpr const char* kServices[] = {"", "tapsim.v1.TapSim", "tapsim.v1.WorkerQu
 
 }  // namespace
 
-std::string CodeVersion() {
-  std::string v = "0.1.0";
-  for (sim::ModelKind m : {sim::ModelKind::kA, sim::ModelKind::kB, sim::ModelKind::kC,
-                           sim::ModelKind::kD}) {
-    if (sim::ModelAvailable(m)) absl::StrAppend(&v, " ", sim::ModelName(m), sim::ModelVersion(m));
-  }
-  return v;
-}
 
 absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions options) {
   auto store = store::SqliteStore::Open(options.db_path);
@@ -32,7 +23,10 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
                                                             store.status().message()));
   }
   std::unique_ptr<TapsimServer> s(new TapsimServer());
-  if (options.service.code_version.empty()) options.service.code_version = CodeVersion();
+  // The string workers report too, so a run and its workers compare equal.
+  if (options.service.code_version.empty()) {
+    options.service.code_version = worker::WorkerCodeVersion();
+  }
   s->options_ = std::move(options);
   s->core_ = std::make_unique<ServiceCore>(std::move(*store), s->options_.service);
   s->core_->Start();

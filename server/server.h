@@ -80,9 +80,6 @@ class TapsimServer {
   bool serving_ = false;  // health thread only
 };
 
-// "0.1.0 C1" style: the tapsim version and the version of each available model.
-std::string CodeVersion();
-
 }  // namespace tapsim::server
 
 #endif  // TAPSIM_SERVER_SERVER_H_

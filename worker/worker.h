@@ -128,7 +128,8 @@ class Worker {
   std::vector<std::thread> threads_ ABSL_GUARDED_BY(join_mu_);
 };
 
-// The code version a worker reports in LeaseTask (Run.code_version):
+// The code version a worker reports in LeaseTask, and the server records as
+// Run.code_version:
 // "tapsim <version>" and each available model with its version, e.g.
 // "tapsim 0.1.0 C1".
 std::string WorkerCodeVersion();
