@@ -14,6 +14,9 @@ tapsim_cc_library(NAME tapsim_sim
     models/monte_carlo/mc_deposition.cc
     models/monte_carlo/monte_carlo_model.cc
     models/pseudodynamics/contact_geometry.cc
+    models/pseudodynamics/deposit_check.cc
+    models/pseudodynamics/pd_deposition.cc
+    models/pseudodynamics/pseudodynamics_model.cc
     sweep/presets.cc
     sweep/statistics.cc
     sweep/sweep_spec.cc
@@ -32,6 +35,7 @@ if(TAPSIM_BUILD_TESTS)
       analysis/arches_test.cc
       models/monte_carlo/mc_deposition_test.cc
       models/pseudodynamics/contact_geometry_test.cc
+      models/pseudodynamics/pd_deposition_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc

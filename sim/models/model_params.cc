@@ -20,7 +20,27 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
       {"column_phi", 0.2, 0.01, 0.5, false, "",
        "packing fraction of the dilute random column the first deposit starts from"},
   };
+  // Model B (MODELS.md, "Model B"); the paper's values are the defaults.
+  static const auto* const kModelB = new std::vector<ParamDef>{
+      {"delta", 0.01, 1e-4, 0.1, false, "d",
+       "pseudodynamic step: a disk with no support falls by delta, one with one support rolls "
+       "by an arc length delta"},
+      {"n_rd", 10, 0, 10000, true, "sweeps",
+       "sweeps of random displacements after each expansion (every disk once per sweep)"},
+      {"rd_range", 0.1, 0, 0.5, false, "d",
+       "half-range of a random displacement: dx and dz uniform in [-rd_range, rd_range], "
+       "rejected on overlap"},
+      {"expansion_law", 0, 0, 1, true, "",
+       "0: homogeneous expansion z -> A z; 1: quadratic z -> z + (A-1) z^2 / z_top (the top "
+       "rises as in the homogeneous law, the bottom less)"},
+      {"max_moves_per_disk", 1e6, 1, 1e12, false, "moves",
+       "cap on moves per deposition, per disk; a capped deposition is reported (capped column)"},
+      {"column_phi", 0.2, 0.01, 0.5, false, "",
+       "packing fraction of the dilute random column the first deposit starts from"},
+  };
   switch (model) {
+    case ModelKind::kB:
+      return *kModelB;
     case ModelKind::kC:
       return *kModelC;
     default:
@@ -28,10 +48,11 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
   }
 }
 
-bool ModelAvailable(ModelKind model) { return model == ModelKind::kC; }
+bool ModelAvailable(ModelKind model) { return model == ModelKind::kB || model == ModelKind::kC; }
 
 int ModelVersion(ModelKind model) {
   switch (model) {
+    case ModelKind::kB:
     case ModelKind::kC:
       return 1;
     default:

@@ -2,16 +2,19 @@
 
 #include "absl/strings/str_cat.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
+#include "sim/models/pseudodynamics/pseudodynamics_model.h"
 
 namespace tapsim::sim {
 
 absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, int task) {
   switch (spec.model) {
+    case ModelKind::kB:
+      return std::unique_ptr<TappingModel>(new PseudodynamicsModel(spec, task));
     case ModelKind::kC:
       return std::unique_ptr<TappingModel>(new MonteCarloModel(spec, task));
     default:
       return absl::UnimplementedError(absl::StrCat(
-          "model ", ModelName(spec.model), " is not available in this build yet; model C is"));
+          "model ", ModelName(spec.model), " is not available in this build yet; models B and C are"));
   }
 }
 

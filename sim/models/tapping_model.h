@@ -17,6 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "sim/analysis/supports.h"
 #include "sim/bed.h"
 #include "sim/sweep/sweep_spec.h"
 
@@ -51,6 +52,9 @@ class TappingModel {
   // REQUIRES: Prepare() or RestoreState() succeeded.
   virtual Observation Observe() const = 0;
   virtual const Bed& bed() const = 0;
+  // The supports recorded by the last deposition (models A, B and D), or
+  // nullptr for a model without contacts (C). Indexed like bed().
+  virtual const Supports* supports() const { return nullptr; }
 
   // The full state between taps, as bytes; RestoreState(SaveState()) continues
   // bit-identically.

@@ -137,7 +137,8 @@ void CellList::RemoveFromSlot(int id) {
 void CellList::Move(int id, const Vec3& p) {
   const Where w = where_[id];
   const auto c = CellOfNear(p, cell_[w.slot]);
-  if (cell_[w.slot] == c) {
+  const auto& old = cell_[w.slot];
+  if (old[0] == c[0] && old[1] == c[1] && old[2] == c[2]) {
     Entry& e = At(w.slot, w.index);
     e.x = p.x();
     e.y = p.y();
@@ -167,7 +168,7 @@ std::vector<std::pair<int, int>> CellList::PairsWithin(double range) const {
   for (size_t s = 0; s < count_.size(); ++s) {
     for (int k = 0; k < count_[s]; ++k) {
       const Entry& a = At(static_cast<int32_t>(s), k);
-      ScanAround(static_cast<int32_t>(s), [&](int j, double x, double y, double z) {
+      ScanAround(static_cast<int32_t>(s), dirs_, [&](int j, double x, double y, double z) {
         if (j <= a.id) return true;
         const double dx = x - a.x, dy = y - a.y, dz = z - a.z;
         if (dx * dx + dy * dy + dz * dz < r2) pairs.emplace_back(a.id, j);

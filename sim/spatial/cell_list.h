@@ -56,6 +56,12 @@ class CellList {
   template <class F>
   bool ForEachNeighborOf(int id, F&& f) const;
 
+  // Same, over the cells of the rows at and below particle `id`'s cell only
+  // (dz <= 0): every particle whose centre lies below any point of the cell
+  // and within cell_size of it. What a vertical fall can meet.
+  template <class F>
+  bool ForEachLowerNeighborOf(int id, F&& f) const;
+
   // Same, around the cell that contains point p (p need not be a particle).
   template <class F>
   bool ForEachNear(const Vec3& p, F&& f) const;
@@ -104,8 +110,10 @@ class CellList {
   void RemoveFromSlot(int id);
   template <class F>
   bool ScanSlot(int32_t s, double sx, double sy, F&& f) const;
+  // Scans the neighbour cells of slot s in directions [0, dirs) (all of
+  // them for dirs_, the rows at and below for 2 dirs_ / 3).
   template <class F>
-  bool ScanAround(int32_t s, F&& f) const;
+  bool ScanAround(int32_t s, int dirs, F&& f) const;
   // Drops empty slots once they outnumber the occupied ones, so a bed that
   // falls through tall empty space does not leave a trail of cells behind.
   void CompactIfSparse();
@@ -135,10 +143,10 @@ bool CellList::ScanSlot(int32_t s, double sx, double sy, F&& f) const {
 }
 
 template <class F>
-bool CellList::ScanAround(int32_t s, F&& f) const {
+bool CellList::ScanAround(int32_t s, int dirs, F&& f) const {
   const Link* links = &links_[static_cast<size_t>(s) * dirs_];
   const double wx = container_.width, wy = container_.depth;
-  for (int d = 0; d < dirs_; ++d) {
+  for (int d = 0; d < dirs; ++d) {
     const Link l = links[d];
     if (l == 0) continue;
     const int32_t t = static_cast<int32_t>(l & ((1u << kSlotBits) - 1)) - 1;
@@ -152,7 +160,13 @@ bool CellList::ScanAround(int32_t s, F&& f) const {
 
 template <class F>
 bool CellList::ForEachNeighborOf(int id, F&& f) const {
-  return ScanAround(where_[id].slot, std::forward<F>(f));
+  return ScanAround(where_[id].slot, dirs_, std::forward<F>(f));
+}
+
+template <class F>
+bool CellList::ForEachLowerNeighborOf(int id, F&& f) const {
+  // Directions run dz-major from dz = -1: the first two thirds are dz <= 0.
+  return ScanAround(where_[id].slot, 2 * dirs_ / 3, std::forward<F>(f));
 }
 
 template <class G>

@@ -169,9 +169,9 @@ TEST(CliTest, RunKeepsItsRunsInTheDatabase) {
 }
 
 TEST(CliTest, UnavailableModelFailsWithExitOne) {
-  const ProcessResult r = Tapsim({"run", "--preset", "paper-B", "-q"});
+  const ProcessResult r = Tapsim({"run", "--preset", "paper-D", "-q"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.err, HasSubstr("model B is not available"));
+  EXPECT_THAT(r.err, HasSubstr("model D is not available"));
 }
 
 // The commands that talk to a server: their help, their bad input, and a
