@@ -40,7 +40,11 @@ std::array<int32_t, 3> CellList::CellOf(const Vec3& p) const {
   return {ix, iy, static_cast<int32_t>(zc)};
 }
 
-std::array<int32_t, 3> CellList::CellOfNear(const Vec3& p, const std::array<int32_t, 3>& c) const {
+// Inlined into Move, its hot caller: returned through the stack, the array's
+// three 4-byte stores read back as one 8-byte load stall the store buffer,
+// which cost model B's deposition a tenth of its time.
+[[gnu::always_inline]] inline std::array<int32_t, 3> CellList::CellOfNear(
+    const Vec3& p, const std::array<int32_t, 3>& c) const {
   // Most moves stay in their cell; their cell index is that of the old one
   // plus or minus one, found without floor() where possible.
   const auto axis = [](double v, double inv, int32_t i) {
