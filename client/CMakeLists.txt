@@ -6,6 +6,7 @@ tapsim_cc_library(NAME tapsim_client
     commands/arches.cc
     commands/cancel.cc
     commands/list.cc
+    commands/packing.cc
     commands/plot.cc
     commands/results.cc
     commands/run.cc

@@ -10,6 +10,7 @@
 #include "client/commands/arches.h"
 #include "client/commands/cancel.h"
 #include "client/commands/list.h"
+#include "client/commands/packing.h"
 #include "client/commands/plot.h"
 #include "client/commands/results.h"
 #include "client/commands/run.h"
@@ -250,6 +251,35 @@ void AddPlot(CLI::App& app, PlotOptions& o) {
   AddServerOptions(*cmd, o.call);
 }
 
+void AddPacking(CLI::App& app, PackingOptions& o, int& point, CLI::Option*& point_option) {
+  CLI::App* cmd = app.add_subcommand(
+      "packing",
+      "save the final packings of a run's intensity points (the bed at the end of each point's\n"
+      "last tap) as extended XYZ: N, a comment line (Lattice = the container in d, pbc, point,\n"
+      "model, epsilon, taps), then per particle species, x y z (z the height), radius and, for\n"
+      "models with supports, the arch id (-1 none) and support ids (particle index, -1 none,\n"
+      "-2 floor, -3 left wall, -4 right wall). Opens in OVITO; tapsim arches reads it.\n"
+      "Exit 1 when a point has no packing yet (still running).");
+  Footer(*cmd,
+         "Example: tapsim packing 12 --point 3 -o bed3.xyz && tapsim arches bed3.xyz\n"
+         "         tapsim packing 12 --dir beds     # beds/point-0.xyz, beds/point-1.xyz, ...");
+  AddRunArgument(*cmd, o.run);
+  const std::string g = "Output";
+  point_option = cmd->add_option("--point", point, "this intensity point only (0-based)")
+                     ->type_name("K")
+                     ->group(g);
+  cmd->add_option("-o,--out", o.out, "with --point: write it to FILE (default stdout)")
+      ->type_name("FILE")
+      ->group(g);
+  cmd->add_option("--dir", o.dir,
+                  "write every point's packing (only K's with --point) as DIR/point-K.xyz,\n"
+                  "creating DIR; prints each file written")
+      ->type_name("DIR")
+      ->group(g);
+  cmd->add_flag("--quiet,-q", o.quiet, "no messages on stderr")->group(g);
+  AddServerOptions(*cmd, o.call);
+}
+
 void AddCancel(CLI::App& app, CancelOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "cancel",
@@ -315,7 +345,8 @@ CLI::App* AddRun(CLI::App& app, RunOptions& o) {
       "in this process, on a local database file that keeps every run. An identical spec\n"
       "already done there is shown, not run again (--force runs it anew); one left unfinished\n"
       "(Ctrl-C) continues from its checkpoints.\n"
-      "Example: tapsim run --preset paper-C2 --particles 300 --eps 0.1:3:0.3 --plot phi.png");
+      "Example: tapsim run --preset paper-C2 --particles 300 --eps 0.1:3:0.3 --plot phi.png\n"
+      "         tapsim run --preset paper-C2 --particles 300 --packings beds   # + beds/point-K.xyz");
   AddSpecOptions(*run, o.spec);
   const std::string e = "Where it runs";
   run->add_option("--workers", o.workers,
@@ -343,6 +374,11 @@ CLI::App* AddRun(CLI::App& app, RunOptions& o) {
                   "draw phi against epsilon with error bars into FILE.png or FILE.svg")
       ->type_name("FILE")
       ->group(g);
+  run->add_option("--packings", o.packings,
+                  "also save each point's final packing as DIR/point-K.xyz (extended XYZ, as\n"
+                  "tapsim packing writes it), once the run has finished")
+      ->type_name("DIR")
+      ->group(g);
   run->add_flag("--quiet,-q", o.quiet, "no progress or messages on stderr")->group(g);
   return run;
 }
@@ -369,6 +405,10 @@ int Main(int argc, char** argv) {
   AddResults(app, results, point, point_option);
   PlotOptions plot;
   AddPlot(app, plot);
+  PackingOptions packing;
+  int packing_point = 0;
+  CLI::Option* packing_point_option = nullptr;
+  AddPacking(app, packing, packing_point, packing_point_option);
   CancelOptions cancel;
   AddCancel(app, cancel);
   ArchesOptions arches;
@@ -398,6 +438,10 @@ int Main(int argc, char** argv) {
     return ResultsCommand(results);
   }
   if (name == "plot") return PlotCommand(plot);
+  if (name == "packing") {
+    if (packing_point_option->count() > 0) packing.point = packing_point;
+    return PackingCommand(packing);
+  }
   if (name == "cancel") return CancelCommand(cancel);
   if (name == "arches") return ArchesCommand(arches);
   return kExitBadInput;

@@ -155,6 +155,21 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
     p.lattice_width = a[0];
     p.lattice_depth = a[4];
   }
+  if (std::optional<std::string> pbc = CommentValue(comment, "pbc")) {
+    std::vector<absl::string_view> flags = absl::StrSplit(*pbc, ' ', absl::SkipWhitespace());
+    auto flag = [](absl::string_view f) -> std::optional<bool> {
+      const std::string l = absl::AsciiStrToLower(f);
+      if (l == "t" || l == "true" || l == "1") return true;
+      if (l == "f" || l == "false" || l == "0") return false;
+      return std::nullopt;
+    };
+    std::optional<bool> x = flags.size() == 3 ? flag(flags[0]) : std::nullopt;
+    if (!x || !flag(flags[1]) || !flag(flags[2])) {
+      return Bad(name, comment_line, absl::StrCat("pbc: want three flags T or F, got '", *pbc,
+                                                  "'"));
+    }
+    p.periodic_x = *x;
+  }
   std::vector<Property> props;
   const std::string spec =
       CommentValue(comment, "Properties").value_or("species:S:1:pos:R:3:radius:R:1");
@@ -257,7 +272,8 @@ absl::StatusOr<sim::Bed> MakeBed(const Packing& p, const ContainerChoice& c) {
   bed.radius = p.radius;
   if (dim == 2) {
     for (sim::Vec3& v : bed.pos) v.y() = 0;  // --dim 2 projects a 3D packing on x-z
-    const bool periodic = c.boundary == "periodic";
+    const bool periodic =
+        c.boundary == "periodic" || (c.boundary.empty() && p.periodic_x.value_or(false));
     bed.container.boundary = periodic ? sim::Boundary::kPeriodic : sim::Boundary::kWalls;
     double width = c.width > 0 ? c.width : p.lattice_width.value_or(0);
     if (width <= 0 && periodic) {

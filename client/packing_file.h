@@ -16,8 +16,11 @@
 //   hold Properties=species:S:1:pos:R:3:radius:R:1 (name:type:count triples;
 //   a radius or diameter property is required, pos is required) and
 //   Lattice="ax ay az bx by bz cx cy cz" (its ax and by are the container's
-//   width and depth); then N lines of whitespace-separated fields. The
-//   packing is 2D when every y is 0, else 3D.
+//   width and depth) and pbc="T F F" (periodic axes: T/F or 1/0; a 2D
+//   packing periodic in x gets a periodic container unless --boundary says
+//   otherwise); then N lines of whitespace-separated fields. The packing is
+//   2D when every y is 0, else 3D. `tapsim packing` writes this form
+//   (sim/analysis/packing_xyz.h); its extra columns and keys are ignored.
 //
 // Errors name FILE:LINE.
 #ifndef TAPSIM_CLIENT_PACKING_FILE_H_
@@ -40,6 +43,7 @@ struct Packing {
   std::vector<int> line;            // the 1-based line each particle came from
   std::optional<double> lattice_width;  // XYZ Lattice: a_x
   std::optional<double> lattice_depth;  // XYZ Lattice: b_y
+  std::optional<bool> periodic_x;       // XYZ pbc: its first flag
 };
 
 // Parses `text`; `name` (the file name) prefixes every error: "NAME:LINE: ...".
@@ -58,9 +62,9 @@ struct ContainerChoice {
   std::string boundary;  // "", "walls" or "periodic"
 };
 
-// The bed to analyse. 2D: walls by default, at x = 0 and x = width, width
-// defaulting to max(x + r) (then Lattice's a_x); periodic needs a width (flag
-// or Lattice). 3D: periodic in x and y, width and depth from the flags or the
+// The bed to analyse. 2D: walls by default (periodic when the XYZ pbc says
+// x is), at x = 0 and x = width, width defaulting to Lattice's a_x, then
+// max(x + r); periodic needs a width (flag or Lattice). 3D: periodic in x and y, width and depth from the flags or the
 // Lattice (required). Periodic coordinates are wrapped into [0, period).
 // INVALID_ARGUMENT naming the flag for a bad choice.
 absl::StatusOr<sim::Bed> MakeBed(const Packing& packing, const ContainerChoice& choice);

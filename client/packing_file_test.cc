@@ -1,9 +1,14 @@
 #include "client/packing_file.h"
 
+#include <cstring>
 #include <string>
+#include <vector>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "sim/analysis/arches.h"
+#include "sim/analysis/packing_xyz.h"
+#include "sim/analysis/supports.h"
 
 namespace tapsim::client {
 namespace {
@@ -71,6 +76,96 @@ TEST(PackingFileTest, ExtendedXyzWithZeroYIs2D) {
   ASSERT_TRUE(p.ok()) << p.status();
   EXPECT_EQ(p->dim, 2);
   EXPECT_EQ(p->radius[0], 0.5);
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// What tapsim writes (sim/analysis/packing_xyz.h), tapsim reads back: the
+// same doubles bit for bit, the container's width (and depth), and its
+// periodicity from pbc.
+TEST(PackingFileTest, ExtendedXyzOfFormatExtendedXyzRoundTripsBitForBit) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 12.39, .boundary = sim::Boundary::kPeriodic};
+  bed.pos = {sim::Vec3(0.1 + 0.2, 0, 0.5), sim::Vec3(1.0 / 3, 0, 1.4142135623730951),
+             sim::Vec3(12.389999999999999, 0, 2e-3 + 0.5)};
+  bed.radius = {0.5, 0.45 + 1e-17, 0.5000000000000001};
+  sim::Supports s = sim::Supports::Unsupported(3, 2);
+  s.SetFloor(0);
+  s.of[1] = {0, sim::kRightWall, sim::kNone};
+  const std::vector<const sim::Supports*> records = {nullptr, &s};
+  for (const sim::Supports* supports : records) {
+    const std::string text = sim::FormatExtendedXyz(bed, supports, "point=0 model=C taps=3");
+    absl::StatusOr<Packing> p = ParsePacking(text, "point-0.xyz");
+    ASSERT_TRUE(p.ok()) << p.status() << "\n" << text;
+    EXPECT_EQ(p->dim, 2);
+    ASSERT_EQ(p->pos.size(), 3u);
+    for (int i = 0; i < 3; ++i) {
+      for (int a = 0; a < 3; ++a) EXPECT_TRUE(SameBits(p->pos[i][a], bed.pos[i][a])) << i << a;
+      EXPECT_TRUE(SameBits(p->radius[i], bed.radius[i])) << i;
+    }
+    ASSERT_TRUE(p->lattice_width.has_value());
+    EXPECT_TRUE(SameBits(*p->lattice_width, 12.39));
+    EXPECT_EQ(p->periodic_x, true);
+    absl::StatusOr<sim::Bed> back = MakeBed(*p, {});
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(back->container.boundary, sim::Boundary::kPeriodic);
+    EXPECT_EQ(back->container.width, 12.39);
+  }
+}
+
+TEST(PackingFileTest, ExtendedXyzOfA3DBedKeepsWidthAndDepth) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 3, .width = 4.5, .depth = 3.25,
+                                 .boundary = sim::Boundary::kPeriodic};
+  bed.pos = {sim::Vec3(0.7, 2.9, 0.5), sim::Vec3(4.4, 0.1, 0.51)};
+  bed.radius = {0.5, 0.5};
+  absl::StatusOr<Packing> p = ParsePacking(sim::FormatExtendedXyz(bed, nullptr, ""), "3d.xyz");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->dim, 3);
+  EXPECT_EQ(p->lattice_width, 4.5);
+  EXPECT_EQ(p->lattice_depth, 3.25);
+  EXPECT_EQ(p->pos[1], bed.pos[1]);
+  absl::StatusOr<sim::Bed> back = MakeBed(*p, {});
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->container.depth, 3.25);
+}
+
+// The arches of a written packing, found again from its geometry alone, are
+// those its recorded supports give: two disks leaning over a gap, one arch.
+TEST(PackingFileTest, WrittenPackingGivesTheArchesOfItsSupports) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 10, .boundary = sim::Boundary::kWalls};
+  bed.pos = {sim::Vec3(2.0, 0, 0.5), sim::Vec3(4.6, 0, 0.5), sim::Vec3(2.8, 0, 1.1),
+             sim::Vec3(3.8, 0, 1.1)};
+  bed.radius = {0.5, 0.5, 0.5, 0.5};
+  sim::Supports recorded = sim::Supports::Unsupported(4, 2);
+  recorded.SetFloor(0);
+  recorded.SetFloor(1);
+  recorded.of[2] = {0, 3, sim::kNone};
+  recorded.of[3] = {2, 1, sim::kNone};
+  absl::StatusOr<Packing> p =
+      ParsePacking(sim::FormatExtendedXyz(bed, &recorded, "point=0 model=B"), "arch.xyz");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->periodic_x, false);
+  absl::StatusOr<sim::Bed> back = MakeBed(*p, {});
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->container.boundary, sim::Boundary::kWalls);
+  absl::StatusOr<sim::Supports> found = sim::GeometricSupports(*back);
+  ASSERT_TRUE(found.ok()) << found.status();
+  EXPECT_EQ(sim::FindArches(*found).arches, sim::FindArches(recorded).arches);
+  EXPECT_EQ(sim::FindArches(*found).arch_of, sim::FindArches(recorded).arch_of);
+}
+
+TEST(PackingFileTest, BadPbcIsRefused) {
+  const std::string head = "1\nProperties=species:S:1:pos:R:3:radius:R:1 pbc=\"";
+  EXPECT_FALSE(ParsePacking(head + "T F\"\nP 1 0 0.5 0.5\n", "f").ok());
+  EXPECT_FALSE(ParsePacking(head + "yes no no\"\nP 1 0 0.5 0.5\n", "f").ok());
+  absl::StatusOr<Packing> p = ParsePacking(head + "1 0 0\"\nP 1 0 0.5 0.5\n", "f");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->periodic_x, true);
+  absl::StatusOr<sim::Bed> walls = MakeBed(*p, Choice(0, 4, 0, "walls"));  // the flag wins
+  ASSERT_TRUE(walls.ok()) << walls.status();
+  EXPECT_EQ(walls->container.boundary, sim::Boundary::kWalls);
 }
 
 void ExpectBad(const std::string& text, const std::string& where, const std::string& what) {

@@ -47,8 +47,13 @@ std::string DefaultServer();
 // unset; "unknown" for a part that cannot be found).
 std::string DefaultOwner();
 
-// An insecure channel to `address` (HOST:PORT). Never fails: connection
-// errors surface as UNAVAILABLE on the first call.
+// The largest response the CLI accepts (gRPC's default is 4 MiB; a packing
+// of a large bed is bigger). The server takes up to 64 MiB from workers.
+inline constexpr int kMaxReceiveMessageBytes = 64 << 20;
+
+// An insecure channel to `address` (HOST:PORT) that accepts responses of up
+// to kMaxReceiveMessageBytes. Never fails: connection errors surface as
+// UNAVAILABLE on the first call.
 std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
 
 // A context for one unary call: its deadline `timeout_seconds` from now, and

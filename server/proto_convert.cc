@@ -334,6 +334,19 @@ sim::PointSummary FromProto(const tapsim::v1::PointSummary& proto) {
   return summary;
 }
 
+tapsim::v1::PointFinished PointFinishedToProto(const sim::PointSummary& summary) {
+  pb::PointFinished proto;
+  *proto.mutable_summary() = ToProto(summary);
+  proto.set_final_packing_xyz(summary.final_packing);
+  return proto;
+}
+
+sim::PointSummary FromProto(const tapsim::v1::PointFinished& proto) {
+  sim::PointSummary summary = FromProto(proto.summary());
+  summary.final_packing = proto.final_packing_xyz();
+  return summary;
+}
+
 absl::StatusOr<tapsim::v1::SweepSpec> SpecFromJson(absl::string_view json) {
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;

@@ -22,6 +22,7 @@
 #include "google/protobuf/message.h"
 #include "google/protobuf/timestamp.pb.h"
 #include "proto/tapsim/v1/sweep.pb.h"
+#include "proto/tapsim/v1/worker_queue.pb.h"
 #include "sim/sweep/sample.h"
 #include "sim/sweep/statistics.h"
 #include "sim/sweep/sweep_spec.h"
@@ -56,8 +57,13 @@ tapsim::v1::Estimate ToProto(const sim::Estimate& estimate);
 sim::Estimate FromProto(const tapsim::v1::Estimate& proto);
 tapsim::v1::Sample ToProto(const sim::Sample& sample);
 sim::Sample FromProto(const tapsim::v1::Sample& proto);
+// A PointSummary message has no packing: summary.final_packing is dropped
+// (and left empty by FromProto). It travels in PointFinished only.
 tapsim::v1::PointSummary ToProto(const sim::PointSummary& summary);
 sim::PointSummary FromProto(const tapsim::v1::PointSummary& proto);
+// The summary with its final packing, as a worker sends a finished point.
+tapsim::v1::PointFinished PointFinishedToProto(const sim::PointSummary& summary);
+sim::PointSummary FromProto(const tapsim::v1::PointFinished& proto);
 
 // absl::Time and absl::Duration <-> the well-known types (nanosecond exact
 // within their ranges).

@@ -379,5 +379,27 @@ TEST(ProtoConvertTest, PointSummaryRoundTrip) {
   EXPECT_EQ(back.arch_sizes, s.arch_sizes);
 }
 
+// The packing travels in PointFinished only: a PointSummary message (results,
+// watch events, checkpoints, CompleteTask) never carries it.
+TEST(ProtoConvertTest, PackingTravelsInPointFinishedOnly) {
+  sim::PointSummary s;
+  s.point = 1;
+  s.phi = {0.8, 0.01, 10};
+  s.final_packing = "1\nLattice=\"5 0 0 0 1 0 0 0 1\"\nP 2.5 0 0.5 0.5\n";
+  EXPECT_EQ(ToProto(s).SerializeAsString(), [&] {
+    sim::PointSummary without = s;
+    without.final_packing.clear();
+    return ToProto(without).SerializeAsString();
+  }());
+  const pb::PointFinished finished = PointFinishedToProto(s);
+  EXPECT_EQ(finished.summary().point(), 1);
+  EXPECT_EQ(finished.final_packing_xyz(), s.final_packing);
+  const sim::PointSummary back = FromProto(finished);
+  EXPECT_EQ(back.point, 1);
+  EXPECT_EQ(back.phi.mean, 0.8);
+  EXPECT_EQ(back.final_packing, s.final_packing);
+  EXPECT_EQ(FromProto(finished.summary()).final_packing, "");
+}
+
 }  // namespace
 }  // namespace tapsim::server

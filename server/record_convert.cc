@@ -94,4 +94,13 @@ pb::Lease LeaseToProto(const LeaseGrant& grant) {
   return out;
 }
 
+pb::Packing PackingToProto(int64_t run_id, const store::PackingRecord& packing) {
+  pb::Packing out;
+  out.set_run(RunName(run_id));
+  out.set_point(packing.point);
+  out.set_format(packing.format);
+  out.set_data(packing.data);
+  return out;
+}
+
 }  // namespace tapsim::server

@@ -1,6 +1,6 @@
 // The service's records on the wire: store::RunRecord -> tapsim.v1.Run,
 // TaskProgressInfo -> TaskProgress, watch updates -> WatchRunEvent,
-// grants -> Lease. Used by the gRPC face (and the REST face, which speaks
+// grants -> Lease, stored packings -> Packing. Used by the gRPC face (and the REST face, which speaks
 // protobuf's JSON mapping of the same messages). Time conversions and the
 // spec's are in proto_convert.h.
 #ifndef TAPSIM_SERVER_RECORD_CONVERT_H_
@@ -20,6 +20,7 @@ tapsim::v1::TaskProgress TaskProgressToProto(int64_t run_id, const TaskProgressI
 absl::StatusOr<tapsim::v1::WatchRunEvent> WatchUpdateToProto(ServiceCore& core, int64_t run_id,
                                                              const WatchUpdate& update);
 tapsim::v1::Lease LeaseToProto(const LeaseGrant& grant);
+tapsim::v1::Packing PackingToProto(int64_t run_id, const store::PackingRecord& packing);
 
 }  // namespace tapsim::server
 

@@ -213,6 +213,23 @@ absl::StatusOr<std::vector<sim::PointSummary>> ServiceCore::GetSummaries(int64_t
   return store_->GetSummaries(run_id);
 }
 
+absl::StatusOr<store::PackingRecord> ServiceCore::GetPacking(int64_t run_id, int point) {
+  TAPSIM_ASSIGN_OR_RETURN(sim::SweepSpec spec, PhysicsOf(run_id));
+  if (point < 0 || point >= sim::PointCount(spec)) {
+    return absl::InvalidArgumentError(absl::StrCat("point: must be in [0, ",
+                                                   sim::PointCount(spec) - 1, "], got ", point));
+  }
+  absl::StatusOr<store::PackingRecord> packing = store_->GetPacking(run_id, point);
+  if (packing.status().code() != absl::StatusCode::kNotFound) return packing;
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(run_id));
+  return absl::NotFoundError(absl::StrCat(
+      RunName(run_id), " has no packing of point ", point,
+      run.state == store::RunState::kSucceeded
+          ? " (its worker sent none)"
+          : absl::StrCat(" yet (the run is ", store::RunStateName(run.state),
+                         "; a point's packing is stored when the point finishes)")));
+}
+
 absl::StatusOr<std::unique_ptr<RunWatch>> ServiceCore::Watch(int64_t run_id, int64_t after_seq,
                                                              bool include_samples) {
   if (after_seq < 0) return absl::InvalidArgumentError("after_seq: must be >= 0");
@@ -307,6 +324,19 @@ absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
 absl::Status ServiceCore::SaveCheckpoint(const store::LeaseToken& token, absl::string_view blob,
                                          int64_t taps_done) {
   TAPSIM_RETURN_IF_ERROR(store_->SaveCheckpoint(token, blob, taps_done));
+  Notify();
+  return absl::OkStatus();
+}
+
+absl::Status ServiceCore::FinishPoint(const store::LeaseToken& token,
+                                      const sim::PointSummary& summary) {
+  TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
+  if (std::find(plan.points.begin(), plan.points.end(), summary.point) == plan.points.end()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "point_finished.summary.point: ", summary.point, " does not belong to task ",
+        token.task_index));
+  }
+  TAPSIM_RETURN_IF_ERROR(store_->PutSummary(token, summary));
   Notify();
   return absl::OkStatus();
 }

@@ -171,6 +171,10 @@ class ServiceCore {
   absl::StatusOr<store::SamplePage> GetSamples(int64_t run_id, std::optional<int> point,
                                                const store::PageRequest& page);
   absl::StatusOr<std::vector<sim::PointSummary>> GetSummaries(int64_t run_id);
+  // The final packing of one point. INVALID_ARGUMENT for a point outside the
+  // run's intensities; NOT_FOUND for an unknown run or a point without a
+  // packing yet (the message says the run's state).
+  absl::StatusOr<store::PackingRecord> GetPacking(int64_t run_id, int point);
   absl::StatusOr<std::unique_ptr<RunWatch>> Watch(int64_t run_id, int64_t after_seq,
                                                   bool include_samples);
   // The submitted spec of a stored run.
@@ -186,6 +190,10 @@ class ServiceCore {
                                                     absl::Span<const sim::Sample> samples);
   absl::Status SaveCheckpoint(const store::LeaseToken& token, absl::string_view blob,
                               int64_t taps_done);
+  // A point of the task finished: its summary and (summary.final_packing,
+  // may be empty) its packing, stored together; resending is harmless.
+  // INVALID_ARGUMENT for a point that is not the task's.
+  absl::Status FinishPoint(const store::LeaseToken& token, const sim::PointSummary& summary);
   // REQUIRES of the request: one summary per point of the task; taps_done
   // equals the task's total.
   absl::Status CompleteTask(const store::LeaseToken& token,

@@ -250,6 +250,57 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
   EXPECT_TRUE((*resumed)->done());
 }
 
+// A finished point's packing is stored with its summary and read back by
+// point; watchers hear of the point once although the worker sends its
+// summary twice (PointFinished, then CompleteTask).
+TEST_F(ServiceCoreTest, FinishedPointStoresItsPackingOnceAndGetPackingReadsIt) {
+  const int64_t id = Submit(SmallSpec(2));
+  LeaseGrant g = Lease();
+  const int point = g.points.front();
+  EXPECT_EQ(core_->GetPacking(id, point).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(std::string(core_->GetPacking(id, point).status().message()),
+              HasSubstr("yet (the run is RUNNING"));
+  for (int bad : {-1, 2}) {
+    auto st = core_->GetPacking(id, bad).status();
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_THAT(std::string(st.message()), HasSubstr("point: must be in [0, 1]"));
+  }
+  EXPECT_EQ(core_->GetPacking(id + 1, 0).status().code(), absl::StatusCode::kNotFound);
+
+  auto watch = core_->Watch(id, 0, false);
+  ASSERT_TRUE(watch.ok());
+  ASSERT_TRUE((*watch)->Next(absl::Now() + absl::Seconds(1)).ok());  // the snapshot
+  auto summaries_seen = [&] {
+    int n = 0;
+    auto next = (*watch)->Next(absl::Now() + absl::Milliseconds(200));
+    EXPECT_TRUE(next.ok());
+    if (next.ok()) {
+      for (const WatchUpdate& u : *next) n += u.kind == WatchUpdate::Kind::kSummary;
+    }
+    return n;
+  };
+
+  sim::PointSummary s;
+  s.point = 1 - point;  // not this task's
+  s.final_packing = "1\nc\nP 0.5 0 0.5 0.5\n";
+  EXPECT_EQ(core_->FinishPoint(g.lease.token, s).code(), absl::StatusCode::kInvalidArgument);
+  s.point = point;
+  ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());
+  EXPECT_EQ(summaries_seen(), 1);
+  ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());  // resent
+  auto packing = core_->GetPacking(id, point);
+  ASSERT_TRUE(packing.ok()) << packing.status();
+  EXPECT_EQ(packing->data, s.final_packing);
+  EXPECT_EQ(packing->format, store::kPackingFormatXyz);
+  sim::PointSummary plain = s;
+  plain.final_packing.clear();
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {plain}, 5).ok());
+  EXPECT_EQ(summaries_seen(), 0);
+  EXPECT_EQ(core_->GetPacking(id, point)->data, s.final_packing);
+  ASSERT_EQ(core_->GetSummaries(id)->size(), 1u);
+  EXPECT_EQ(core_->GetSummaries(id)->front().final_packing, "");
+}
+
 TEST(RunNameTest, ParsesBothForms) {
   EXPECT_EQ(*ParseRunName("runs/12"), 12);
   EXPECT_EQ(*ParseRunName("12"), 12);

@@ -8,6 +8,7 @@ tapsim_cc_library(NAME tapsim_sim
     analysis/packing_fraction.cc
     analysis/supports.cc
     analysis/arches.cc
+    analysis/packing_xyz.cc
     models/initial_column.cc
     models/model_params.cc
     models/tapping_model.cc
@@ -33,6 +34,7 @@ if(TAPSIM_BUILD_TESTS)
       analysis/packing_fraction_test.cc
       analysis/supports_test.cc
       analysis/arches_test.cc
+      analysis/packing_xyz_test.cc
       models/monte_carlo/mc_deposition_test.cc
       models/pseudodynamics/contact_geometry_test.cc
       models/pseudodynamics/pd_deposition_test.cc

@@ -37,6 +37,11 @@ void FakeWorkerQueue::StoreSamples(const std::string& task,
   for (const v1::Sample& s : samples) state_.samples[task][{s.point(), s.tap()}] = s;
 }
 
+void FakeWorkerQueue::StorePoint(const std::string& task, const v1::PointFinished& point) {
+  absl::MutexLock lock(&mu_);
+  state_.points[task][point.summary().point()] = point;
+}
+
 bool FakeWorkerQueue::Await(const std::function<bool(const State&)>& done, absl::Duration timeout) {
   absl::MutexLock lock(&mu_);
   auto holds = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return done(state_); };
@@ -157,8 +162,17 @@ bool FakeWorkerQueue::Handle(const v1::TaskStreamRequest& request, int messages,
             MeasuredIn(spec, request.checkpoint().taps_done())) {
       state_.checkpoints_ordered = false;
     }
+    const int64_t taps_per_point = spec.equilibrate() + spec.average();
+    if (static_cast<int64_t>(state_.points[task].size()) <
+        request.checkpoint().taps_done() / taps_per_point) {
+      state_.checkpoints_after_points = false;
+    }
     state_.checkpoints[task] = request.checkpoint();
     state_.events.push_back(absl::StrCat("checkpoint ", task, " ", request.attempt()));
+  } else if (request.has_point_finished()) {
+    const int point = request.point_finished().summary().point();
+    state_.points[task].emplace(point, request.point_finished());
+    ++state_.point_messages[task][point];
   } else if (request.has_heartbeat()) {
     ++state_.heartbeats;
     state_.last_heartbeat = request.heartbeat();

@@ -47,6 +47,10 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     // task -> (point, tap) -> the stored sample
     std::map<std::string, std::map<std::pair<int, int64_t>, tapsim::v1::Sample>> samples;
     std::map<std::string, tapsim::v1::Checkpoint> checkpoints;  // the last one per task
+    // task -> point -> the stored PointFinished (the first one sent), and how
+    // many PointFinished messages arrived for it (resent ones included).
+    std::map<std::string, std::map<int, tapsim::v1::PointFinished>> points;
+    std::map<std::string, std::map<int, int>> point_messages;
     std::map<std::string, tapsim::v1::CompleteTaskRequest> completed;
     std::vector<tapsim::v1::FailTaskRequest> failed;
     tapsim::v1::Heartbeat last_heartbeat;
@@ -56,6 +60,8 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     int64_t duplicates = 0;
     bool ids_increasing = true;       // message ids increased along every stream
     bool checkpoints_ordered = true;  // each checkpoint came after the samples of its taps
+    // Each checkpoint came after the PointFinished of every point its taps finished.
+    bool checkpoints_after_points = true;
     absl::Time cancel_sent = absl::InfiniteFuture();
     absl::Time stream_ended_after_cancel = absl::InfiniteFuture();
   };
@@ -69,6 +75,8 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
   void SetAttempts(const std::string& task, int64_t attempts);
   // Stores samples as if an earlier attempt had sent them.
   void StoreSamples(const std::string& task, const std::vector<tapsim::v1::Sample>& samples);
+  // Stores a finished point as if an earlier attempt had sent it.
+  void StorePoint(const std::string& task, const tapsim::v1::PointFinished& point);
 
   // Waits until `done(state)` holds or `timeout` passes; returns whether it held.
   bool Await(const std::function<bool(const State&)>& done, absl::Duration timeout);

@@ -166,7 +166,10 @@ absl::Status TaskRunner::StepLoop(sim::TaskRun& run, Stop& stop) {
         if (pending_.empty()) pending_since_ = absl::Now();
         pending_.push_back(server::ToProto(s));
       },
-      [this](const sim::PointSummary& p) { summaries_.push_back(server::ToProto(p)); }};
+      [this](const sim::PointSummary& p) {
+        summaries_.push_back(server::ToProto(p));
+        QueuePointFinished(p);
+      }};
   {
     absl::MutexLock lock(&mu_);
     taps_done_ = taps_at_start_ = run.taps_done();
@@ -211,6 +214,22 @@ void TaskRunner::QueueCheckpoint(const sim::TaskRun& run) {
   last_checkpoint_time_ = absl::Now();
   absl::MutexLock lock(&mu_);
   BatchPendingLocked();  // the samples of the checkpointed taps go first
+  outbox_.push_back(std::move(request));
+}
+
+void TaskRunner::QueuePointFinished(const sim::PointSummary& summary) {
+  v1::TaskStreamRequest request;
+  request.set_task(lease_.task());
+  request.set_attempt(lease_.attempt());
+  *request.mutable_point_finished() = server::PointFinishedToProto(summary);
+  const int64_t bytes = static_cast<int64_t>(summary.final_packing.size());
+  if (bytes > options_.max_packing_bytes) {
+    request.mutable_point_finished()->clear_final_packing_xyz();
+    Log(absl::StrFormat("point %d: its packing (%d bytes) is larger than %d bytes; not sent",
+                        summary.point, bytes, options_.max_packing_bytes));
+  }
+  absl::MutexLock lock(&mu_);
+  BatchPendingLocked();  // the point's last samples go first
   outbox_.push_back(std::move(request));
 }
 

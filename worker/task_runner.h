@@ -6,11 +6,17 @@
 //   - the sender, the stream's only writer: heartbeats every
 //     lease.heartbeat_interval (even while one tap takes many seconds),
 //     sample batches every batch_interval or max_batch samples, and the
+//     finished points (PointFinished: summary and final packing) and
 //     checkpoints the task thread queues, in the order they were queued;
 //   - the reader: acks (an acked message is dropped from the unacked list)
 //     and Cancel.
 // The server handles a stream's messages in order, so a checkpoint queued
-// after the samples of its taps is never stored without them. A broken
+// after the samples of its taps is never stored without them, nor one taken
+// after a point ended without that point's packing: checkpoints keep the
+// finished points' summaries (small; CompleteTask needs them all) but never
+// their packings (large), and a resumed attempt sends PointFinished only for
+// the points it finishes itself (a replayed one again, identical: the server
+// stores it once). A broken
 // stream is never reopened (the task is abandoned), so a sent batch is kept
 // only as its sample count until its ack arrives.
 //
@@ -20,7 +26,8 @@
 // channel's keepalive pings (MakeWorkerChannel) find a silent one.
 //
 // How a run ends (Outcome):
-//   kCompleted  every sample acked, then CompleteTask{summaries, taps_done}.
+//   kCompleted  every sample and finished point acked, then
+//               CompleteTask{summaries, taps_done}.
 //   kReleased   Release() was called: stopped after the tap in progress,
 //               checkpoint, samples acked, FailTask RELEASED.
 //   kFailed     a bad spec or a sim error: FailTask PERMANENT (INVALID_ARGUMENT,
@@ -67,6 +74,9 @@ class TaskRunner {
     absl::Duration batch_interval = absl::Milliseconds(200);
     int max_batch = 1000;                                    // samples per SampleBatch, at most
     absl::Duration checkpoint_interval = absl::Seconds(60);  // wall time between checkpoints
+    // A finished point's packing larger than this is not sent (its summary
+    // is): the server takes messages of up to 64 MiB.
+    int64_t max_packing_bytes = int64_t{48} << 20;
     std::function<void(absl::string_view)> log;              // may be empty; called from any thread
   };
 
@@ -103,6 +113,8 @@ class TaskRunner {
   Outcome Conclude(const sim::TaskRun& run, Stop stop);
   // Queues the pending samples and then a checkpoint of `run`.
   void QueueCheckpoint(const sim::TaskRun& run);
+  // Queues the pending samples and then the finished point (PointFinished).
+  void QueuePointFinished(const sim::PointSummary& summary);
   // Flushes everything, WritesDone, waits for the acks and the stream's end.
   // Returns whether every batch and checkpoint was acked.
   bool CloseStream();

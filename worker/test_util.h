@@ -69,9 +69,20 @@ inline v1::Lease LeaseFor(const sim::SweepSpec& spec, int index) {
 struct Measured {
   std::vector<v1::Sample> samples;  // by (point, tap), as the fake keeps them
   std::vector<v1::PointSummary> summaries;
+  std::vector<std::string> packings;  // final_packing of each summary
   sim::SweepSink Sink() {
     return {[this](const sim::Sample& s) { samples.push_back(server::ToProto(s)); },
-            [this](const sim::PointSummary& p) { summaries.push_back(server::ToProto(p)); }};
+            [this](const sim::PointSummary& p) {
+              summaries.push_back(server::ToProto(p));
+              packings.push_back(p.final_packing);
+            }};
+  }
+  // What a worker sends when summary i's point finishes.
+  v1::PointFinished Finished(size_t i) const {
+    v1::PointFinished f;
+    *f.mutable_summary() = summaries[i];
+    f.set_final_packing_xyz(packings[i]);
+    return f;
   }
 };
 

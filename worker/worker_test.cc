@@ -57,9 +57,16 @@ TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
     EXPECT_EQ(done.attempt(), 1);
     EXPECT_EQ(done.taps_done(), sim::TapsPerTask(spec, task));
     samples += want.samples.size();
+    // The point's summary and final packing came on the stream, once.
+    const auto& points = state.points.at(TaskName(task));
+    ASSERT_EQ(points.size(), 1u);
+    ExpectSameBits(std::vector<v1::PointFinished>{points.at(task)}, {want.Finished(0)});
+    EXPECT_FALSE(points.at(task).final_packing_xyz().empty());
+    EXPECT_EQ(state.point_messages.at(TaskName(task)).at(task), 1);
   }
   EXPECT_EQ(state.checkpoints.size(), 2u);
   EXPECT_TRUE(state.checkpoints_ordered);  // each after the samples of its taps
+  EXPECT_TRUE(state.checkpoints_after_points);
   EXPECT_EQ(state.duplicates, 0);
   EXPECT_TRUE(state.ids_increasing);
   EXPECT_TRUE(state.failed.empty());
@@ -91,6 +98,7 @@ TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
   FakeWorkerQueue fake;
   fake.SetAttempts(TaskName(0), 1);
   fake.StoreSamples(TaskName(0), before.samples);
+  fake.StorePoint(TaskName(0), before.Finished(0));  // the earlier attempt sent point 0
   fake.AddTask(lease);
   FakeServer server(&fake);
   LogLines log;
@@ -104,6 +112,48 @@ TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
   ExpectSameBits(fake.Samples(TaskName(0)), want.samples);
   ExpectSameBits(Vec(done.summaries()), want.summaries);
   EXPECT_EQ(log.Count("resumed at tap 9 of 14"), 1) << log.All();
+  // The checkpoint carried point 0's summary but not its packing; the resumed
+  // attempt sent only point 1, whose packing is the uninterrupted run's.
+  const State after = fake.Snapshot();
+  const auto& sent = after.point_messages.at(TaskName(0));
+  EXPECT_EQ(sent.count(0), 0u);
+  EXPECT_EQ(sent.at(1), 1);
+  ExpectSameBits(std::vector<v1::PointFinished>{after.points.at(TaskName(0)).at(1)},
+                 {want.Finished(1)});
+  EXPECT_TRUE(after.checkpoints_after_points);
+}
+
+// Under annealing one task walks every point: each point's summary and
+// packing go up as the point ends, ahead of the checkpoints after it, which
+// therefore never need the packing.
+TEST(WorkerTest, AnnealingSendsEachFinishedPointBeforeTheCheckpointsAfterIt) {
+  const sim::SweepSpec spec = TinySpec(sim::Protocol::kAnnealing);
+  const Measured want = RunLocally(spec, 0);
+  FakeWorkerQueue fake;
+  fake.AddTask(LeaseFor(spec, 0));
+  FakeServer server(&fake);
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.checkpoint_interval = absl::ZeroDuration();  // one after every tap
+  Worker worker(MakeWorkerChannel(server.address()), options);
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+  const State state = fake.Snapshot();
+  const auto& points = state.points.at(TaskName(0));
+  ASSERT_EQ(points.size(), 2u);
+  ExpectSameBits(std::vector<v1::PointFinished>{points.at(0), points.at(1)},
+                 {want.Finished(0), want.Finished(1)});
+  EXPECT_NE(points.at(0).final_packing_xyz(), points.at(1).final_packing_xyz());
+  EXPECT_TRUE(state.checkpoints_after_points);
+  // The last checkpoint (tap 13) holds point 0's summary, without a packing.
+  v1::TaskCheckpointState saved;
+  ASSERT_TRUE(saved.ParseFromString(state.checkpoints.at(TaskName(0)).state()));
+  ExpectSameBits(Vec(saved.summaries()), {want.summaries[0]});
+  EXPECT_EQ(state.checkpoints.at(TaskName(0)).state().find(want.packings[0].substr(0, 40)),
+            std::string::npos);
 }
 
 TEST(WorkerTest, ACorruptCheckpointStartsFromScratch) {

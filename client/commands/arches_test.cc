@@ -4,9 +4,13 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "sim/analysis/arches.h"
+#include "sim/analysis/packing_xyz.h"
 
 namespace tapsim::client {
 namespace {
@@ -66,6 +70,30 @@ TEST(ArchesCommandTest, LeaningPairIsOneArchOfTwo) {
   const std::string png = ReadText(o.picture);
   ASSERT_GE(png.size(), 8u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+}
+
+// A packing as `tapsim packing` writes it (its recorded supports give one
+// arch of two) opens with `tapsim arches`, which finds that arch again from
+// the geometry, the width from the Lattice and no flags.
+TEST(ArchesCommandTest, ExtendedXyzWrittenByTapsimGivesTheArchesOfItsSupports) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 10, .boundary = sim::Boundary::kWalls};
+  for (auto [x, z] : {std::pair{2.0, 0.5}, {4.6, 0.5}, {2.8, 1.1}, {3.8, 1.1}}) {
+    bed.pos.emplace_back(x, 0, z);
+    bed.radius.push_back(0.5);
+  }
+  sim::Supports s = sim::Supports::Unsupported(4, 2);
+  s.SetFloor(0);
+  s.SetFloor(1);
+  s.of[2] = {0, 3, sim::kNone};
+  s.of[3] = {2, 1, sim::kNone};
+  const std::string xyz = TempPath("point-0.xyz");
+  WriteText(xyz, sim::FormatExtendedXyz(bed, &s, "point=0 model=B taps=120"));
+  std::string out;
+  ASSERT_EQ(RunArches(Options(xyz, "csv"), &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat("particles,stable,arches,mean_arch_size,in_arches,"
+                              "fraction_in_arches\n4,4,",
+                              sim::FindArches(s).arches, ",2,2,0.5\n"));
 }
 
 TEST(ArchesCommandTest, TableAndCsvAndSvg) {

@@ -1,9 +1,12 @@
 // submit, status, list, results, plot and cancel over a fake server.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "client/commands/cancel.h"
 #include "client/commands/list.h"
+#include "client/commands/packing.h"
 #include "client/commands/results.h"
 #include "client/commands/status.h"
 #include "client/commands/submit.h"
@@ -235,6 +238,96 @@ TEST_F(CommandsTest, StatusShowsTheRunAndItsTasks) {
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(StatusCommand({.run = "9", .call = call_}, *stub_), 1);
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "tapsim status: no run runs/9\n");
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// Runs `tapsim packing` against the fake; returns the exit status and fills
+// what it printed on stdout and stderr.
+int RunPacking(const PackingOptions& o, v1::TapSim::StubInterface& stub, std::string* out,
+               std::string* err) {
+  std::FILE* f = std::tmpfile();
+  ::testing::internal::CaptureStderr();
+  const int code = PackingCommand(o, stub, f);
+  *err = ::testing::internal::GetCapturedStderr();
+  std::rewind(f);
+  out->clear();
+  char buf[4096];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) out->append(buf, n);
+  std::fclose(f);
+  return code;
+}
+
+constexpr char kPoint0[] = "1\nLattice=\"6 0 0 0 1 0 0 0 1\" point=0\nP 1 0 0.5 0.5\n";
+constexpr char kPoint2[] = "1\nLattice=\"6 0 0 0 1 0 0 0 1\" point=2\nP 2 0 0.5 0.5\n";
+
+TEST_F(CommandsTest, PackingOfOnePointGoesToStdoutOrAFile) {
+  fake_.service().runs = {MakeRun(1, v1::Run::SUCCEEDED, 3)};
+  fake_.service().packings["runs/1"] = {{0, kPoint0}, {2, kPoint2}};
+  PackingOptions o{.run = "1", .point = 2, .call = call_};
+  std::string out, err;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 0) << err;
+  EXPECT_EQ(out, kPoint2);
+  o.out = ::testing::TempDir() + "/packing_command_point.xyz";
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 0) << err;
+  EXPECT_EQ(ReadFile(o.out), kPoint2);
+  EXPECT_EQ(out, "");
+  EXPECT_THAT(err, HasSubstr("wrote " + o.out + " (point 2, 1 particles)"));
+  // A point that has not finished: NOT_FOUND, exit 1; one outside the run: 2.
+  o.out.clear();
+  o.point = 1;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 1);
+  EXPECT_THAT(err, HasSubstr("tapsim packing: runs/1 has no packing of point 1 yet"));
+  o.point = 3;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 2);
+  EXPECT_THAT(err, HasSubstr("point: must be in [0, 2]"));
+  o.run = "9";
+  o.point = 0;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 1);
+}
+
+TEST_F(CommandsTest, PackingDirWritesEveryPointAndNamesTheMissingOnes) {
+  fake_.service().runs = {MakeRun(1, v1::Run::RUNNING, 3)};
+  fake_.service().packings["runs/1"] = {{0, kPoint0}, {2, kPoint2}};
+  const std::string dir = ::testing::TempDir() + "/packing_command_dir/beds";
+  std::filesystem::remove_all(dir);
+  PackingOptions o{.run = "runs/1", .dir = dir, .call = call_};
+  std::string out, err;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 1);  // point 1 is not there yet
+  EXPECT_EQ(out, PackingPath(dir, 0) + "\n" + PackingPath(dir, 2) + "\n");
+  EXPECT_EQ(PackingPath(dir, 2), dir + "/point-2.xyz");
+  EXPECT_EQ(ReadFile(dir + "/point-0.xyz"), kPoint0);
+  EXPECT_EQ(ReadFile(dir + "/point-2.xyz"), kPoint2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/point-1.xyz"));
+  EXPECT_THAT(err, HasSubstr("runs/1 (RUNNING) has no packing yet for point 1"));
+
+  fake_.service().packings["runs/1"][1] = kPoint0;
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 0) << err;
+  EXPECT_EQ(out, absl::StrCat(PackingPath(dir, 0), "\n", PackingPath(dir, 1), "\n",
+                              PackingPath(dir, 2), "\n"));
+  EXPECT_THAT(err, HasSubstr("wrote 3 packings of runs/1 into " + dir));
+  o.point = 2;  // only that one, into the directory
+  EXPECT_EQ(RunPacking(o, *stub_, &out, &err), 0) << err;
+  EXPECT_EQ(out, PackingPath(dir, 2) + "\n");
+}
+
+TEST_F(CommandsTest, PackingBadInputIsExitTwoBeforeAnyCall) {
+  fake_.service().runs = {MakeRun(1, v1::Run::SUCCEEDED, 3)};
+  std::string out, err;
+  EXPECT_EQ(RunPacking({.run = "1", .call = call_}, *stub_, &out, &err), 2);
+  EXPECT_THAT(err, HasSubstr("give --point K"));
+  EXPECT_EQ(RunPacking({.run = "1", .out = "a.xyz", .dir = "d", .call = call_}, *stub_, &out,
+                       &err),
+            2);
+  EXPECT_THAT(err, HasSubstr("-o writes one point"));
+  EXPECT_EQ(RunPacking({.run = "1", .point = -1, .call = call_}, *stub_, &out, &err), 2);
+  EXPECT_THAT(err, HasSubstr("--point"));
+  EXPECT_EQ(RunPacking({.run = "runs/1/tasks/0", .point = 0, .call = call_}, *stub_, &out, &err),
+            2);
+  for (const auto& c : fake_.service().calls()) EXPECT_NE(c.method, "GetPacking");
 }
 
 }  // namespace

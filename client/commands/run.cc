@@ -10,6 +10,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "client/commands/packing.h"
 #include "client/commands/results.h"
 #include "client/commands/submit.h"
 #include "client/commands/watch.h"
@@ -59,6 +61,30 @@ absl::StatusOr<v1::Run> Follow(v1::TapSim::StubInterface& stub, const v1::Run& r
   WatchViewOptions view = TerminalWatchView(call, quiet);
   view.interrupted = &g_interrupted;
   return WatchUntilDone(stub, run.name(), view);
+}
+
+// --packings DIR: every point's final packing as DIR/point-K.xyz.
+int WriteRunPackings(v1::TapSim::StubInterface& stub, const std::string& run,
+                     const RunOptions& o, const CallOptions& call) {
+  auto written = WritePackings(stub, run, o.packings, {}, call);
+  if (!written.ok()) {
+    absl::FPrintF(stderr, "tapsim run: --packings: %s\n", ErrorMessage(written.status(), call));
+    return kExitFailure;
+  }
+  if (!written->missing.empty()) {
+    absl::FPrintF(stderr,
+                  "tapsim run: --packings: %s has no packing of point%s %s (run before packings "
+                  "were kept? --force runs it anew)\n",
+                  run, written->missing.size() == 1 ? "" : "s",
+                  absl::StrJoin(written->missing, ", "));
+    return kExitFailure;
+  }
+  if (!o.quiet && !written->paths.empty()) {
+    absl::FPrintF(stderr, "tapsim run: wrote %d packing%s into %s (%s ... %s)\n",
+                  written->paths.size(), written->paths.size() == 1 ? "" : "s", o.packings,
+                  written->paths.front(), written->paths.back());
+  }
+  return kExitOk;
 }
 
 }  // namespace
@@ -119,8 +145,9 @@ int RunCommand(const RunOptions& o) {
 
   auto results = FetchResults(*stub, run.name(), o.samples, std::nullopt, call);
   if (!results.ok()) return ReportError("run", results.status(), call);
-  const int code = PrintResults(
+  int code = PrintResults(
       *results, ResultsOutput{o.format, o.samples, o.out, o.plot, o.quiet}, "run");
+  if (!o.packings.empty()) code = std::max(code, WriteRunPackings(*stub, run.name(), o, call));
   (*server)->Shutdown();
   return code;
 }

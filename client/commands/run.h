@@ -25,6 +25,7 @@ struct RunOptions {
   std::string format = "table";  // table | csv | json
   std::string out;     // write the formatted results here (the table still goes to stdout)
   std::string plot;    // .png or .svg
+  std::string packings;  // write each point's final packing as DIR/point-K.xyz; empty: none
   bool quiet = false;  // no progress or messages
 };
 

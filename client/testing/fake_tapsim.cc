@@ -174,6 +174,32 @@ grpc::Status FakeTapSim::GetResults(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
+grpc::Status FakeTapSim::GetPacking(grpc::ServerContext* context,
+                                    const v1::GetPackingRequest* request,
+                                    v1::Packing* response) {
+  Record("GetPacking", context);
+  const v1::Run* run = Find(request->name());
+  if (run == nullptr) return grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + request->name());
+  if (request->point() < 0 || request->point() >= run->spec().intensities_size()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        absl::StrCat("point: must be in [0, ", run->spec().intensities_size() - 1,
+                                     "], got ", request->point()));
+  }
+  auto of_run = packings.find(request->name());
+  auto it = of_run == packings.end() ? std::map<int, std::string>::const_iterator()
+                                     : of_run->second.find(request->point());
+  if (of_run == packings.end() || it == of_run->second.end()) {
+    return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                        absl::StrCat(request->name(), " has no packing of point ",
+                                     request->point(), " yet"));
+  }
+  response->set_run(request->name());
+  response->set_point(request->point());
+  response->set_format("extxyz");
+  response->set_data(it->second);
+  return grpc::Status::OK;
+}
+
 FakeTapSimServer::FakeTapSimServer() {
   grpc::ServerBuilder builder;
   builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);

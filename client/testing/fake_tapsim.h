@@ -45,6 +45,7 @@ class FakeTapSim final : public v1::TapSim::Service {
   std::vector<v1::Run> runs;  // newest first; GetRun/ListRuns/CancelRun/GetResults look here
   std::map<std::string, std::vector<v1::PointSummary>> summaries;  // by run name
   std::map<std::string, std::vector<v1::Sample>> samples;          // by run name
+  std::map<std::string, std::map<int, std::string>> packings;      // run name -> point -> text
   int default_samples_page = 4;            // GetResults page size when the request says 0
   int max_list_page = 3;                   // ListRuns serves at most this many per page
   std::vector<WatchScript> watch_scripts;  // one per WatchRun call, in order
@@ -69,6 +70,10 @@ class FakeTapSim final : public v1::TapSim::Service {
                          v1::Run* response) override;
   grpc::Status GetResults(grpc::ServerContext* context, const v1::GetResultsRequest* request,
                           v1::GetResultsResponse* response) override;
+  // NOT_FOUND for an unknown run or a point not in `packings`; INVALID_ARGUMENT
+  // for a point outside the run's intensities.
+  grpc::Status GetPacking(grpc::ServerContext* context, const v1::GetPackingRequest* request,
+                          v1::Packing* response) override;
 
  private:
   void Record(const char* method, grpc::ServerContext* context);

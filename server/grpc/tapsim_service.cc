@@ -76,6 +76,14 @@ absl::Status DoResults(ServiceCore& core, const pb::GetResultsRequest& req,
   return absl::OkStatus();
 }
 
+// Like GetResults, open to every caller (no owner check).
+absl::Status DoPacking(ServiceCore& core, const pb::GetPackingRequest& req, pb::Packing& resp) {
+  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
+  TAPSIM_ASSIGN_OR_RETURN(store::PackingRecord packing, core.GetPacking(id, req.point()));
+  resp = PackingToProto(id, packing);
+  return absl::OkStatus();
+}
+
 absl::Status DoWatch(ServiceCore& core, grpc::ServerContext& ctx, const pb::WatchRunRequest& req,
                      grpc::ServerWriter<pb::WatchRunEvent>& writer) {
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
@@ -135,6 +143,11 @@ grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunR
 grpc::Status TapSimService::GetResults(grpc::ServerContext*, const pb::GetResultsRequest* req,
                                        pb::GetResultsResponse* resp) {
   return ToGrpcStatus(DoResults(*core_, *req, *resp));
+}
+
+grpc::Status TapSimService::GetPacking(grpc::ServerContext*, const pb::GetPackingRequest* req,
+                                       pb::Packing* resp) {
+  return ToGrpcStatus(DoPacking(*core_, *req, *resp));
 }
 
 }  // namespace tapsim::server

@@ -28,6 +28,8 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
                          tapsim::v1::Run* resp) override;
   grpc::Status GetResults(grpc::ServerContext* context, const tapsim::v1::GetResultsRequest* req,
                           tapsim::v1::GetResultsResponse* resp) override;
+  grpc::Status GetPacking(grpc::ServerContext* context, const tapsim::v1::GetPackingRequest* req,
+                          tapsim::v1::Packing* resp) override;
 
  private:
   ServiceCore* const core_;

@@ -55,11 +55,14 @@ absl::StatusOr<bool> HandleOne(ServiceCore& core, const store::LeaseToken& token
       *ack->mutable_lease_expire_time() = ToProtoTime(reply.expires);
       return false;
     }
+    case pb::TaskStreamRequest::kPointFinished:
+      TAPSIM_RETURN_IF_ERROR(core.FinishPoint(token, FromProto(req.point_finished())));
+      return false;
     case pb::TaskStreamRequest::PAYLOAD_NOT_SET:
       break;
   }
-  return absl::InvalidArgumentError("payload: a task stream message needs samples, a checkpoint "
-                                    "or a heartbeat");
+  return absl::InvalidArgumentError("payload: a task stream message needs samples, a checkpoint, "
+                                    "a heartbeat or a finished point");
 }
 
 absl::Status DoStream(

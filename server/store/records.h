@@ -176,6 +176,17 @@ struct RunPage {
   std::string next_page_token;  // empty: no more
 };
 
+// The format of every stored packing: extended XYZ text
+// (sim/analysis/packing_xyz.h).
+inline constexpr char kPackingFormatXyz[] = "extxyz";
+
+struct PackingRecord {
+  int point = 0;
+  int task_index = 0;
+  std::string format;  // kPackingFormatXyz
+  std::string data;
+};
+
 struct SamplePage {
   std::vector<sim::Sample> samples;  // by (point, tap)
   std::string next_page_token;

@@ -87,14 +87,18 @@ class RunStore {
   // duplicates and left as they are. One transaction per call.
   virtual absl::StatusOr<AppendResult> AppendSamples(const LeaseToken& token,
                                                      absl::Span<const sim::Sample> samples) = 0;
-  // Stores (or replaces) the summary of one point.
+  // Stores (or replaces) the summary of one point and, when
+  // summary.final_packing is not empty, its packing, in one transaction. A
+  // summary (or packing) equal to the stored one changes nothing and logs no
+  // event: resending is safe.
   virtual absl::Status PutSummary(const LeaseToken& token, const sim::PointSummary& summary) = 0;
   // Replaces the task's checkpoint; taps_done is the tap count it holds.
   virtual absl::Status SaveCheckpoint(const LeaseToken& token, absl::string_view blob,
                                       int64_t taps_done) = 0;
-  // The task SUCCEEDED, with its summaries, in one transaction; the run
-  // SUCCEEDED when it was its last task. A task whose run was cancelled
-  // meanwhile ends CANCELLED instead.
+  // The task SUCCEEDED, with its summaries (stored as PutSummary does,
+  // packings included when given), in one transaction; the run SUCCEEDED
+  // when it was its last task. A task whose run was cancelled meanwhile ends
+  // CANCELLED instead.
   virtual absl::Status CompleteTask(const LeaseToken& token,
                                     absl::Span<const sim::PointSummary> summaries,
                                     absl::Time now) = 0;
@@ -128,7 +132,11 @@ class RunStore {
   // arrive in tap order).
   virtual absl::StatusOr<std::vector<sim::Sample>> SamplesAfter(int64_t run_id, int point,
                                                                 int64_t after_tap, int limit) = 0;
+  // Summaries by point, without their packings (final_packing empty).
   virtual absl::StatusOr<std::vector<sim::PointSummary>> GetSummaries(int64_t run_id) = 0;
+  // The stored packing of one point. NOT_FOUND for an unknown run or a point
+  // with no packing (not finished, or finished without one).
+  virtual absl::StatusOr<PackingRecord> GetPacking(int64_t run_id, int point) = 0;
   // Up to `limit` events of the run (run_id 0: of every run) with seq >
   // after_seq, oldest first.
   virtual absl::StatusOr<std::vector<Event>> EventsAfter(int64_t run_id, int64_t after_seq,

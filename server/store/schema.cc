@@ -121,9 +121,25 @@ CREATE INDEX runs_by_model ON runs(model, id);
 ALTER TABLE summaries ADD COLUMN arch_sizes TEXT NOT NULL DEFAULT '';
 )sql";
 
+// The final packing of each finished point, written in the transaction of
+// its summary and keyed like it. Apart from summaries because a packing is
+// large (~70 bytes a particle) and read one at a time, never with results;
+// a rowid table, since its rows are far larger than a page.
+constexpr char kSchemaV3[] = R"sql(
+CREATE TABLE packings (
+  run_id      INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  point       INTEGER NOT NULL,
+  task_index  INTEGER NOT NULL,
+  format      TEXT NOT NULL,
+  data        TEXT NOT NULL,
+  PRIMARY KEY (run_id, point)
+);
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
+    {3, "packings", kSchemaV3},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

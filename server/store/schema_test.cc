@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -162,6 +163,44 @@ TEST(SchemaTest, VersionOneFileUpgradesKeepingItsRuns) {
   EXPECT_EQ(r.spec_hash, "old");
   EXPECT_EQ(r.owner, "bob");
   EXPECT_EQ(r.model, "");
+}
+
+// A version-2 file (no packings) takes migration 3 with its summaries kept;
+// packings are stored and read on it afterwards.
+TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
+  TempDbPath db;
+  FakeClock clock;
+  int64_t id;
+  Lease lease;
+  {
+    auto v2 = ValueOrDie(
+        SqliteStore::OpenWithMigrations(db.path(), {}, internal::Migrations().subspan(0, 2)));
+    EXPECT_EQ(v2->schema_version(), 2);
+    id = ValueOrDie(v2->CreateRun(MakeRun("h", 2), {}, clock.Now())).run_id;
+    lease = *ValueOrDie(v2->LeaseTask("w", absl::Seconds(30), clock.Now()));
+    sim::PointSummary s;
+    s.point = 0;
+    s.phi = {0.8125, 0.001, 50};
+    s.arch_sizes = {{2, 7}};
+    TAPSIM_ASSERT_OK(v2->PutSummary(lease.token, s));
+  }
+  EXPECT_EQ(QueryOne(db.path(), "SELECT name FROM sqlite_master WHERE name = 'packings'"),
+            "<none>");
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), 3);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 3"),
+            "packings");
+  std::vector<sim::PointSummary> kept = ValueOrDie(store->GetSummaries(id));
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].phi.mean, 0.8125);
+  EXPECT_EQ(kept[0].arch_sizes, (std::map<int, int64_t>{{2, 7}}));
+  EXPECT_THAT(store->GetPacking(id, 0).status(), StatusIs(absl::StatusCode::kNotFound));
+
+  sim::PointSummary s = kept[0];
+  s.final_packing = "1\ncomment\nP 0.5 0 0.5 0.5\n";
+  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));  // the lease survived the upgrade
+  EXPECT_EQ(ValueOrDie(store->GetPacking(id, 0)).data, s.final_packing);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM packings"), "1");
 }
 
 TEST(SchemaTest, FailedMigrationRollsBackWhole) {

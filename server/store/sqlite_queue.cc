@@ -108,35 +108,79 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
                               " times; last error: ", error));
 }
 
+namespace {
+
+// Upserts of a point's summary and packing that change a row only when a
+// value differs, so that a resent summary (PointFinished, then CompleteTask;
+// a resumed task's replay) is neither a duplicate nor a new event.
+constexpr const char* kSummaryColumns[] = {
+    "task_index",         "epsilon_mean",       "epsilon_err",      "epsilon_n",
+    "expansion",          "gamma",              "phi_mean",         "phi_err",
+    "phi_n",              "phi_half_mean",      "phi_half_err",     "phi_half_n",
+    "arches_mean",        "arches_err",         "arches_n",         "mean_arch_size_mean",
+    "mean_arch_size_err", "mean_arch_size_n",   "in_arches_mean",   "in_arches_err",
+    "in_arches_n",        "samples",            "capped_taps",      "arch_sizes"};
+
+const std::string& SummaryUpsert() {
+  static const std::string* const kSql = [] {
+    std::string cols = "run_id, point", values = "?, ?", set, changed;
+    for (const char* c : kSummaryColumns) {
+      absl::StrAppend(&cols, ", ", c);
+      absl::StrAppend(&values, ", ?");
+      absl::StrAppend(&set, set.empty() ? "" : ", ", c, " = excluded.", c);
+      absl::StrAppend(&changed, changed.empty() ? "" : " OR ", "summaries.", c,
+                      " IS NOT excluded.", c);
+    }
+    return new std::string(absl::StrCat("INSERT INTO summaries(", cols, ") VALUES (", values,
+                                        ") ON CONFLICT (run_id, point) DO UPDATE SET ", set,
+                                        " WHERE ", changed));
+  }();
+  return *kSql;
+}
+
+constexpr char kPackingUpsert[] =
+    "INSERT INTO packings(run_id, point, task_index, format, data) VALUES (?, ?, ?, ?, ?) "
+    "ON CONFLICT (run_id, point) DO UPDATE SET task_index = excluded.task_index, "
+    "format = excluded.format, data = excluded.data WHERE packings.task_index IS NOT "
+    "excluded.task_index OR packings.format IS NOT excluded.format OR packings.data IS NOT "
+    "excluded.data";
+
+}  // namespace
+
 absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSummary& s) {
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q,
-      db_->Prepare("INSERT OR REPLACE INTO summaries(run_id, point, task_index, epsilon_mean, "
-                   "epsilon_err, epsilon_n, expansion, gamma, phi_mean, phi_err, phi_n, "
-                   "phi_half_mean, phi_half_err, phi_half_n, arches_mean, arches_err, arches_n, "
-                   "mean_arch_size_mean, mean_arch_size_err, mean_arch_size_n, in_arches_mean, "
-                   "in_arches_err, in_arches_n, samples, capped_taps, arch_sizes) VALUES (?, ?, ?, "
-                   "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"));
-  q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
-  int i = 4;
-  auto bind = [&](auto v) { q.Bind(i++, v); };
-  auto estimate = [&](const sim::Estimate& e) {
-    bind(e.mean);
-    bind(e.err);
-    bind(e.n);
-  };
-  estimate(s.epsilon);
-  bind(s.expansion);
-  bind(s.gamma);
-  estimate(s.phi);
-  estimate(s.phi_half);
-  estimate(s.arches);
-  estimate(s.mean_arch_size);
-  estimate(s.in_arches);
-  bind(s.samples);
-  bind(s.capped_taps);
-  bind(internal::FormatArchSizes(s.arch_sizes));
-  TAPSIM_RETURN_IF_ERROR(q.Run());
+  bool changed = false;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(SummaryUpsert()));
+    q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
+    int i = 4;
+    auto bind = [&](auto v) { q.Bind(i++, v); };
+    auto estimate = [&](const sim::Estimate& e) {
+      bind(e.mean);
+      bind(e.err);
+      bind(e.n);
+    };
+    estimate(s.epsilon);
+    bind(s.expansion);
+    bind(s.gamma);
+    estimate(s.phi);
+    estimate(s.phi_half);
+    estimate(s.arches);
+    estimate(s.mean_arch_size);
+    estimate(s.in_arches);
+    bind(s.samples);
+    bind(s.capped_taps);
+    bind(internal::FormatArchSizes(s.arch_sizes));
+    TAPSIM_RETURN_IF_ERROR(q.Run());
+    changed = db_->Changes() > 0;
+  }
+  if (!s.final_packing.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(kPackingUpsert));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(task.ref.run_id, s.point, task.ref.task_index,
+                                     kPackingFormatXyz, s.final_packing)
+                               .Run());
+    changed = changed || db_->Changes() > 0;
+  }
+  if (!changed) return absl::OkStatus();
   return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary,
                   absl::StrCat("point=", s.point));
 }

@@ -104,11 +104,16 @@ TEST_F(LeaseQueueTest, StaleTokenIsAbortedForEveryWrite) {
   EXPECT_THAT(store_->AppendSamples(old.token, MakeSamples(0, 1, 3)).status(), aborted);
   EXPECT_THAT(store_->SaveCheckpoint(old.token, "stale", 10), aborted);
   EXPECT_THAT(store_->PutSummary(old.token, sim::PointSummary{}), aborted);
+  sim::PointSummary with_packing;
+  with_packing.final_packing = "stale packing";
+  EXPECT_THAT(store_->PutSummary(old.token, with_packing), aborted);
   EXPECT_THAT(store_->CompleteTask(old.token, {}, clock_.Now()), aborted);
   EXPECT_THAT(store_->FailTask(old.token, "boom", FailKind::kTransient, clock_.Now()), aborted);
   EXPECT_THAT(store_->ReleaseTask(old.token, clock_.Now()), aborted);
   // None of it landed; the new holder is untouched.
   EXPECT_TRUE(ValueOrDie(store_->GetSamples(r, {})).samples.empty());
+  EXPECT_TRUE(ValueOrDie(store_->GetSummaries(r)).empty());
+  EXPECT_THAT(store_->GetPacking(r, 0).status(), StatusIs(absl::StatusCode::kNotFound));
   TaskRecord t = Task(r, 0);
   EXPECT_EQ(t.state, TaskState::kLeased);
   EXPECT_EQ(t.lease_owner, "w2");

@@ -131,6 +131,19 @@ absl::StatusOr<std::vector<sim::PointSummary>> SqliteStore::GetSummaries(int64_t
   return out;
 }
 
+absl::StatusOr<PackingRecord> SqliteStore::GetPacking(int64_t run_id, int point) {
+  absl::MutexLock lock(&mu_);
+  TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT task_index, format, data FROM packings "
+                                               "WHERE run_id = ? AND point = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(run_id, static_cast<int64_t>(point)).Step());
+  if (!row) {
+    return absl::NotFoundError(
+        absl::StrCat("run ", run_id, " has no packing of point ", point, " (yet)"));
+  }
+  return PackingRecord{point, static_cast<int>(q.Int(0)), q.Text(1), q.Text(2)};
+}
+
 absl::StatusOr<std::vector<Event>> SqliteStore::EventsAfter(int64_t run_id, int64_t after_seq,
                                                             int limit) {
   if (limit < 1)

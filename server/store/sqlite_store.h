@@ -104,6 +104,8 @@ class SqliteStore final : public RunStore {
       ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<sim::PointSummary>> GetSummaries(int64_t run_id) override
       ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<PackingRecord> GetPacking(int64_t run_id, int point) override
+      ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<Event>> EventsAfter(int64_t run_id, int64_t after_seq,
                                                  int limit) override ABSL_LOCKS_EXCLUDED(mu_);
 

@@ -327,6 +327,74 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   EXPECT_EQ(out[0].arch_sizes, s.arch_sizes);
 }
 
+// The packing rides with its summary: one transaction, one row per point,
+// one event; resending either changes nothing; results never carry it.
+TEST_F(SqliteStoreTest, PackingIsStoredWithItsSummaryExactlyOnce) {
+  const int64_t id = Create(MakeRun("h", 1));
+  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  sim::PointSummary s;
+  s.point = 0;
+  s.phi = {0.81, 0.002, 100};
+  s.final_packing = "1\nLattice=\"5 0 0 0 1 0 0 0 1\" pbc=\"F F F\"\nP 2.5 0 0.5 0.5\n";
+  auto summary_events = [&] {
+    int n = 0;
+    for (const Event& e : ValueOrDie(store_->EventsAfter(id, 0, 1000)))
+      n += e.kind == EventKind::kSummary;
+    return n;
+  };
+  EXPECT_THAT(store_->GetPacking(id, 0).status(), StatusIs(absl::StatusCode::kNotFound));
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  PackingRecord p = ValueOrDie(store_->GetPacking(id, 0));
+  EXPECT_EQ(p.point, 0);
+  EXPECT_EQ(p.task_index, 0);
+  EXPECT_EQ(p.format, "extxyz");
+  EXPECT_EQ(p.data, s.final_packing);
+  EXPECT_EQ(summary_events(), 1);
+
+  // A resent summary (the same values): acknowledged, nothing new.
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  EXPECT_EQ(summary_events(), 1);
+  // The summaries CompleteTask carries have no packing: the stored one stays.
+  sim::PointSummary without = s;
+  without.final_packing.clear();
+  TAPSIM_ASSERT_OK(store_->CompleteTask(lease.token, {without}, clock_.Now()));
+  EXPECT_EQ(summary_events(), 1);
+  EXPECT_EQ(ValueOrDie(store_->GetPacking(id, 0)).data, s.final_packing);
+
+  std::vector<sim::PointSummary> out = ValueOrDie(store_->GetSummaries(id));
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].phi.mean, 0.81);
+  EXPECT_EQ(out[0].final_packing, "");  // results never carry packings
+}
+
+TEST_F(SqliteStoreTest, ANewSummaryReplacesThePackingWithIt) {
+  const int64_t id = Create(MakeRun("h", 1));
+  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  sim::PointSummary s;
+  s.point = 0;
+  s.final_packing = "first";
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  s.phi.mean = 0.8;
+  s.final_packing = "second";
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  EXPECT_EQ(ValueOrDie(store_->GetPacking(id, 0)).data, "second");
+  EXPECT_EQ(ValueOrDie(store_->GetSummaries(id))[0].phi.mean, 0.8);
+}
+
+TEST_F(SqliteStoreTest, PackingsAreOnlyFoundForTheirRunAndPoint) {
+  const int64_t id = Create(MakeRun("h", 2));
+  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  sim::PointSummary s;
+  s.point = lease.token.task_index;
+  s.final_packing = "xyz";
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  EXPECT_EQ(ValueOrDie(store_->GetPacking(id, s.point)).data, "xyz");
+  EXPECT_THAT(store_->GetPacking(id, s.point + 1).status(),
+              StatusIsWithMessage(absl::StatusCode::kNotFound, "no packing of point"));
+  EXPECT_THAT(store_->GetPacking(id + 1, s.point).status(),
+              StatusIsWithMessage(absl::StatusCode::kNotFound, "not found"));
+}
+
 TEST_F(SqliteStoreTest, ListFiltersByModel) {
   NewRun b = MakeRun("hb");
   b.model = "B";

@@ -31,7 +31,8 @@ struct Observation {
   double cm_height = 0;   // centre-of-mass height, in d
   double expansion = 0;   // A of the last tap: applied (A-C) or measured (D)
   bool has_arches = false;
-  double arches = 0, mean_arch_size = 0, in_arches = 0;  // only if has_arches
+  // Only if has_arches; in_arches is the fraction of particles in arches.
+  double arches = 0, mean_arch_size = 0, in_arches = 0;
   // Only if has_arches: this tap's arch size distribution, size s (>= 2
   // particles) -> arches of that size. The sweep sums it over a point.
   std::map<int, int64_t> arch_sizes;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <string>
 
 #include "sim/sweep/statistics.h"
 
@@ -17,7 +18,8 @@ struct Sample {
   double expansion = 0;  // A of this tap
   double phi = 0, phi_half = 0;
   double bed_height = 0, cm_height = 0;                  // in d
-  double arches = 0, mean_arch_size = 0, in_arches = 0;  // NaN: model has no arches
+  // NaN: model has no arches. in_arches is the fraction of particles in arches.
+  double arches = 0, mean_arch_size = 0, in_arches = 0;
   int64_t deposition_sweeps = 0;                         // model C
   bool capped = false;
 };
@@ -33,6 +35,12 @@ struct PointSummary {
   // The arch size distribution n(s): size s (particles) -> arches of that
   // size counted over the measured taps. Empty for models without arches.
   std::map<int, int64_t> arch_sizes;
+  // The bed at the end of the point's last tap, as extended XYZ
+  // (sim/analysis/packing_xyz.h), with arch and support columns for models
+  // that record supports. Filled by TaskRun; empty where a summary was
+  // rebuilt from stored values (the store keeps packings apart: they are
+  // large, and results never carry them).
+  std::string final_packing;
 };
 
 }  // namespace tapsim::sim

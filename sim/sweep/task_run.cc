@@ -3,7 +3,10 @@
 #include <cmath>
 #include <limits>
 
+#include "absl/strings/str_cat.h"
+#include "sim/analysis/packing_xyz.h"
 #include "sim/checkpoint.h"
+#include "util/format.h"
 #include "util/status_macros.h"
 
 namespace tapsim::sim {
@@ -38,6 +41,25 @@ absl::StatusOr<Sample> ReadSample(ByteReader& r) {
   TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
   s.capped = capped != 0;
   return s;
+}
+
+// The comment line of a point's final packing: what the point was, as
+// key=value pairs. `taps`: taps made at the point; `task_tap`: the task's tap
+// counter at its end (they differ under annealing).
+std::string PackingComment(const SweepSpec& spec, const PointSummary& summary, int taps,
+                           int64_t task_tap) {
+  const PointIntensity in = PointAt(spec, summary.point);
+  std::string c = absl::StrCat("point=", summary.point, " model=", ModelName(spec.model));
+  if (std::isnan(in.epsilon)) {  // model D: Gamma set, epsilon measured
+    absl::StrAppend(&c, " gamma=", ShortestDouble(in.gamma), " epsilon=",
+                    ShortestDouble(summary.epsilon.mean));
+  } else {
+    absl::StrAppend(&c, " epsilon=", ShortestDouble(in.epsilon), " expansion=",
+                    ShortestDouble(in.expansion));
+  }
+  absl::StrAppend(&c, " taps=", taps, " task_tap=", task_tap, " seed=", spec.seed,
+                  " units=diameter");
+  return c;
 }
 
 template <class F>
@@ -169,6 +191,9 @@ absl::Status TaskRun::Step(const SweepSink& sink) {
     if (sink.on_summary) {
       PointSummary summary = Summarize(spec_, point, samples_);
       summary.arch_sizes = arch_sizes_;
+      summary.final_packing =
+          FormatExtendedXyz(model_->bed(), model_->supports(),
+                            PackingComment(spec_, summary, tap_in_point_, taps_done_));
       sink.on_summary(summary);
     }
     samples_.clear();

@@ -1,8 +1,10 @@
 // Runs one task of a sweep: under the independent protocol one intensity
 // point (a fresh deposit, equilibration taps, averaging taps), under the
 // annealing protocol every point in order on one bed. Emits each measured
-// Sample and each finished point's PointSummary through callbacks. No I/O,
-// no clocks, no threads: the caller decides where things go and when to stop.
+// Sample and each finished point's PointSummary through callbacks; a summary
+// carries the point's final packing (PointSummary::final_packing, made only
+// when on_summary is set). No I/O, no clocks, no threads: the caller decides
+// where things go and when to stop.
 //
 //   TAPSIM_ASSIGN_OR_RETURN(auto run, TaskRun::Start(spec, task));
 //   while (!run.done()) {

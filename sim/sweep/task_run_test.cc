@@ -3,7 +3,9 @@
 #include <cmath>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "gtest/gtest.h"
+#include "sim/analysis/packing_xyz.h"
 
 namespace tapsim::sim {
 namespace {
@@ -99,8 +101,42 @@ TEST(TaskRunTest, ResumedFromCheckpointContinuesBitIdentically) {
       ExpectSameBits(whole.samples, part.samples);
       ASSERT_EQ(part.summaries.size(), 2u);
       EXPECT_EQ(part.summaries[1].phi.mean, whole.summaries[1].phi.mean);
+      EXPECT_EQ(part.summaries[1].final_packing, whole.summaries[1].final_packing);
     }
   }
+}
+
+// The packing is the bed as the model holds it when the point's last tap
+// ends; its comment says which point, intensity, model and taps.
+TEST(TaskRunTest, EachSummaryCarriesTheFinalPackingOfItsPoint) {
+  const SweepSpec spec = Small(Protocol::kAnnealing, 2);
+  auto run = TaskRun::Start(spec, 0);
+  ASSERT_TRUE(run.ok());
+  std::vector<std::string> beds;
+  Collected got;
+  SweepSink sink = got.sink();
+  sink.on_summary = [&](const PointSummary& p) {
+    got.summaries.push_back(p);
+    beds.push_back(FormatExtendedXyz(run->model().bed(), run->model().supports(), ""));
+  };
+  while (!run->done()) ASSERT_TRUE(run->Step(sink).ok());
+  ASSERT_EQ(got.summaries.size(), 2u);
+  const std::string& first = got.summaries[0].final_packing;
+  EXPECT_TRUE(absl::StartsWith(first, "30\n")) << first.substr(0, 200);
+  EXPECT_TRUE(absl::StrContains(first, " point=0 model=C epsilon=0.5 expansion=1.25 taps=6 "
+                                       "task_tap=6 seed=77 units=diameter\n"))
+      << first.substr(0, 300);
+  EXPECT_TRUE(absl::StrContains(got.summaries[1].final_packing,
+                                " point=1 model=C epsilon=1.5 expansion=3.25 taps=6 task_tap=12 "))
+      << got.summaries[1].final_packing.substr(0, 300);
+  for (int p = 0; p < 2; ++p) {
+    // The particle lines (after the comment) are those of the bed then.
+    const std::string& text = got.summaries[p].final_packing;
+    const std::string& bed = beds[p];
+    const size_t a = text.find('\n', text.find('\n') + 1), b = bed.find('\n', bed.find('\n') + 1);
+    EXPECT_EQ(text.substr(a), bed.substr(b)) << "point " << p;
+  }
+  EXPECT_NE(got.summaries[0].final_packing, got.summaries[1].final_packing);
 }
 
 TEST(TaskRunTest, CorruptCheckpointIsRefused) {

@@ -47,6 +47,35 @@ TEST(CliTest, HelpExplainsTheOptions) {
   }
 }
 
+TEST(CliTest, HelpNamesThePackingCommandAndOption) {
+  EXPECT_THAT(Tapsim({"--help"}).out, HasSubstr("packing"));
+  const ProcessResult packing = Tapsim({"packing", "--help"});
+  EXPECT_EQ(packing.exit_code, 0);
+  for (const char* option : {"--point", "--dir", "-o", "extended XYZ", "OVITO", "-2 floor"}) {
+    EXPECT_THAT(packing.out, HasSubstr(option));
+  }
+  EXPECT_THAT(Tapsim({"run", "--help"}).out, HasSubstr("--packings"));
+}
+
+// `tapsim run --packings DIR` leaves one extended XYZ file per point, each
+// opening with `tapsim arches`.
+TEST(CliTest, RunWritesEachPointsPackingForArches) {
+  const std::string dir = ::testing::TempDir() + "/cli_packings";
+  std::filesystem::remove_all(dir);
+  const ProcessResult run = Tapsim(Tiny({"--packings", dir, "--format", "csv"}));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_THAT(run.err, HasSubstr("wrote 2 packings into " + dir));
+  for (const char* name : {"/point-0.xyz", "/point-1.xyz"}) {
+    std::ifstream in(dir + name);
+    std::string first;
+    std::getline(in, first);
+    EXPECT_EQ(first, "40") << name;
+    const ProcessResult arches = Tapsim({"arches", dir + name});
+    EXPECT_EQ(arches.exit_code, 0) << arches.err;
+    EXPECT_THAT(arches.out, HasSubstr("particles          40"));
+  }
+}
+
 TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
   struct Case {
     std::vector<std::string> args;

@@ -4,6 +4,8 @@
 #include <signal.h>
 #include <sqlite3.h>
 
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <string>
@@ -17,6 +19,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "client/output/results_format.h"
+#include "client/packing_file.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
@@ -150,6 +153,21 @@ class ServiceTest : public ::testing::Test {
   std::vector<std::unique_ptr<ChildProcess>> workers_;
 };
 
+// The final packing of one point of the sweep run by sim directly.
+std::string DirectPacking(int point) {
+  const sim::SweepSpec spec = SweepSpecOfFlags();
+  std::string packing;
+  EXPECT_TRUE(sim::RunTask(spec, point,
+                           {{}, [&](const sim::PointSummary& p) { packing = p.final_packing; }})
+                  .ok());
+  return packing;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 // The samples of the sweep run by sim directly, in the contract's CSV.
 std::string DirectSamplesCsv() {
   const sim::SweepSpec spec = SweepSpecOfFlags();
@@ -192,6 +210,30 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json.out, &parsed).ok()) << json.out;
   const auto& points = parsed.fields().at("points").list_value().values();
   ASSERT_EQ(points.size(), 4);
+  EXPECT_THAT(json.out, ::testing::Not(HasSubstr("Lattice")));  // results carry no packings
+
+  // Each point's final packing, as the worker sent it with the summary: the
+  // bytes sim's own runner makes, readable as a packing of the 40 disks.
+  const std::string xyz = dir_ + "/point-1.xyz";
+  ProcessResult packing = Cli({"packing", run, "--point", "1", "-o", xyz});
+  ASSERT_EQ(packing.exit_code, 0) << packing.out << packing.err;
+  EXPECT_EQ(ReadText(xyz), DirectPacking(1));
+  absl::StatusOr<client::Packing> read = client::ReadPacking(xyz);
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(read->pos.size(), 40u);
+  EXPECT_EQ(read->dim, 2);
+  EXPECT_EQ(read->lattice_width, 6.0);
+  ProcessResult arches = RunProcess({TAPSIM_BINARY, "arches", xyz, "--format", "csv"}, 60);
+  EXPECT_EQ(arches.exit_code, 0) << arches.err;
+  EXPECT_THAT(arches.out, HasSubstr("\n40,"));
+  ProcessResult all = Cli({"packing", run, "--dir", dir_ + "/beds"});
+  ASSERT_EQ(all.exit_code, 0) << all.out << all.err;
+  for (int p = 0; p < 4; ++p) {
+    EXPECT_THAT(all.out, HasSubstr(absl::StrCat(dir_, "/beds/point-", p, ".xyz\n")));
+    EXPECT_TRUE(absl::StartsWith(ReadText(absl::StrCat(dir_, "/beds/point-", p, ".xyz")),
+                                 absl::StrCat("40\nLattice=\"6 0 0 0 1 0 0 0 ")));
+  }
+  EXPECT_EQ(Cli({"packing", run, "--point", "4"}).exit_code, 2);  // no such point
 
   StopWorkers();
   StopServer();
@@ -212,6 +254,12 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
                  "WHERE kind = 3 AND payload LIKE 'state=LEASED%' ORDER BY 1");
   EXPECT_EQ(leases.size(), 2u) << absl::StrJoin(leases, ", ");
   EXPECT_THAT(Query(db_, "SELECT state, label FROM runs"), ::testing::ElementsAre("3|e2e"));
+  EXPECT_THAT(Query(db_, "SELECT point, format, substr(data, 1, 3) FROM packings ORDER BY point"),
+              ::testing::ElementsAre("0|extxyz|40\n", "1|extxyz|40\n", "2|extxyz|40\n",
+                                     "3|extxyz|40\n"));
+  // One summary event per point, though each summary arrived twice.
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM events WHERE kind = 7"),
+              ::testing::ElementsAre("4"));
 }
 
 TEST_F(ServiceTest, BadSpecIsRefusedWithTheFieldNamedAndNothingStored) {
