@@ -31,11 +31,16 @@ constexpr char kDescription[] =
     "the tap intensity epsilon = sqrt(A - 1). Lengths are in particle diameters d.";
 
 std::string ParamHelp() {
-  std::string help = "model parameter NAME=VALUE, repeatable. Model C:";
-  for (const auto& d : sim::ModelParamDefs(sim::ModelKind::kC)) {
-    absl::StrAppend(&help, "\n      ", d.name, " = ", ShortestDouble(d.default_value),
-                    d.unit.empty() ? "" : absl::StrCat(" ", d.unit), " (", ShortestDouble(d.min),
-                    " to ", ShortestDouble(d.max), "): ", d.help);
+  std::string help = "model parameter NAME=VALUE, repeatable; every model available here:";
+  for (sim::ModelKind m : {sim::ModelKind::kA, sim::ModelKind::kB, sim::ModelKind::kC,
+                           sim::ModelKind::kD}) {
+    if (!sim::ModelAvailable(m)) continue;
+    absl::StrAppend(&help, "\n    Model ", sim::ModelName(m), ":");
+    for (const auto& d : sim::ModelParamDefs(m)) {
+      absl::StrAppend(&help, "\n      ", d.name, " = ", ShortestDouble(d.default_value),
+                      d.unit.empty() ? "" : absl::StrCat(" ", d.unit), " (", ShortestDouble(d.min),
+                      " to ", ShortestDouble(d.max), "): ", d.help);
+    }
   }
   return help;
 }
