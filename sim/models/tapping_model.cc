@@ -6,6 +6,17 @@
 
 namespace tapsim::sim {
 
+Observation MeasureBed(const Bed& bed, HeightRule rule, double expansion) {
+  const PackingMeasure m = MeasurePacking(bed, rule);
+  Observation o;
+  o.phi = m.phi;
+  o.phi_half = m.phi_half;
+  o.bed_height = m.height;
+  o.cm_height = bed.CenterOfMassHeight();
+  o.expansion = expansion;
+  return o;
+}
+
 absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, int task) {
   switch (spec.model) {
     case ModelKind::kB:

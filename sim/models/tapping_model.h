@@ -17,6 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "sim/analysis/packing_fraction.h"
 #include "sim/analysis/supports.h"
 #include "sim/bed.h"
 #include "sim/sweep/sweep_spec.h"
@@ -62,6 +63,11 @@ class TappingModel {
   virtual std::string SaveState() const = 0;
   virtual absl::Status RestoreState(absl::string_view bytes) = 0;
 };
+
+// The observables every model measures the same way: phi in both windows
+// with bed height `rule`, the centre-of-mass height, and the expansion of
+// the last tap. The model adds its own (arches, deposition statistics).
+Observation MeasureBed(const Bed& bed, HeightRule rule, double expansion);
 
 // The model a spec names, for task `task` of the spec.
 // REQUIRES: Validate(spec).ok(). UNIMPLEMENTED for a model not in this build.

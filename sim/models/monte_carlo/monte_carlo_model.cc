@@ -1,6 +1,5 @@
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 
-#include "sim/analysis/packing_fraction.h"
 #include "sim/checkpoint.h"
 #include "sim/models/initial_column.h"
 #include "sim/rng/stream_ids.h"
@@ -49,13 +48,7 @@ absl::Status MonteCarloModel::Tap(double expansion, uint32_t tap_index) {
 }
 
 Observation MonteCarloModel::Observe() const {
-  const PackingMeasure m = MeasurePacking(bed_, HeightRule::kRobustTop);
-  Observation o;
-  o.phi = m.phi;
-  o.phi_half = m.phi_half;
-  o.bed_height = m.height;
-  o.cm_height = bed_.CenterOfMassHeight();
-  o.expansion = last_expansion_;
+  Observation o = MeasureBed(bed_, HeightRule::kRobustTop, last_expansion_);
   o.deposition_sweeps = last_.sweeps;
   o.capped = last_.capped;
   return o;

@@ -5,7 +5,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "sim/analysis/arches.h"
-#include "sim/analysis/packing_fraction.h"
 #include "sim/checkpoint.h"
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
@@ -59,13 +58,7 @@ absl::Status PseudodynamicsModel::Tap(double expansion, uint32_t tap_index) {
 }
 
 Observation PseudodynamicsModel::Observe() const {
-  const PackingMeasure m = MeasurePacking(bed_, HeightRule::kHighestTop);
-  Observation o;
-  o.phi = m.phi;
-  o.phi_half = m.phi_half;
-  o.bed_height = m.height;
-  o.cm_height = bed_.CenterOfMassHeight();
-  o.expansion = last_expansion_;
+  Observation o = MeasureBed(bed_, HeightRule::kHighestTop, last_expansion_);
   ArchStats a = FindArches(supports_);
   o.has_arches = true;
   o.arches = a.arches;
