@@ -299,17 +299,23 @@ void AddCancel(CLI::App& app, CancelOptions& o) {
 void AddArches(CLI::App& app, ArchesOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "arches",
-      "find the supports and arches of a packing made elsewhere (an experiment, another code):\n"
-      "contacts within --tolerance, supports by the geometric rule (MODELS.md, \"Supports and\n"
-      "arches\"), arches of mutually stable particles. Prints particles, stable particles,\n"
-      "arches, mean arch size, particles in arches and n(s). Runs here, without a server.\n"
+      "find the supports and arches of a packing (MODELS.md, \"Supports and arches\"): the\n"
+      "supports recorded in the file during deposition (the support columns tapsim packing\n"
+      "and tapsim run --packings write for models that record them), or, for a packing made\n"
+      "elsewhere (an experiment, another code), the geometric rule: contacts within\n"
+      "--tolerance, the lowest valid pair (2D) or triple (3D). Then arches of mutually stable\n"
+      "particles. Prints which supports were used, particles, stable particles, arches, mean\n"
+      "arch size, particles in arches and n(s). Runs here, without a server.\n"
       "PACKING: CSV with a header naming x,z,r (2D) or x,y,z,r (3D), r the radius (or d the\n"
       "diameter), in particle diameters; or extended XYZ (line 1 N, line 2 a comment with\n"
-      "Properties=species:S:1:pos:R:3:radius:R:1 and optionally Lattice=\"...\" giving the\n"
-      "width and depth). 2D walls default to x = 0 and x = max(x + r).");
+      "Properties=species:S:1:pos:R:3:radius:R:1, optionally followed by\n"
+      "arch:I:1:support1:I:1:support2:I:1 (+ support3:I:1 in 3D; ids: a particle's 0-based\n"
+      "line, -1 none, -2 floor, -3 left wall, -4 right wall), and optionally Lattice=\"...\"\n"
+      "giving the width and depth). 2D walls default to x = 0 and x = max(x + r).");
   Footer(*cmd,
          "Example: printf 'x,z,r\\n2,0.5,0.5\\n4.6,0.5,0.5\\n2.8,1.1,0.5\\n3.8,1.1,0.5\\n' > p.csv\n"
          "         tapsim arches p.csv --width 10 --picture p.png   # 1 arch of 2 particles\n"
+         "         tapsim arches point-0.xyz --supports both      # recorded vs geometric\n"
          "         tapsim arches frame.xyz --width 20 --depth 20 --format json");
   cmd->add_option("PACKING", o.packing, "the packing: FILE.csv or an extended XYZ file")
       ->required();
@@ -333,14 +339,22 @@ void AddArches(CLI::App& app, ArchesOptions& o) {
       ->group(g);
   cmd->add_option("--tolerance", o.tolerance,
                   absl::StrCat("contact when the surface gap is at most T mean diameters (default ",
-                               ShortestDouble(o.tolerance), ")"))
+                               ShortestDouble(o.tolerance), "); geometric supports only"))
       ->type_name("T");
+  cmd->add_option("--supports", o.supports,
+                  "recorded: the file's support columns (exit 2 when it has none); geometric:\n"
+                  "the rule, from the geometry; both: each, side by side (csv/json: a row each,\n"
+                  "told apart by the supports field). Default: recorded when the file has\n"
+                  "support columns, else geometric")
+      ->type_name("recorded|geometric|both");
   cmd->add_option("--picture", o.picture,
                   "draw the packing, each arch in its colour, supports as segments:\n"
-                  "FILE.png or FILE.svg (3D: projected on x-z)")
+                  "FILE.png or FILE.svg (3D: projected on x-z); with --supports both, the\n"
+                  "recorded supports")
       ->type_name("FILE")
       ->group("Output");
-  AddFormat(*cmd, o.format, "an object with the counts and size_counts");
+  AddFormat(*cmd, o.format,
+            "an object with the counts, size_counts and supports; --supports both: two");
 }
 
 CLI::App* AddRun(CLI::App& app, RunOptions& o) {

@@ -1,6 +1,7 @@
 #include "client/packing_file.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -131,6 +132,50 @@ std::optional<std::string> CommentValue(absl::string_view comment, absl::string_
   return std::string(rest.substr(0, end));
 }
 
+// Where support1..support3 sit among a particle line's fields (-1: absent).
+using SupportFields = std::array<int, sim::kMaxSupports>;
+
+// The number of support columns, 0 when there are none. They must run from
+// support1 without a gap; how many the packing's dim wants is checked later.
+absl::StatusOr<int> SupportSlots(const SupportFields& at, absl::string_view name, int line) {
+  int slots = 0;
+  while (slots < sim::kMaxSupports && at[slots] >= 0) ++slots;
+  for (int k = slots; k < sim::kMaxSupports; ++k) {
+    if (at[k] >= 0) {
+      return Bad(name, line, absl::StrCat("Properties: support", k + 1, " without support",
+                                          slots + 1));
+    }
+  }
+  if (slots == 1) return Bad(name, line, "Properties: support1 without support2");
+  return slots;
+}
+
+// The support ids of particle `self` (0-based) of `n`, from its line's fields.
+absl::StatusOr<std::array<int, sim::kMaxSupports>> SupportIds(
+    const std::vector<absl::string_view>& f, const SupportFields& at, int slots, long long n,
+    long long self, absl::string_view name, int line) {
+  std::array<int, sim::kMaxSupports> ids;
+  ids.fill(sim::kNone);
+  for (int k = 0; k < slots; ++k) {
+    const std::string col = absl::StrCat("support", k + 1);
+    int id = 0;
+    if (!absl::SimpleAtoi(f[at[k]], &id)) {
+      return Bad(name, line, absl::StrCat(col, ": '", f[at[k]], "' is not an integer"));
+    }
+    if (id < sim::kRightWall || id >= n) {
+      return Bad(name, line,
+                 absl::StrCat(col, ": id ", id, " out of range: want a particle 0..", n - 1,
+                              " (0-based line order) or -1 none, -2 floor, -3 left wall, "
+                              "-4 right wall"));
+    }
+    if (id == self) {
+      return Bad(name, line, absl::StrCat(col, ": particle ", self, " supports itself"));
+    }
+    ids[k] = id;
+  }
+  return ids;
+}
+
 absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, size_t first,
                                  absl::string_view name) {
   const int count_line = static_cast<int>(first) + 1;
@@ -178,6 +223,8 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
     return Bad(name, comment_line, "Properties: want name:type:count triples");
   }
   int fields = 0, pos_at = -1, r_at = -1;
+  SupportFields support_at;
+  support_at.fill(-1);
   bool diameter = false;
   for (size_t k = 0; k < parts.size(); k += 3) {
     int c = 0;
@@ -192,10 +239,18 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
       r_at = fields;
       diameter = true;
     }
+    for (int slot = 0; slot < sim::kMaxSupports; ++slot) {
+      if (pn != absl::StrCat("support", slot + 1)) continue;
+      if (c != 1) return Bad(name, comment_line, absl::StrCat("Properties: want ", pn, ":I:1"));
+      support_at[slot] = fields;
+    }
     fields += c;
   }
   if (pos_at < 0) return Bad(name, comment_line, "Properties: no pos:R:3");
   if (r_at < 0) return Bad(name, comment_line, "Properties: no radius:R:1 (or diameter:R:1)");
+  absl::StatusOr<int> slots = SupportSlots(support_at, name, comment_line);
+  if (!slots.ok()) return slots.status();
+  if (*slots > 0) p.supports.emplace();
   size_t i = first + 2;
   for (long long k = 0; k < n; ++k, ++i) {
     if (i >= lines.size() || absl::StripAsciiWhitespace(lines[i]).empty()) {
@@ -219,6 +274,12 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
     if (!r.ok()) return r.status();
     if (absl::Status st = AddParticle(p, pos, diameter ? *r / 2 : *r, name, ln); !st.ok())
       return st;
+    if (p.supports) {
+      absl::StatusOr<std::array<int, sim::kMaxSupports>> ids =
+          SupportIds(f, support_at, *slots, n, k, name, ln);
+      if (!ids.ok()) return ids.status();
+      p.supports->push_back(*ids);
+    }
   }
   for (; i < lines.size(); ++i) {
     if (!absl::StripAsciiWhitespace(lines[i]).empty()) {
@@ -229,6 +290,12 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
   p.dim = std::all_of(p.pos.begin(), p.pos.end(), [](const sim::Vec3& v) { return v.y() == 0; })
               ? 2
               : 3;
+  if (p.supports && *slots != p.dim) {
+    return Bad(name, comment_line,
+               p.dim == 2 ? "Properties: support3 in a 2D packing (every y is 0): 2D supports "
+                            "are support1 and support2"
+                          : "Properties: a 3D packing needs support1, support2 and support3");
+  }
   return p;
 }
 

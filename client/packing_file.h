@@ -20,18 +20,23 @@
 //   packing periodic in x gets a periodic container unless --boundary says
 //   otherwise); then N lines of whitespace-separated fields. The packing is
 //   2D when every y is 0, else 3D. `tapsim packing` writes this form
-//   (sim/analysis/packing_xyz.h); its extra columns and keys are ignored.
+//   (sim/analysis/packing_xyz.h). Its support columns, when Properties names
+//   them (support1:I:1:support2:I:1 in 2D, and support3:I:1 in 3D), are read
+//   as the recorded supports; its arch column and other extra columns and
+//   keys are ignored.
 //
 // Errors name FILE:LINE.
 #ifndef TAPSIM_CLIENT_PACKING_FILE_H_
 #define TAPSIM_CLIENT_PACKING_FILE_H_
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "sim/analysis/supports.h"
 #include "sim/bed.h"
 
 namespace tapsim::client {
@@ -44,12 +49,21 @@ struct Packing {
   std::optional<double> lattice_width;  // XYZ Lattice: a_x
   std::optional<double> lattice_depth;  // XYZ Lattice: b_y
   std::optional<bool> periodic_x;       // XYZ pbc: its first flag
+  // XYZ support1..support<dim> columns, when present: per particle, its
+  // supports as sim::Supports::of stores them (dim slots, the rest kNone).
+  // Each id is a particle index (0-based line order) other than the
+  // particle's own, or kNone, kFloor, kLeftWall, kRightWall; the other
+  // conventions (sim::ValidateSupports) are the caller's to check.
+  std::optional<std::vector<std::array<int, sim::kMaxSupports>>> supports;
 };
 
 // Parses `text`; `name` (the file name) prefixes every error: "NAME:LINE: ...".
 // INVALID_ARGUMENT for malformed input: a missing column, a row with the wrong
 // number of fields, a value that is not a finite number, a radius <= 0, a
-// wrong particle count, no particle at all.
+// wrong particle count, no particle at all; support columns other than
+// support1..support<dim> (support1 alone, a count other than 1, support3 in a
+// 2D packing or its absence in a 3D one), a support id that is not an
+// integer, out of range (< kRightWall or >= N) or the particle itself.
 absl::StatusOr<Packing> ParsePacking(absl::string_view text, absl::string_view name);
 // Reads and parses a file; NOT_FOUND when it cannot be opened.
 absl::StatusOr<Packing> ReadPacking(const std::string& path);

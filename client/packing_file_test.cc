@@ -1,5 +1,6 @@
 #include "client/packing_file.h"
 
+#include <array>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -156,6 +157,41 @@ TEST(PackingFileTest, WrittenPackingGivesTheArchesOfItsSupports) {
   EXPECT_EQ(sim::FindArches(*found).arch_of, sim::FindArches(recorded).arch_of);
 }
 
+// The support columns FormatExtendedXyz writes read back as the record, in
+// 2D and 3D; a file without them has none.
+TEST(PackingFileTest, ExtendedXyzSupportColumnsAreTheRecord) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 10, .boundary = sim::Boundary::kWalls};
+  bed.pos = {sim::Vec3(0.5, 0, 0.5), sim::Vec3(1.5, 0, 0.5), sim::Vec3(1, 0, 1.37),
+             sim::Vec3(9.5, 0, 0.9)};
+  bed.radius = {0.5, 0.5, 0.5, 0.5};
+  sim::Supports s = sim::Supports::Unsupported(4, 2);
+  s.SetFloor(0);
+  s.SetFloor(1);
+  s.of[2] = {0, 1, sim::kNone};
+  s.of[3] = {sim::kRightWall, sim::kNone, sim::kNone};
+  absl::StatusOr<Packing> p = ParsePacking(sim::FormatExtendedXyz(bed, &s, ""), "2d.xyz");
+  ASSERT_TRUE(p.ok()) << p.status();
+  ASSERT_TRUE(p->supports.has_value());
+  EXPECT_EQ(*p->supports, s.of);
+  p = ParsePacking(sim::FormatExtendedXyz(bed, nullptr, ""), "bare.xyz");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_FALSE(p->supports.has_value());
+
+  bed.container = sim::Container{.dim = 3, .width = 4, .depth = 4,
+                                 .boundary = sim::Boundary::kPeriodic};
+  bed.pos = {sim::Vec3(1, 1, 0.5), sim::Vec3(2, 1, 0.5), sim::Vec3(1.5, 2, 0.5),
+             sim::Vec3(1.5, 1.3, 1.3)};
+  sim::Supports s3 = sim::Supports::Unsupported(4, 3);
+  for (int i = 0; i < 3; ++i) s3.SetFloor(i);
+  s3.of[3] = {0, 1, 2};
+  p = ParsePacking(sim::FormatExtendedXyz(bed, &s3, ""), "3d.xyz");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ(p->dim, 3);
+  ASSERT_TRUE(p->supports.has_value());
+  EXPECT_EQ(*p->supports, s3.of);
+}
+
 TEST(PackingFileTest, BadPbcIsRefused) {
   const std::string head = "1\nProperties=species:S:1:pos:R:3:radius:R:1 pbc=\"";
   EXPECT_FALSE(ParsePacking(head + "T F\"\nP 1 0 0.5 0.5\n", "f").ok());
@@ -189,6 +225,33 @@ TEST(PackingFileTest, RefusesMalformedInputWithTheLine) {
   ExpectBad("1\nProperties=species:S:1:pos:R:3:radius:R:1\nA 1 0 0.5\n", "f:3:", "4 fields");
   ExpectBad("1\nProperties=species:S:1:pos:R:3\nA 1 0 0.5\n", "f:2:", "no radius");
   ExpectBad("1\n\nA 1 0 x 0.5\n", "f:3:", "z: 'x'");
+}
+
+TEST(PackingFileTest, RefusesBadSupportColumnsWithTheLine) {
+  const std::string props = "Properties=species:S:1:pos:R:3:radius:R:1:arch:I:1:support1:I:1";
+  const std::string two = props + ":support2:I:1\n";
+  const std::string floor = "P 1 0 0.5 0.5 -1 -2 -2\n";
+  // Columns.
+  ExpectBad("1\n" + props + "\nP 1 0 0.5 0.5 -1 -2\n", "f:2:", "support1 without support2");
+  ExpectBad("1\n" + props + ":support3:I:1\nP 1 0 0.5 0.5 -1 -2 -2\n", "f:2:",
+            "support3 without support2");
+  ExpectBad("1\n" + props + ":support2:I:2\nP 1 0 0.5 0.5 -1 -2 -2 -2\n", "f:2:",
+            "want support2:I:1");
+  ExpectBad("1\n" + props + ":support2:I:1:support3:I:1\nP 1 0 0.5 0.5 -1 -2 -2 -2\n", "f:2:",
+            "support3 in a 2D packing");
+  ExpectBad("1\n" + two + "P 1 1 0.5 0.5 -1 -2 -2\n", "f:2:", "a 3D packing needs support1");
+  // Ids, on the particle's line.
+  ExpectBad("2\n" + two + floor + "P 2 0 0.5 0.5 -1 0 2\n", "f:4:", "support2: id 2 out of range");
+  ExpectBad("2\n" + two + floor + "P 2 0 0.5 0.5 -1 -5 0\n", "f:4:",
+            "support1: id -5 out of range");
+  ExpectBad("2\n" + two + floor + "P 2 0 0.5 0.5 -1 0 1\n", "f:4:", "particle 1 supports itself");
+  ExpectBad("2\n" + two + floor + "P 2 0 0.5 0.5 -1 0 0.5\n", "f:4:",
+            "support2: '0.5' is not an integer");
+  // Codes and other particles are fine; conventions beyond the ids
+  // (sim::ValidateSupports) are the caller's.
+  absl::StatusOr<Packing> p = ParsePacking("2\n" + two + floor + "P 2 0 0.5 0.5 -1 0 0\n", "f");
+  ASSERT_TRUE(p.ok()) << p.status();
+  EXPECT_EQ((*p->supports)[1], (std::array<int, 3>{0, 0, sim::kNone}));
 }
 
 TEST(PackingFileTest, ContainerChoices) {

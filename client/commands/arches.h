@@ -1,9 +1,12 @@
-// `tapsim arches PACKING`: the supports and arches of a packing that tapsim
-// did not make (MODELS.md, "Supports and arches": contacts detected with a
-// tolerance, supports by the geometric rule, arches out). Runs locally; needs
-// no server.
+// `tapsim arches PACKING`: the supports and arches of a packing (MODELS.md,
+// "Supports and arches"). Supports come from the deposition history when the
+// file records them (the support columns tapsim writes for models A, B, D);
+// otherwise, or on request, from the geometric rule (contacts detected with a
+// tolerance, the fallback of rule 5), reported as such. Arches out. Runs
+// locally; needs no server.
 //
-//   $ tapsim arches bed.csv --width 12.39 --picture bed.png
+//   $ tapsim arches bed.csv --width 12.39 --picture bed.png   # geometric
+//   $ tapsim arches point-3.xyz --supports both               # recorded vs geometric
 //   $ tapsim arches frame.xyz --format json
 //
 // The packing file is read by client/packing_file.h (CSV or extended XYZ).
@@ -24,16 +27,26 @@ struct ArchesOptions {
   double tolerance = sim::kContactTolerance;  // relative to the mean diameter
   std::string picture;        // "" or FILE.png|svg
   std::string format = "table";
+  // "recorded" (the file's support columns), "geometric" (the rule, with
+  // `tolerance`), "both" (each, recorded first), or "": recorded when the
+  // file has support columns usable for the bed's dim, else geometric.
+  std::string supports;
 };
 
-// Prints the summary on `out`: particles, stable particles, arches, mean
-// arch size, particles in arches (count and fraction) and n(s).
-// table: aligned lines, then "size count" rows; csv: the header
-// particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches and one
-// row; json: an object with those fields and "size_counts": {"2": n, ...}
-// (mean_arch_size null when there is no arch).
-// Exit 2 for bad flags or a malformed or missing packing file, 1 when the
-// picture cannot be written, else 0.
+// Prints the summary on `out`, per analysis: which supports (recorded or
+// geometric), particles, stable particles, arches, mean arch size, particles
+// in arches (count and fraction) and n(s).
+// table: a "supports" line, then aligned lines, then "size count" rows (with
+// both: one column per analysis); csv: the header
+// particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches,supports
+// and one row per analysis; json: an object with those fields and
+// "size_counts": {"2": n, ...} (mean_arch_size null when there is no arch),
+// with both an array of the two objects.
+// The picture draws the chosen supports (with both: the recorded ones).
+// Exit 2 for bad flags, a malformed or missing packing file, or recorded
+// supports asked of a file without them (or of a 3D record projected by
+// --dim 2); 1 when the recorded supports break the conventions of
+// sim::ValidateSupports or the picture cannot be written; else 0.
 int ArchesCommand(const ArchesOptions& options, std::FILE* out = stdout);
 
 }  // namespace tapsim::client

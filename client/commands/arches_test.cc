@@ -1,16 +1,22 @@
 #include "client/commands/arches.h"
 
+#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/analysis/arches.h"
 #include "sim/analysis/packing_xyz.h"
+#include "sim/analysis/supports.h"
+#include "util/format.h"
 
 namespace tapsim::client {
 namespace {
@@ -66,15 +72,17 @@ TEST(ArchesCommandTest, LeaningPairIsOneArchOfTwo) {
   ASSERT_EQ(RunArches(o, &out), 0) << out;
   EXPECT_EQ(out,
             "{\"particles\": 4, \"stable\": 4, \"arches\": 1, \"mean_arch_size\": 2, "
-            "\"in_arches\": 2, \"fraction_in_arches\": 0.5, \"size_counts\": {\"2\": 1}}\n");
+            "\"in_arches\": 2, \"fraction_in_arches\": 0.5, \"size_counts\": {\"2\": 1}, "
+            "\"supports\": \"geometric\"}\n");
   const std::string png = ReadText(o.picture);
   ASSERT_GE(png.size(), 8u);
   EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
 }
 
 // A packing as `tapsim packing` writes it (its recorded supports give one
-// arch of two) opens with `tapsim arches`, which finds that arch again from
-// the geometry, the width from the Lattice and no flags.
+// arch of two) opens with `tapsim arches`, which uses those supports by
+// default, the width from the Lattice and no flags; the geometry alone finds
+// the same arch.
 TEST(ArchesCommandTest, ExtendedXyzWrittenByTapsimGivesTheArchesOfItsSupports) {
   sim::Bed bed;
   bed.container = sim::Container{.dim = 2, .width = 10, .boundary = sim::Boundary::kWalls};
@@ -92,8 +100,12 @@ TEST(ArchesCommandTest, ExtendedXyzWrittenByTapsimGivesTheArchesOfItsSupports) {
   std::string out;
   ASSERT_EQ(RunArches(Options(xyz, "csv"), &out), 0) << out;
   EXPECT_EQ(out, absl::StrCat("particles,stable,arches,mean_arch_size,in_arches,"
-                              "fraction_in_arches\n4,4,",
-                              sim::FindArches(s).arches, ",2,2,0.5\n"));
+                              "fraction_in_arches,supports\n4,4,",
+                              sim::FindArches(s).arches, ",2,2,0.5,recorded\n"));
+  ArchesOptions o = Options(xyz, "csv");
+  o.supports = "geometric";
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("\n4,4,1,2,2,0.5,geometric\n"));
 }
 
 TEST(ArchesCommandTest, TableAndCsvAndSvg) {
@@ -102,6 +114,7 @@ TEST(ArchesCommandTest, TableAndCsvAndSvg) {
   ArchesOptions o = Options(csv);  // walls at x = 0 and max(x + r) = 5.1
   std::string out;
   ASSERT_EQ(RunArches(o, &out), 0);
+  EXPECT_THAT(out, HasSubstr("supports           geometric (contact tolerance 1e-06)\n"));
   EXPECT_THAT(out, HasSubstr("arches             1\n"));
   EXPECT_THAT(out, HasSubstr("in arches          2 (50.00%)\n"));
   EXPECT_THAT(out, HasSubstr("     2      1\n"));
@@ -109,8 +122,8 @@ TEST(ArchesCommandTest, TableAndCsvAndSvg) {
   o.picture = TempPath("pair.svg");
   ASSERT_EQ(RunArches(o, &out), 0);
   EXPECT_EQ(out,
-            "particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches\n"
-            "4,4,1,2,2,0.5\n");
+            "particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches,supports\n"
+            "4,4,1,2,2,0.5,geometric\n");
   EXPECT_THAT(ReadText(o.picture), HasSubstr("<svg"));
 }
 
@@ -123,8 +136,228 @@ TEST(ArchesCommandTest, ThreeDimensionalPictureIsProjected) {
   o.picture = TempPath("one.svg");
   std::string out;
   ASSERT_EQ(RunArches(o, &out), 0);
-  EXPECT_THAT(out, HasSubstr("\n1,1,0,,0,0\n"));
+  EXPECT_THAT(out, HasSubstr("\n1,1,0,,0,0,geometric\n"));
   EXPECT_THAT(ReadText(o.picture), HasSubstr("<svg"));
+}
+
+// kLeaningPair with a small disk M on the floor under the pair, touching both
+// leaners below their mutual contact (r = 121/320 makes |U1 - M| = 0.5 + r).
+// Rows: L1, L2, U1, U2, M; walls at 0 and 10. The geometric rule rests U1 on
+// L1 and M and U2 on M and L2 (the lowest contact either side): no arch. The
+// recorded history has the pair leaning on each other (M came in later): one
+// arch of two.
+sim::Bed PairOverSmallDisk() {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 10, .boundary = sim::Boundary::kWalls};
+  for (auto [x, z] : {std::pair{2.0, 0.5}, {4.6, 0.5}, {2.8, 1.1}, {3.8, 1.1}}) {
+    bed.pos.emplace_back(x, 0, z);
+    bed.radius.push_back(0.5);
+  }
+  bed.pos.emplace_back(3.3, 0, 121.0 / 320);
+  bed.radius.push_back(121.0 / 320);
+  return bed;
+}
+
+sim::Supports PairOverSmallDiskHistory() {
+  sim::Supports s = sim::Supports::Unsupported(5, 2);
+  s.SetFloor(0);
+  s.SetFloor(1);
+  s.SetFloor(4);
+  s.of[2] = {0, 3, sim::kNone};
+  s.of[3] = {2, 1, sim::kNone};
+  return s;
+}
+
+std::string WritePairOverSmallDisk(const std::string& name, bool with_supports) {
+  const sim::Supports s = PairOverSmallDiskHistory();
+  const std::string xyz = TempPath(name);
+  WriteText(xyz, sim::FormatExtendedXyz(PairOverSmallDisk(), with_supports ? &s : nullptr,
+                                        "point=0 model=B"));
+  return xyz;
+}
+
+TEST(ArchesCommandTest, PairOverSmallDiskPremise) {
+  absl::StatusOr<sim::Supports> g = sim::GeometricSupports(PairOverSmallDisk());
+  ASSERT_TRUE(g.ok()) << g.status();
+  EXPECT_EQ(g->of[2], (std::array<int, 3>{0, 4, sim::kNone}));
+  EXPECT_EQ(g->of[3], (std::array<int, 3>{4, 1, sim::kNone}));
+  EXPECT_EQ(sim::FindArches(*g).arches, 0);
+  EXPECT_EQ(sim::FindArches(PairOverSmallDiskHistory()).arches, 1);
+}
+
+constexpr char kCsvHeader[] =
+    "particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches,supports\n";
+
+TEST(ArchesCommandTest, RecordedSupportsByDefaultGeometricOnRequest) {
+  const std::string xyz = WritePairOverSmallDisk("small.xyz", true);
+  std::string out;
+  ASSERT_EQ(RunArches(Options(xyz, "csv"), &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, "5,5,1,2,2,0.4,recorded\n"));
+  ArchesOptions o = Options(xyz, "csv");
+  o.supports = "recorded";
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, "5,5,1,2,2,0.4,recorded\n"));
+  o.supports = "geometric";
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, "5,5,0,,0,0,geometric\n"));
+  o = Options(xyz);
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("supports           recorded (the file's support columns)\n"));
+  EXPECT_THAT(out, HasSubstr("arches             1\n"));
+}
+
+TEST(ArchesCommandTest, BothPrintsEachAnalysis) {
+  const std::string xyz = WritePairOverSmallDisk("both.xyz", true);
+  ArchesOptions o = Options(xyz, "csv");
+  o.supports = "both";
+  std::string out;
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, "5,5,1,2,2,0.4,recorded\n5,5,0,,0,0,geometric\n"));
+  o.format = "json";
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out,
+            "[{\"particles\": 5, \"stable\": 5, \"arches\": 1, \"mean_arch_size\": 2, "
+            "\"in_arches\": 2, \"fraction_in_arches\": 0.4, \"size_counts\": {\"2\": 1}, "
+            "\"supports\": \"recorded\"},\n"
+            " {\"particles\": 5, \"stable\": 5, \"arches\": 0, \"mean_arch_size\": null, "
+            "\"in_arches\": 0, \"fraction_in_arches\": 0, \"size_counts\": {}, "
+            "\"supports\": \"geometric\"}]\n");
+  o.format = "table";
+  o.picture = TempPath("both.png");
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out,
+            "supports           recorded      geometric\n"
+            "particles          5             5\n"
+            "stable particles   5             5\n"
+            "arches             1             0\n"
+            "mean arch size     2             - (no arch)\n"
+            "in arches          2 (40.00%)    0 (0.00%)\n"
+            "\n"
+            "  size  recorded  geometric\n"
+            "     2         1          0\n");
+  // The picture draws the recorded supports, as --supports recorded does.
+  ArchesOptions recorded = o;
+  recorded.supports = "recorded";
+  recorded.picture = TempPath("recorded.png");
+  ASSERT_EQ(RunArches(recorded, &out), 0) << out;
+  const std::string png = ReadText(o.picture);
+  ASSERT_GE(png.size(), 8u);
+  EXPECT_EQ(png, ReadText(recorded.picture));
+}
+
+TEST(ArchesCommandTest, FileWithoutSupportColumnsIsGeometric) {
+  const std::string xyz = WritePairOverSmallDisk("bare.xyz", false);
+  std::string out;
+  ASSERT_EQ(RunArches(Options(xyz, "csv"), &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, "5,5,0,,0,0,geometric\n"));
+  for (const char* mode : {"recorded", "both"}) {
+    ArchesOptions o = Options(xyz, "csv");
+    o.supports = mode;
+    EXPECT_EQ(RunArches(o, &out), 2) << mode;
+    EXPECT_TRUE(out.empty()) << mode;
+  }
+}
+
+// A 3D record cannot serve the 2D projection --dim 2 makes of its packing.
+TEST(ArchesCommandTest, ProjectedThreeDimensionalRecordIsNotUsed) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 3, .width = 4, .depth = 4,
+                                 .boundary = sim::Boundary::kPeriodic};
+  bed.pos = {sim::Vec3(1, 1, 0.5)};
+  bed.radius = {0.5};
+  sim::Supports s = sim::Supports::Unsupported(1, 3);
+  s.SetFloor(0);
+  const std::string xyz = TempPath("3d.xyz");
+  WriteText(xyz, sim::FormatExtendedXyz(bed, &s, ""));
+  std::string out;
+  ASSERT_EQ(RunArches(Options(xyz, "csv"), &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("\n1,1,0,,0,0,recorded\n"));
+  ArchesOptions o = Options(xyz, "csv");
+  o.container.dim = 2;
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("\n1,1,0,,0,0,geometric\n"));
+  o.supports = "recorded";
+  EXPECT_EQ(RunArches(o, &out), 2);
+}
+
+// Two disks on the floor, the second line's supports replaced by `ids`.
+std::string TwoDisks(const std::string& ids) {
+  return "2\nLattice=\"10 0 0 0 1 0 0 0 1\" "
+         "Properties=species:S:1:pos:R:3:radius:R:1:arch:I:1:support1:I:1:support2:I:1 "
+         "pbc=\"F F F\"\nP 1 0 0.5 0.5 -1 -2 -2\nP 2 0 0.5 0.5 -1 " +
+         ids + "\n";
+}
+
+TEST(ArchesCommandTest, BadRecordedSupportsAreRefused) {
+  const std::string xyz = TempPath("bad-supports.xyz");
+  std::string out;
+  // Malformed ids: the file is bad input.
+  for (const char* ids : {"2 -2", "1 0", "-5 0", "0 x"}) {
+    WriteText(xyz, TwoDisks(ids));
+    EXPECT_EQ(RunArches(Options(xyz), &out), 2) << ids;
+    EXPECT_TRUE(out.empty()) << ids;
+  }
+  // Ids each fine, the record not: a body twice, the floor in one slot.
+  for (const char* ids : {"0 0", "-2 0"}) {
+    WriteText(xyz, TwoDisks(ids));
+    EXPECT_EQ(RunArches(Options(xyz), &out), 1) << ids;
+    EXPECT_TRUE(out.empty()) << ids;
+    ArchesOptions o = Options(xyz);
+    o.supports = "geometric";  // the record is not read
+    EXPECT_EQ(RunArches(o, &out), 0) << ids;
+  }
+  WriteText(xyz, TwoDisks("-2 -2"));
+  EXPECT_EQ(RunArches(Options(xyz), &out), 0);
+}
+
+// What FormatExtendedXyz writes, `tapsim arches` reads back: the arches of
+// the recorded supports, exactly. A floor row, then chains of 2, 3, 2 and 4
+// particles each leaning on its neighbours and ending on floor disks (one
+// arch each), a particle on two floor disks, one on the left wall and a floor
+// disk, one on two arch members (in no arch) and one left unstable.
+TEST(ArchesCommandTest, RecordedRoundTripGivesFindArchesOfTheRecord) {
+  sim::Bed bed;
+  bed.container = sim::Container{.dim = 2, .width = 30, .boundary = sim::Boundary::kWalls};
+  std::vector<std::array<int, 3>> of;
+  auto add = [&](double x, double z, std::array<int, 3> supports) {
+    bed.pos.emplace_back(x, 0, z);
+    bed.radius.push_back(0.5);
+    of.push_back(supports);
+    return static_cast<int>(of.size()) - 1;
+  };
+  for (int i = 0; i < 14; ++i) add(1 + 2 * i, 0.5, {sim::kFloor, sim::kFloor, sim::kNone});
+  int floor_disk = 0;
+  for (int k : {2, 3, 2, 4}) {
+    const int first = static_cast<int>(of.size());
+    for (int m = 0; m < k; ++m) {
+      const int left = m == 0 ? floor_disk : first + m - 1;
+      const int right = m == k - 1 ? floor_disk + 1 : first + m + 1;
+      add(1.5 + 2 * floor_disk + m * 0.3, 1.4 + 0.1 * m, {left, right, sim::kNone});
+    }
+    floor_disk += 2;
+  }
+  add(22, 1.4, {10, 11, sim::kNone});
+  add(0.5, 1.5, {sim::kLeftWall, 0, sim::kNone});
+  add(3, 2.4, {14, 15, sim::kNone});
+  add(26, 1.4, {12, sim::kNone, sim::kNone});
+  sim::Supports s{.dim = 2, .of = of};
+  ASSERT_TRUE(sim::ValidateSupports(s).ok()) << sim::ValidateSupports(s);
+  const sim::ArchStats want = sim::FindArches(s);
+  ASSERT_EQ(want.arches, 4);
+  EXPECT_EQ(want.size_counts, (std::map<int, int64_t>{{2, 2}, {3, 1}, {4, 1}}));
+
+  const std::string xyz = TempPath("round-trip.xyz");
+  WriteText(xyz, sim::FormatExtendedXyz(bed, &s, "point=1 model=B"));
+  ArchesOptions o = Options(xyz, "csv");
+  o.supports = "recorded";
+  std::string out;
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_EQ(out, absl::StrCat(kCsvHeader, s.size(), ",", s.size() - 1, ",", want.arches, ",",
+                              ShortestDouble(want.mean_arch_size), ",", want.in_arches, ",",
+                              ShortestDouble(want.fraction_in_arches()), ",recorded\n"));
+  o.format = "json";
+  ASSERT_EQ(RunArches(o, &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("\"size_counts\": {\"2\": 2, \"3\": 1, \"4\": 1}"));
 }
 
 TEST(ArchesCommandTest, BadInputIsExitTwo) {
@@ -144,6 +377,9 @@ TEST(ArchesCommandTest, BadInputIsExitTwo) {
   EXPECT_EQ(RunArches(o, &out), 2);
   o = Options(ok);
   o.container.boundary = "periodic";  // without --width
+  EXPECT_EQ(RunArches(o, &out), 2);
+  o = Options(ok);
+  o.supports = "history";
   EXPECT_EQ(RunArches(o, &out), 2);
   EXPECT_TRUE(out.empty());
 }

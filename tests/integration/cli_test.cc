@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -73,7 +74,42 @@ TEST(CliTest, RunWritesEachPointsPackingForArches) {
     const ProcessResult arches = Tapsim({"arches", dir + name});
     EXPECT_EQ(arches.exit_code, 0) << arches.err;
     EXPECT_THAT(arches.out, HasSubstr("particles          40"));
+    EXPECT_THAT(arches.out, HasSubstr("supports           geometric"));  // model C records none
+    const ProcessResult recorded = Tapsim({"arches", dir + name, "--supports", "recorded"});
+    EXPECT_EQ(recorded.exit_code, 2) << recorded.err;
+    EXPECT_THAT(recorded.err, HasSubstr("records no supports"));
   }
+}
+
+// Model B records supports: its packings' arches come from them by default,
+// and --supports both prints the geometric analysis beside them.
+TEST(CliTest, ArchesOfAModelBPackingUseItsRecordedSupports) {
+  const std::string dir = ::testing::TempDir() + "/cli_packings_b";
+  std::filesystem::remove_all(dir);
+  const ProcessResult run = Tapsim(
+      Tiny({"--model", "B", "--packings", dir, "--samples", "--format", "csv", "--quiet"}));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // The packing is the bed of the point's last tap, and its recorded
+  // supports give that tap's arches: the last sample row of point 0.
+  std::string last_of_point0;
+  for (absl::string_view row : absl::StrSplit(run.out, '\n', absl::SkipEmpty())) {
+    if (absl::StartsWith(row, "0,")) last_of_point0 = std::string(row);
+  }
+  const std::vector<std::string> sample = absl::StrSplit(last_of_point0, ',');
+  ASSERT_GE(sample.size(), 11u) << run.out;  // point,tap,...,arches (9th),...
+  EXPECT_THAT(Tapsim({"arches", "--help"}).out, HasSubstr("--supports"));
+  const std::string xyz = dir + "/point-0.xyz";
+  EXPECT_THAT(Tapsim({"arches", xyz}).out, HasSubstr("supports           recorded"));
+  const ProcessResult both = Tapsim({"arches", xyz, "--supports", "both", "--format", "csv"});
+  ASSERT_EQ(both.exit_code, 0) << both.err;
+  const std::vector<std::string> rows = absl::StrSplit(both.out, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 3u) << both.out;
+  EXPECT_THAT(rows[0], StartsWith("particles,stable,arches,"));
+  EXPECT_THAT(rows[1], StartsWith("40,"));
+  EXPECT_THAT(rows[1], ::testing::EndsWith(",recorded"));
+  EXPECT_THAT(rows[2], ::testing::EndsWith(",geometric"));
+  const std::vector<std::string> recorded = absl::StrSplit(rows[1], ',');
+  EXPECT_EQ(recorded[2], sample[8]) << "arches of the packing against the last sample: " << last_of_point0;
 }
 
 TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
