@@ -18,6 +18,7 @@ tapsim_cc_library(NAME tapsim_sim
     models/pseudodynamics/deposit_check.cc
     models/pseudodynamics/pd_deposition.cc
     models/pseudodynamics/pseudodynamics_model.cc
+    models/granular_dynamics/dem.cc
     sweep/presets.cc
     sweep/statistics.cc
     sweep/sweep_spec.cc
@@ -38,6 +39,7 @@ if(TAPSIM_BUILD_TESTS)
       models/monte_carlo/mc_deposition_test.cc
       models/pseudodynamics/contact_geometry_test.cc
       models/pseudodynamics/pd_deposition_test.cc
+      models/granular_dynamics/dem_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc
