@@ -9,6 +9,7 @@ tapsim_cc_library(NAME tapsim_client
     commands/packing.cc
     commands/plot.cc
     commands/results.cc
+    commands/retry.cc
     commands/run.cc
     commands/status.cc
     commands/submit.cc

@@ -13,6 +13,7 @@
 #include "client/commands/packing.h"
 #include "client/commands/plot.h"
 #include "client/commands/results.h"
+#include "client/commands/retry.h"
 #include "client/commands/run.h"
 #include "client/commands/status.h"
 #include "client/commands/submit.h"
@@ -296,6 +297,18 @@ void AddCancel(CLI::App& app, CancelOptions& o) {
   AddServerOptions(*cmd, o.call);
 }
 
+void AddRetry(CLI::App& app, RetryOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "retry",
+      "requeue the failed and cancelled tasks of a FAILED or CANCELLED run and print its new\n"
+      "state; each task resumes from its last checkpoint, tasks that succeeded are kept.\n"
+      "A run that is queued, running or has succeeded cannot be retried (exit 1)");
+  Footer(*cmd, "Example: tapsim retry runs/12 && tapsim watch runs/12");
+  AddRunArgument(*cmd, o.run);
+  AddFormat(*cmd, o.format, "the Run");
+  AddServerOptions(*cmd, o.call);
+}
+
 void AddArches(CLI::App& app, ArchesOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "arches",
@@ -430,6 +443,8 @@ int Main(int argc, char** argv) {
   AddPacking(app, packing, packing_point, packing_point_option);
   CancelOptions cancel;
   AddCancel(app, cancel);
+  RetryOptions retry;
+  AddRetry(app, retry);
   ArchesOptions arches;
   AddArches(app, arches);
   try {
@@ -462,6 +477,7 @@ int Main(int argc, char** argv) {
     return PackingCommand(packing);
   }
   if (name == "cancel") return CancelCommand(cancel);
+  if (name == "retry") return RetryCommand(retry);
   if (name == "arches") return ArchesCommand(arches);
   return kExitBadInput;
 }

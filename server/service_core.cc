@@ -123,6 +123,22 @@ absl::StatusOr<store::RunRecord> ServiceCore::CancelRun(int64_t run_id) {
   return store_->GetRun(run_id);
 }
 
+absl::StatusOr<store::RunRecord> ServiceCore::RetryRun(int64_t run_id) {
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(run_id));
+  if (run.state == store::RunState::kFailed || run.state == store::RunState::kCancelled) {
+    TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SpecOf(run));
+    if (!sim::ModelAvailable(submitted.spec.model)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat(RunName(run_id), ": model ", sim::ModelName(submitted.spec.model),
+                       " is not available in this build; retrying would only fail again"));
+    }
+  }
+  // The store checks the state again, in the transaction that requeues.
+  TAPSIM_RETURN_IF_ERROR(store_->RetryRun(run_id, Now()));
+  Notify();  // idle workers' long-polls and the run's watchers
+  return store_->GetRun(run_id);
+}
+
 absl::StatusOr<SubmittedSpec> ServiceCore::SpecOf(const store::RunRecord& run) {
   auto proto = SpecFromJson(run.spec);
   if (!proto.ok()) {

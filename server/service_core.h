@@ -1,6 +1,6 @@
 // ServiceCore: the service's domain logic over a RunStore, with no gRPC or
 // HTTP in it (both faces call it; proto conversions live beside them). Users
-// submit, read, list, watch and cancel runs; workers lease tasks, stream
+// submit, read, list, watch, cancel and retry runs; workers lease tasks, stream
 // samples and checkpoints, heartbeat, and complete or fail them.
 //
 //   auto core = std::make_unique<ServiceCore>(std::move(store), ServiceOptions{});
@@ -166,6 +166,12 @@ class ServiceCore {
   // `filter` in the language of run_filter.h.
   absl::StatusOr<store::RunPage> ListRuns(absl::string_view filter, const store::PageRequest& page);
   absl::StatusOr<store::RunRecord> CancelRun(int64_t run_id);
+  // Requeues the FAILED and CANCELLED tasks of a FAILED or CANCELLED run
+  // (checkpoints kept, failure counts reset) and wakes idle workers and
+  // watchers; returns the run, active again. FAILED_PRECONDITION for a run
+  // that has not finished or has succeeded, or whose spec this build cannot
+  // run (it would only fail again); NOT_FOUND for an unknown run.
+  absl::StatusOr<store::RunRecord> RetryRun(int64_t run_id);
   absl::StatusOr<RunSnapshotInfo> Snapshot(int64_t run_id);
   // Samples by (point, tap), paged; with `point`, that point's only.
   absl::StatusOr<store::SamplePage> GetSamples(int64_t run_id, std::optional<int> point,

@@ -1,8 +1,10 @@
 // ServiceCore over an in-memory SQLite store: submit validation and dedupe,
 // the long-poll lease, checks on what workers send, cancellation reaching a
-// heartbeat, the lease sweeper, and the watch stream.
+// heartbeat, retrying a failed or cancelled run, the lease sweeper, and the
+// watch stream.
 #include "server/service_core.h"
 
+#include <optional>
 #include <thread>
 
 #include "gmock/gmock.h"
@@ -176,6 +178,87 @@ TEST_F(ServiceCoreTest, CancelReachesTheNextHeartbeatAndEndsTheTask) {
   EXPECT_EQ(core_->AppendSamples(g.lease.token, {SampleAt(0, 3)}).status().code(),
             absl::StatusCode::kAborted);
   EXPECT_EQ(core_->CancelRun(id).status().code(), absl::StatusCode::kFailedPrecondition);
+}
+
+// A task that failed for good fails its run; a retry requeues it with its
+// checkpoint, wakes a worker already long-polling, and tells watchers.
+TEST_F(ServiceCoreTest, RetryRequeuesAPermanentlyFailedTaskWithItsCheckpoint) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant first = Lease();
+  ASSERT_TRUE(core_->SaveCheckpoint(first.lease.token, "ckpt", 2).ok());
+  auto queued = core_->FailTask(first.lease.token, FailKind::kPermanent, "overlap at tap 3");
+  ASSERT_TRUE(queued.ok()) << queued.status();
+  EXPECT_FALSE(*queued);
+  auto failed = core_->Snapshot(id);
+  ASSERT_TRUE(failed.ok());
+  EXPECT_EQ(failed->run.state, store::RunState::kFailed);
+  EXPECT_EQ(failed->tasks[0].task.state, store::TaskState::kFailed);
+  EXPECT_EQ(failed->tasks[0].task.error, "overlap at tap 3");
+
+  auto watch = core_->Watch(id, failed->run.last_event_seq, false);
+  ASSERT_TRUE(watch.ok());
+  std::optional<absl::StatusOr<std::optional<LeaseGrant>>> polled;
+  absl::Duration waited;
+  std::thread worker([&] {
+    const absl::Time start = absl::Now();
+    polled = core_->LeaseTask("w2", absl::Seconds(10));
+    waited = absl::Now() - start;
+  });
+  absl::SleepFor(absl::Milliseconds(200));  // the worker is long-polling
+
+  auto retried = core_->RetryRun(id);
+  ASSERT_TRUE(retried.ok()) << retried.status();
+  EXPECT_EQ(retried->state, store::RunState::kRunning);  // it had started
+  EXPECT_FALSE(retried->finished.has_value());
+  worker.join();
+  EXPECT_LT(waited, absl::Seconds(5)) << "the long-poll was not woken";
+  ASSERT_TRUE(polled.has_value() && polled->ok() && polled->value().has_value());
+  const LeaseGrant& again = *polled->value();
+  EXPECT_EQ(again.lease.token.task_index, 0);
+  EXPECT_GT(again.lease.token.attempt, first.lease.token.attempt);
+  EXPECT_EQ(again.lease.checkpoint, "ckpt");
+  EXPECT_EQ(again.lease.checkpoint_taps_done, 2);
+
+  auto updates = (*watch)->Next(absl::Now() + absl::Seconds(1));
+  ASSERT_TRUE(updates.ok()) << updates.status();
+  ASSERT_FALSE(updates->empty());
+  EXPECT_EQ(updates->back().kind, WatchUpdate::Kind::kRun);
+  EXPECT_EQ(updates->back().run.state, store::RunState::kRunning);
+  EXPECT_FALSE((*watch)->done());
+
+  sim::PointSummary s;
+  s.point = 0;
+  ASSERT_TRUE(core_->CompleteTask(again.lease.token, {s}, 5).ok());
+  EXPECT_EQ(core_->GetRun(id)->state, store::RunState::kSucceeded);
+}
+
+TEST_F(ServiceCoreTest, RetryOfACancelledRunThatNeverStartedQueuesItAgain) {
+  const int64_t id = Submit(SmallSpec(2));
+  ASSERT_TRUE(core_->CancelRun(id).ok());
+  auto retried = core_->RetryRun(id);
+  ASSERT_TRUE(retried.ok()) << retried.status();
+  EXPECT_EQ(retried->state, store::RunState::kQueued);
+  LeaseGrant g = Lease();
+  EXPECT_EQ(g.lease.token.run_id, id);
+  EXPECT_EQ(g.lease.token.attempt, 1);
+  EXPECT_TRUE(g.lease.checkpoint.empty());
+}
+
+TEST_F(ServiceCoreTest, RetryRefusesActiveAndSucceededRunsAndUnknownOnes) {
+  const int64_t id = Submit(SmallSpec(1));
+  auto refused = core_->RetryRun(id);  // queued
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.status().message()),
+              HasSubstr("only a FAILED or CANCELLED run can be retried"));
+  LeaseGrant g = Lease();
+  EXPECT_EQ(core_->RetryRun(id).status().code(), absl::StatusCode::kFailedPrecondition);  // running
+  sim::PointSummary s;
+  s.point = 0;
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+  refused = core_->RetryRun(id);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.status().message()), HasSubstr("SUCCEEDED"));
+  EXPECT_EQ(core_->RetryRun(id + 1).status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {

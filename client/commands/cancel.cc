@@ -2,7 +2,6 @@
 
 #include <cstdio>
 
-#include "absl/strings/str_format.h"
 #include "client/output/run_format.h"
 #include "server/status_mapping.h"
 
@@ -29,14 +28,7 @@ int CancelCommand(const CancelOptions& o, v1::TapSim::StubInterface& stub) {
   if (!name.ok()) return ReportBadInput("cancel", name.status().message());
   auto run = CancelRun(stub, *name, o.call);
   if (!run.ok()) return ReportError("cancel", run.status(), o.call);
-  if (o.format == "json") {
-    std::fputs(ProtoJson(*run).c_str(), stdout);
-  } else if (o.format == "csv") {
-    std::fputs(RunsCsv({*run}).c_str(), stdout);
-  } else {
-    absl::PrintF("%s: %s (%d/%d taps done)\n", run->name(), StateName(run->state()),
-                 run->taps_done(), run->taps_total());
-  }
+  std::fputs(RunChange(*run, o.format).c_str(), stdout);
   return 0;
 }
 

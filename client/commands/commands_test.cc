@@ -1,4 +1,4 @@
-// submit, status, list, results, plot and cancel over a fake server.
+// submit, status, list, results, plot, cancel and retry over a fake server.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +8,7 @@
 #include "client/commands/list.h"
 #include "client/commands/packing.h"
 #include "client/commands/results.h"
+#include "client/commands/retry.h"
 #include "client/commands/status.h"
 #include "client/commands/submit.h"
 #include "client/output/results_format.h"
@@ -217,6 +218,36 @@ TEST_F(CommandsTest, CancelAFinishedRunExitsOneWithTheServersMessage) {
   EXPECT_EQ(CancelCommand({.run = "1", .call = call_}, *stub_), 1);
   EXPECT_EQ(::testing::internal::GetCapturedStderr(),
             "tapsim cancel: runs/1 has already finished (SUCCEEDED)\n");
+}
+
+TEST_F(CommandsTest, RetryPrintsTheNewStateAndRefusesAnActiveRunWithExitOne) {
+  v1::Run failed = MakeRun(3, v1::Run::FAILED);
+  failed.set_taps_done(7);
+  fake_.service().runs = {failed, MakeRun(2, v1::Run::RUNNING)};
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(RetryCommand({.run = "runs/3", .call = call_}, *stub_), 0);
+  EXPECT_THAT(::testing::internal::GetCapturedStdout(), StartsWith("runs/3: RUNNING (7/"));
+  EXPECT_EQ(fake_.service().calls().back().method, "RetryRun");
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(RetryCommand({.run = "3", .call = call_, .format = "json"}, *stub_), 0);
+  EXPECT_THAT(::testing::internal::GetCapturedStdout(), HasSubstr("\"RUNNING\""));
+
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RetryCommand({.run = "2", .call = call_}, *stub_), 1);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(),
+            "tapsim retry: runs/2 is RUNNING; only a FAILED or CANCELLED run can be retried\n");
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RetryCommand({.run = "9", .call = call_}, *stub_), 1);  // NOT_FOUND
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(), StartsWith("tapsim retry: "));
+
+  const size_t calls = fake_.service().calls().size();
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RetryCommand({.run = "a/b", .call = call_}, *stub_), 2);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(), StartsWith("tapsim retry: "));
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RetryCommand({.run = "3", .call = call_, .format = "xml"}, *stub_), 2);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("--format"));
+  EXPECT_EQ(fake_.service().calls().size(), calls);  // refused before any call
 }
 
 TEST_F(CommandsTest, StatusShowsTheRunAndItsTasks) {

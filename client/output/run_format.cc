@@ -200,4 +200,11 @@ std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl
   return out;
 }
 
+std::string RunChange(const tapsim::v1::Run& run, const std::string& format) {
+  if (format == "json") return ProtoJson(run);
+  if (format == "csv") return RunsCsv({run});
+  return absl::StrFormat("%s: %s (%d/%d taps done)\n", run.name(), StateName(run.state()),
+                         run.taps_done(), run.taps_total());
+}
+
 }  // namespace tapsim::client

@@ -41,6 +41,10 @@ std::string ProtoJson(const google::protobuf::Message& message);
 
 // One row per run, newest first as given.
 std::string RunsCsv(const std::vector<tapsim::v1::Run>& runs);
+
+// A run after a state change (cancel, retry) in `format`: its protobuf JSON,
+// a one-row RunsCsv, or one line "runs/12: QUEUED (0/200 taps done)".
+std::string RunChange(const tapsim::v1::Run& run, const std::string& format);
 // Aligned columns: run, model, state, progress %, label, created, owner.
 std::string RunsTable(const std::vector<tapsim::v1::Run>& runs);
 // Several lines about one run, for people: state, model and spec, label,

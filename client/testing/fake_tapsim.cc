@@ -147,6 +147,21 @@ grpc::Status FakeTapSim::CancelRun(grpc::ServerContext* context,
   return grpc::Status::OK;
 }
 
+grpc::Status FakeTapSim::RetryRun(grpc::ServerContext* context, const v1::RetryRunRequest* request,
+                                  v1::Run* response) {
+  Record("RetryRun", context);
+  const v1::Run* run = Find(request->name());
+  if (run == nullptr) return grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + request->name());
+  if (run->state() != v1::Run::FAILED && run->state() != v1::Run::CANCELLED) {
+    return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                        absl::StrCat(run->name(), " is ", v1::Run::State_Name(run->state()),
+                                     "; only a FAILED or CANCELLED run can be retried"));
+  }
+  *response = *run;
+  response->set_state(run->taps_done() > 0 ? v1::Run::RUNNING : v1::Run::QUEUED);
+  return grpc::Status::OK;
+}
+
 grpc::Status FakeTapSim::GetResults(grpc::ServerContext* context,
                                     const v1::GetResultsRequest* request,
                                     v1::GetResultsResponse* response) {

@@ -42,7 +42,7 @@ class FakeTapSim final : public v1::TapSim::Service {
   };
 
   // Canned data; set before the calls.
-  std::vector<v1::Run> runs;  // newest first; GetRun/ListRuns/CancelRun/GetResults look here
+  std::vector<v1::Run> runs;  // newest first; GetRun/ListRuns/CancelRun/RetryRun/GetResults look here
   std::map<std::string, std::vector<v1::PointSummary>> summaries;  // by run name
   std::map<std::string, std::vector<v1::Sample>> samples;          // by run name
   std::map<std::string, std::map<int, std::string>> packings;      // run name -> point -> text
@@ -68,6 +68,10 @@ class FakeTapSim final : public v1::TapSim::Service {
                         grpc::ServerWriter<v1::WatchRunEvent>* writer) override;
   grpc::Status CancelRun(grpc::ServerContext* context, const v1::CancelRunRequest* request,
                          v1::Run* response) override;
+  // The run RUNNING (QUEUED if it has no taps done) when FAILED or CANCELLED,
+  // else FAILED_PRECONDITION; the canned run itself is left as it is.
+  grpc::Status RetryRun(grpc::ServerContext* context, const v1::RetryRunRequest* request,
+                        v1::Run* response) override;
   grpc::Status GetResults(grpc::ServerContext* context, const v1::GetResultsRequest* request,
                           v1::GetResultsResponse* response) override;
   // NOT_FOUND for an unknown run or a point not in `packings`; INVALID_ARGUMENT

@@ -33,7 +33,7 @@ absl::Status DoSubmit(ServiceCore& core, const grpc::ServerContext& ctx,
   return absl::OkStatus();
 }
 
-// GetRun and CancelRun: a run by name, one core call, the run after it.
+// GetRun, CancelRun and RetryRun: a run by name, one core call, the run after it.
 absl::Status DoOnRun(ServiceCore& core, const std::string& name,
                      absl::StatusOr<store::RunRecord> (ServiceCore::*op)(int64_t),
                      pb::Run& resp) {
@@ -138,6 +138,11 @@ grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::Wat
 grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunRequest* req,
                                       pb::Run* resp) {
   return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::CancelRun, *resp));
+}
+
+grpc::Status TapSimService::RetryRun(grpc::ServerContext*, const pb::RetryRunRequest* req,
+                                     pb::Run* resp) {
+  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::RetryRun, *resp));
 }
 
 grpc::Status TapSimService::GetResults(grpc::ServerContext*, const pb::GetResultsRequest* req,

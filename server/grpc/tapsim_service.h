@@ -26,6 +26,8 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
                         grpc::ServerWriter<tapsim::v1::WatchRunEvent>* writer) override;
   grpc::Status CancelRun(grpc::ServerContext* context, const tapsim::v1::CancelRunRequest* req,
                          tapsim::v1::Run* resp) override;
+  grpc::Status RetryRun(grpc::ServerContext* context, const tapsim::v1::RetryRunRequest* req,
+                        tapsim::v1::Run* resp) override;
   grpc::Status GetResults(grpc::ServerContext* context, const tapsim::v1::GetResultsRequest* req,
                           tapsim::v1::GetResultsResponse* resp) override;
   grpc::Status GetPacking(grpc::ServerContext* context, const tapsim::v1::GetPackingRequest* req,

@@ -255,6 +255,7 @@ TEST(CliTest, ServerCommandsExplainTheirOptions) {
        {"RUN", "--samples", "--point", "--format", "--out", "--server", "--timeout", "Example: "}},
       {"plot", {"RUN", "-o,--out", ".png", ".svg", "--server", "--timeout", "Example: "}},
       {"cancel", {"RUN", "--format", "--server", "--timeout", "Example: "}},
+      {"retry", {"RUN", "--format", "--server", "--timeout", "checkpoint", "Example: "}},
   };
   const ProcessResult top = Tapsim({"--help"});
   for (const auto& [command, options] : commands) {
@@ -290,6 +291,8 @@ TEST(CliTest, ServerCommandsRefuseBadInputWithExitTwo) {
       {{"plot", "5"}, "-o"},
       {{"plot", "5", "-o", "phi.jpg"}, "-o"},
       {{"cancel", "a/b"}, "RUN"},
+      {{"retry", "a/b"}, "RUN"},
+      {{"retry"}, "RUN"},
   };
   for (const Case& c : cases) {
     const ProcessResult r = Tapsim(c.args);
@@ -306,6 +309,7 @@ TEST(CliTest, NoServerListeningExitsOneAndSaysHowToStartOne) {
                                                {"list"},
                                                {"results", "5"},
                                                {"cancel", "5"},
+                                               {"retry", "5"},
                                                {"submit", "--particles", "40"}}) {
     std::vector<std::string> full = args;
     for (const char* extra : {"--server", "127.0.0.1:1", "--timeout", "3"}) full.push_back(extra);

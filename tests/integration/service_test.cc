@@ -303,6 +303,37 @@ TEST_F(ServiceTest, CancelStopsARunningSweepWithinTwoSeconds) {
   StopServer();
 }
 
+// A run cancelled before any worker took it is retried and then runs to the
+// end: every point, every sample, the same bytes as sim's own runner.
+TEST_F(ServiceTest, RetryOfACancelledRunCompletesIt) {
+  StartServer();
+  const std::string run = Submit();
+  ProcessResult cancel = Cli({"cancel", run});
+  ASSERT_EQ(cancel.exit_code, 0) << cancel.out << cancel.err;
+  EXPECT_THAT(cancel.out, HasSubstr(": CANCELLED"));
+  ProcessResult retry = Cli({"retry", run});
+  ASSERT_EQ(retry.exit_code, 0) << retry.out << retry.err;
+  EXPECT_EQ(retry.out, absl::StrCat(run, ": QUEUED (0/200 taps done)\n"));
+  ProcessResult again = Cli({"retry", run});
+  EXPECT_EQ(again.exit_code, 1) << "a queued run cannot be retried: " << again.out;
+  EXPECT_THAT(again.err, HasSubstr("only a FAILED or CANCELLED run can be retried"));
+  EXPECT_EQ(Cli({"retry", "runs/999"}).exit_code, 1);  // not found
+
+  StartWorker("w1");
+  ProcessResult watch = Cli({"watch", run});
+  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  ProcessResult samples = Cli({"results", run, "--samples", "--format", "csv"});
+  ASSERT_EQ(samples.exit_code, 0) << samples.err;
+  EXPECT_EQ(samples.out, DirectSamplesCsv());
+  ProcessResult done = Cli({"retry", run});
+  EXPECT_EQ(done.exit_code, 1) << "a succeeded run cannot be retried";
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ::testing::ElementsAre("3"));
+  EXPECT_THAT(Query(db_, "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples GROUP BY point"),
+              ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
+}
+
 TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
   StartServer();
   StartWorker("w1");

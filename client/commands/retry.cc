@@ -1,0 +1,40 @@
+#include "client/commands/retry.h"
+
+#include <cstdio>
+
+#include "client/output/run_format.h"
+#include "server/status_mapping.h"
+
+namespace tapsim::client {
+
+namespace v1 = ::tapsim::v1;
+
+absl::StatusOr<v1::Run> RetryRun(v1::TapSim::StubInterface& stub, const std::string& name,
+                                 const CallOptions& call) {
+  v1::RetryRunRequest request;
+  request.set_name(name);
+  v1::Run run;
+  auto context = NewCallContext(call);
+  const grpc::Status st = stub.RetryRun(context.get(), request, &run);
+  if (!st.ok()) return server::FromGrpcStatus(st);
+  return run;
+}
+
+int RetryCommand(const RetryOptions& o, v1::TapSim::StubInterface& stub) {
+  for (const absl::Status& st : {CheckFormat(o.format), CheckCallOptions(o.call)}) {
+    if (!st.ok()) return ReportBadInput("retry", st.message());
+  }
+  auto name = RunName(o.run);
+  if (!name.ok()) return ReportBadInput("retry", name.status().message());
+  auto run = RetryRun(stub, *name, o.call);
+  if (!run.ok()) return ReportError("retry", run.status(), o.call);
+  std::fputs(RunChange(*run, o.format).c_str(), stdout);
+  return 0;
+}
+
+int RetryCommand(const RetryOptions& o) {
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  return RetryCommand(o, *stub);
+}
+
+}  // namespace tapsim::client
