@@ -19,6 +19,8 @@ tapsim_cc_library(NAME tapsim_sim
     models/pseudodynamics/pd_deposition.cc
     models/pseudodynamics/pseudodynamics_model.cc
     models/granular_dynamics/dem.cc
+    models/granular_dynamics/history_supports.cc
+    models/granular_dynamics/granular_dynamics_model.cc
     sweep/presets.cc
     sweep/statistics.cc
     sweep/sweep_spec.cc
@@ -40,6 +42,7 @@ if(TAPSIM_BUILD_TESTS)
       models/pseudodynamics/contact_geometry_test.cc
       models/pseudodynamics/pd_deposition_test.cc
       models/granular_dynamics/dem_test.cc
+      models/granular_dynamics/granular_dynamics_model_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc

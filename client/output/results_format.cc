@@ -110,14 +110,24 @@ std::string SamplesCsv(const std::vector<sim::Sample>& samples) {
 std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
   bool arches = false;
   for (const auto& p : points) arches |= !std::isnan(p.arches.mean);
-  std::string out = absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A",
-                                    "phi", "phi_half", "samples");
+  // Model D sets Gamma and measures epsilon (with an error); A-C set both.
+  const bool measured = spec.intensity_kind == sim::IntensityKind::kGamma;
+  std::string out =
+      measured ? absl::StrFormat("%5s  %8s  %-19s  %-19s  %-19s  %7s", "point", "Gamma",
+                                 "epsilon (measured)", "phi", "phi_half", "samples")
+               : absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A",
+                                 "phi", "phi_half", "samples");
   if (arches) absl::StrAppendFormat(&out, "  %-15s  %-15s", "arches", "mean_arch_size");
   out += "\n";
   for (const auto& p : points) {
-    absl::StrAppendFormat(&out, "%5d  %8.4f  %8.4f  %-19s  %-19s  %7d", p.point, p.epsilon.mean,
-                          std::isnan(p.expansion) ? 0.0 : p.expansion, PlusMinus(p.phi, 5),
-                          PlusMinus(p.phi_half, 5), p.samples);
+    if (measured) {
+      absl::StrAppendFormat(&out, "%5d  %8.4f  %-19s  %-19s  %-19s  %7d", p.point, p.gamma,
+                            PlusMinus(p.epsilon, 4), PlusMinus(p.phi, 5), PlusMinus(p.phi_half, 5),
+                            p.samples);
+    } else {
+      absl::StrAppendFormat(&out, "%5d  %8.4f  %8.4f  %-19s  %-19s  %7d", p.point, p.epsilon.mean,
+                            p.expansion, PlusMinus(p.phi, 5), PlusMinus(p.phi_half, 5), p.samples);
+    }
     if (arches) {
       absl::StrAppendFormat(&out, "  %-15s  %-15s", PlusMinus(p.arches, 2),
                             PlusMinus(p.mean_arch_size, 3));

@@ -272,10 +272,10 @@ TEST_F(LeaseQueueTest, PermanentFailureFailsTheRunAtOnce) {
   const int64_t id = Create("h", 2);
   Lease l = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
   TAPSIM_ASSERT_OK(
-      store_->FailTask(l.token, "model D is not available", FailKind::kPermanent, clock_.Now()));
+      store_->FailTask(l.token, "model A is not available", FailKind::kPermanent, clock_.Now()));
   RunRecord run = ValueOrDie(store_->GetRun(id));
   EXPECT_EQ(run.state, RunState::kFailed);
-  EXPECT_NE(run.error.find("model D is not available"), std::string::npos) << run.error;
+  EXPECT_NE(run.error.find("model A is not available"), std::string::npos) << run.error;
   std::vector<TaskRecord> tasks = ValueOrDie(store_->ListTasks(id));
   EXPECT_EQ(tasks[0].state, TaskState::kFailed);
   EXPECT_EQ(tasks[1].state, TaskState::kCancelled);

@@ -1,5 +1,7 @@
 #include "sim/models/model_params.h"
 
+#include "sim/models/granular_dynamics/granular_dynamics_model.h"
+
 namespace tapsim::sim {
 
 const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
@@ -43,17 +45,20 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
       return *kModelB;
     case ModelKind::kC:
       return *kModelC;
+    case ModelKind::kD:  // MODELS.md, "Model D"; omega calibrated (bench/README.md)
+      return GranularDynamicsParamDefs();
     default:
       return *kNone;
   }
 }
 
-bool ModelAvailable(ModelKind model) { return model == ModelKind::kB || model == ModelKind::kC; }
+bool ModelAvailable(ModelKind model) { return model != ModelKind::kA; }
 
 int ModelVersion(ModelKind model) {
   switch (model) {
     case ModelKind::kB:
     case ModelKind::kC:
+    case ModelKind::kD:
       return 1;
     default:
       return 0;

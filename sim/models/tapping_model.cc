@@ -1,6 +1,7 @@
 #include "sim/models/tapping_model.h"
 
 #include "absl/strings/str_cat.h"
+#include "sim/models/granular_dynamics/granular_dynamics_model.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
 
@@ -23,9 +24,11 @@ absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, i
       return std::unique_ptr<TappingModel>(new PseudodynamicsModel(spec, task));
     case ModelKind::kC:
       return std::unique_ptr<TappingModel>(new MonteCarloModel(spec, task));
+    case ModelKind::kD:
+      return std::unique_ptr<TappingModel>(new GranularDynamicsModel(spec, task));
     default:
       return absl::UnimplementedError(absl::StrCat(
-          "model ", ModelName(spec.model), " is not available in this build yet; models B and C are"));
+          "model ", ModelName(spec.model), " is not available in this build yet; models B, C and D are"));
   }
 }
 

@@ -112,6 +112,26 @@ TEST(CliTest, ArchesOfAModelBPackingUseItsRecordedSupports) {
   EXPECT_EQ(recorded[2], sample[8]) << "arches of the packing against the last sample: " << last_of_point0;
 }
 
+// Model D through the embedded server: Gamma set, epsilon measured per tap
+// from the rise of the centre of mass, arches from the contact history.
+TEST(CliTest, ModelDRunsAndReportsTheMeasuredEpsilon) {
+  const ProcessResult r = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
+                                  "--gamma", "5", "--equilibrate", "0", "--average", "2",
+                                  "--db", ":memory:", "--format", "csv", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> rows = absl::StrSplit(r.out, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 2u) << r.out;
+  const std::vector<std::string> f = absl::StrSplit(rows[1], ',');
+  EXPECT_GT(std::stod(f[1]), 0) << rows[1];  // epsilon, measured
+  EXPECT_GT(std::stod(f[2]), 0) << rows[1];  // and its error
+  EXPECT_EQ(f[4], "5") << rows[1];           // gamma as set
+  const ProcessResult table = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
+                                      "--gamma", "5", "--equilibrate", "0", "--average", "1",
+                                      "--db", ":memory:", "--quiet"});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_THAT(table.out, HasSubstr("epsilon (measured)"));
+}
+
 TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
   struct Case {
     std::vector<std::string> args;
@@ -234,9 +254,9 @@ TEST(CliTest, RunKeepsItsRunsInTheDatabase) {
 }
 
 TEST(CliTest, UnavailableModelFailsWithExitOne) {
-  const ProcessResult r = Tapsim({"run", "--preset", "paper-D", "-q"});
+  const ProcessResult r = Tapsim({"run", "--preset", "paper-A", "-q"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.err, HasSubstr("model D is not available"));
+  EXPECT_THAT(r.err, HasSubstr("model A is not available"));
 }
 
 // The commands that talk to a server: their help, their bad input, and a
