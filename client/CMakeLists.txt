@@ -20,6 +20,7 @@ tapsim_cc_library(NAME tapsim_client
     output/progress.cc
     output/results_format.cc
     output/run_format.cc
+    output/text_file.cc
     output/watch_view.cc
   DEPS tapsim_sim tapsim_server tapsim_host tapsim_util absl::strings absl::str_format absl::synchronization
        absl::time PkgConfig::CAIRO)

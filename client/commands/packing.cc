@@ -1,7 +1,6 @@
 #include "client/commands/packing.h"
 
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
@@ -9,6 +8,7 @@
 #include "absl/strings/str_join.h"
 #include "client/commands/status.h"
 #include "client/output/run_format.h"
+#include "client/output/text_file.h"
 #include "server/status_mapping.h"
 
 namespace tapsim::client {
@@ -17,15 +17,6 @@ namespace {
 namespace v1 = ::tapsim::v1;
 
 constexpr char kCommand[] = "packing";
-
-absl::Status WriteFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return absl::PermissionDeniedError(absl::StrCat("cannot open ", path, " for writing"));
-  f << text;
-  f.close();
-  if (!f) return absl::DataLossError(absl::StrCat("could not write ", path));
-  return absl::OkStatus();
-}
 
 // The particle count on the text's first line, for messages.
 std::string Particles(const std::string& data) {
@@ -73,7 +64,7 @@ absl::StatusOr<WrittenPackings> WritePackings(v1::TapSim::StubInterface& stub,
     }
     if (!packing.ok()) return packing.status();
     const std::string path = PackingPath(dir, point);
-    if (absl::Status st = WriteFile(path, packing->data()); !st.ok()) return st;
+    if (absl::Status st = WriteTextFile(path, packing->data()); !st.ok()) return st;
     out.paths.push_back(path);
   }
   return out;
@@ -106,7 +97,7 @@ int PackingCommand(const PackingOptions& o, v1::TapSim::StubInterface& stub, std
       std::fflush(out);
       return 0;
     }
-    if (absl::Status st = WriteFile(o.out, packing->data()); !st.ok()) {
+    if (absl::Status st = WriteTextFile(o.out, packing->data()); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: -o: %s\n", kCommand, st.message());
       return 1;
     }

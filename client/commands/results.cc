@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
@@ -11,6 +10,7 @@
 #include "client/output/plot.h"
 #include "client/output/results_format.h"
 #include "client/output/run_format.h"
+#include "client/output/text_file.h"
 #include "server/proto_convert.h"
 #include "server/status_mapping.h"
 
@@ -18,15 +18,6 @@ namespace tapsim::client {
 namespace {
 
 namespace v1 = ::tapsim::v1;
-
-absl::Status WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return absl::PermissionDeniedError(absl::StrCat("cannot open ", path, " for writing"));
-  f << text;
-  f.close();
-  if (!f) return absl::DataLossError(absl::StrCat("could not write ", path));
-  return absl::OkStatus();
-}
 
 // Called on every page: summaries come with each, samples are appended.
 absl::Status TakePage(v1::GetResultsResponse& page, bool first, FetchedResults& out) {

@@ -1,6 +1,7 @@
 #include "sim/models/tapping_model.h"
 
 #include "absl/strings/str_cat.h"
+#include "sim/analysis/arches.h"
 #include "sim/models/granular_dynamics/granular_dynamics_model.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
@@ -16,6 +17,15 @@ Observation MeasureBed(const Bed& bed, HeightRule rule, double expansion) {
   o.cm_height = bed.CenterOfMassHeight();
   o.expansion = expansion;
   return o;
+}
+
+void AddArches(const Supports& supports, Observation& o) {
+  ArchStats a = FindArches(supports);
+  o.has_arches = true;
+  o.arches = a.arches;
+  o.mean_arch_size = a.mean_arch_size;
+  o.in_arches = a.fraction_in_arches();
+  o.arch_sizes = std::move(a.size_counts);
 }
 
 absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, int task) {

@@ -68,6 +68,9 @@ class TappingModel {
 // with bed height `rule`, the centre-of-mass height, and the expansion of
 // the last tap. The model adds its own (arches, deposition statistics).
 Observation MeasureBed(const Bed& bed, HeightRule rule, double expansion);
+// Fills the arch fields of `o` from `supports` (FindArches): has_arches,
+// arches, mean size, fraction in arches, n(s).
+void AddArches(const Supports& supports, Observation& o);
 
 // The model a spec names, for task `task` of the spec.
 // REQUIRES: Validate(spec).ok(). UNIMPLEMENTED for a model not in this build.

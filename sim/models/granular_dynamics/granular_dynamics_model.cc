@@ -204,12 +204,7 @@ absl::Status GranularDynamicsModel::Sync() {
 
 Observation GranularDynamicsModel::Observe() const {
   Observation o = MeasureBed(bed_, HeightRule::kHighestTop, last_expansion_);
-  ArchStats a = FindArches(supports_);
-  o.has_arches = true;
-  o.arches = a.arches;
-  o.mean_arch_size = a.mean_arch_size;
-  o.in_arches = a.fraction_in_arches();
-  o.arch_sizes = std::move(a.size_counts);
+  AddArches(supports_, o);
   o.capped = last_capped_;
   return o;
 }

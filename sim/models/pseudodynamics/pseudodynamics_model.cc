@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "sim/analysis/arches.h"
 #include "sim/checkpoint.h"
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
@@ -59,12 +58,7 @@ absl::Status PseudodynamicsModel::Tap(double expansion, uint32_t tap_index) {
 
 Observation PseudodynamicsModel::Observe() const {
   Observation o = MeasureBed(bed_, HeightRule::kHighestTop, last_expansion_);
-  ArchStats a = FindArches(supports_);
-  o.has_arches = true;
-  o.arches = a.arches;
-  o.mean_arch_size = a.mean_arch_size;
-  o.in_arches = a.fraction_in_arches();
-  o.arch_sizes = std::move(a.size_counts);
+  AddArches(supports_, o);
   o.capped = last_.capped;
   return o;
 }
