@@ -7,6 +7,7 @@
 #include "sim/analysis/packing_xyz.h"
 #include "sim/checkpoint.h"
 #include "util/format.h"
+#include "util/sha256.h"
 #include "util/status_macros.h"
 
 namespace tapsim::sim {
@@ -14,7 +15,23 @@ namespace {
 
 constexpr uint32_t kTaskTag = 0x4B534154;  // "TASK"
 // Version 2 adds the point's arch size distribution so far; 1 is still read.
-constexpr uint32_t kTaskVersion = 2;
+// Version 3 ends with a checksum: the first 8 bytes of the SHA-256 of all
+// the bytes before it. A checkpoint travels and rests in places that can
+// corrupt it (a network, a database file), and a flipped bit would otherwise
+// resume silently into wrong samples: a shifted tap counter draws from the
+// wrong random streams, a flipped stored sample skews the point's summary.
+// Versions 1 and 2 (no checksum) are still read.
+constexpr uint32_t kTaskVersion = 3;
+constexpr size_t kChecksumBytes = 8;
+
+std::string Checksum(absl::string_view bytes) {
+  const Sha256::Digest d = [&] {
+    Sha256 h;
+    h.Update(bytes);
+    return h.Finish();
+  }();
+  return std::string(reinterpret_cast<const char*>(d.data()), kChecksumBytes);
+}
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void WriteSample(ByteWriter& w, const Sample& s) {
@@ -106,8 +123,18 @@ absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task,
                                         absl::string_view checkpoint) {
   TAPSIM_ASSIGN_OR_RETURN(auto model, MakeModel(spec, task));
   TaskRun run(spec, task, std::move(model));
+  TAPSIM_ASSIGN_OR_RETURN(const uint32_t version,
+                          ByteReader(checkpoint).Header(kTaskTag, kTaskVersion));
+  if (version >= 3) {
+    if (checkpoint.size() < 8 + kChecksumBytes) return absl::DataLossError("checkpoint: truncated");
+    const absl::string_view body = checkpoint.substr(0, checkpoint.size() - kChecksumBytes);
+    if (Checksum(body) != checkpoint.substr(body.size())) {
+      return absl::DataLossError("checkpoint: checksum mismatch (the bytes are corrupted)");
+    }
+    checkpoint = body;
+  }
   ByteReader r(checkpoint);
-  TAPSIM_ASSIGN_OR_RETURN(const uint32_t version, r.Header(kTaskTag, kTaskVersion));
+  TAPSIM_RETURN_IF_ERROR(r.Header(kTaskTag, kTaskVersion).status());
   TAPSIM_ASSIGN_OR_RETURN(uint32_t saved_task, r.U32());
   TAPSIM_ASSIGN_OR_RETURN(uint32_t current, r.U32());
   TAPSIM_ASSIGN_OR_RETURN(uint32_t tap_in_point, r.U32());
@@ -117,6 +144,12 @@ absl::StatusOr<TaskRun> TaskRun::Resume(const SweepSpec& spec, int task,
   }
   run.current_ = static_cast<int>(current);
   run.tap_in_point_ = static_cast<int>(tap_in_point);
+  // Every point takes equilibrate + average taps, so the counters must agree.
+  if (tap_in_point >= static_cast<uint32_t>(spec.equilibrate + spec.average) ||
+      run.taps_done_ != static_cast<int64_t>(current) * (spec.equilibrate + spec.average) +
+                            tap_in_point) {
+    return absl::DataLossError("checkpoint: tap counters disagree");
+  }
   TAPSIM_ASSIGN_OR_RETURN(uint64_t n, r.U64());
   if (n > static_cast<uint64_t>(SamplesPerPoint(spec)))
     return absl::DataLossError("checkpoint: bad samples");
@@ -154,7 +187,9 @@ std::string TaskRun::Checkpoint() const {
     w.I64(count);
   }
   w.Str(model_->SaveState());
-  return w.Release();
+  std::string bytes = w.Release();
+  bytes += Checksum(bytes);
+  return bytes;
 }
 
 absl::Status TaskRun::Step(const SweepSink& sink) {

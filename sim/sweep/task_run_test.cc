@@ -148,6 +148,25 @@ TEST(TaskRunTest, CorruptCheckpointIsRefused) {
   EXPECT_FALSE(TaskRun::Resume(spec, 0, "garbage").ok());
 }
 
+// Any single flipped bit after the header is caught by the checksum: the tap
+// counter, a stored sample, a particle's position, the checksum itself.
+TEST(TaskRunTest, AFlippedBitAnywhereIsRefusedAsDataLoss) {
+  const SweepSpec spec = Small(Protocol::kAnnealing, 2);
+  auto run = TaskRun::Start(spec, 0);
+  ASSERT_TRUE(run.ok());
+  for (int k = 0; k < 5; ++k) ASSERT_TRUE(run->Step({}).ok());  // samples in the checkpoint
+  const std::string bytes = run->Checkpoint();
+  ASSERT_TRUE(TaskRun::Resume(spec, 0, bytes).ok());
+  for (size_t at = 8; at < bytes.size(); at += 7) {
+    for (int bit : {0, 7}) {
+      std::string bad = bytes;
+      bad[at] = static_cast<char>(bad[at] ^ (1 << bit));
+      const absl::Status st = TaskRun::Resume(spec, 0, bad).status();
+      ASSERT_EQ(st.code(), absl::StatusCode::kDataLoss) << "byte " << at << " bit " << bit;
+    }
+  }
+}
+
 TEST(TaskRunTest, CancellationStopsTheTask) {
   const SweepSpec spec = Small(Protocol::kAnnealing, 2);
   int taps = 0;
