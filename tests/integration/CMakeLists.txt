@@ -17,3 +17,16 @@ if(TARGET tapsim-server AND TARGET tapsim-worker)
     TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
   add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
 endif()
+
+# Faults injected into that service: workers and the server killed or
+# stopped mid-task, a corrupted checkpoint (issue 7).
+if(TARGET tapsim-server AND TARGET tapsim-worker)
+  tapsim_cc_test(NAME tapsim_durability_test LABEL integration
+    SRCS durability_test.cc
+    DEPS tapsim_testing tapsim_client tapsim_sim SQLite::SQLite3 absl::strings absl::time)
+  target_compile_definitions(tapsim_durability_test PRIVATE
+    TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
+    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+    TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
+  add_dependencies(tapsim_durability_test tapsim tapsim-server tapsim-worker)
+endif()

@@ -1,0 +1,500 @@
+// Durability end to end (DESIGN.md, "Queue semantics"; issue 7): faults
+// injected into a real tapsim-server and real tapsim-worker processes on
+// 127.0.0.1 (OS-chosen port, temporary database), every process stopped by
+// its pid. After each fault the run must finish with every sample stored
+// exactly once and equal, bit for bit, to sim's own runner (sim::RunTask).
+//
+// Progress is polled from the database, opened read-only beside the server
+// (WAL mode); the database is written only while the server is stopped.
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <functional>
+#include <future>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "absl/time/clock.h"
+#include "client/output/results_format.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "sim/sweep/task_run.h"
+#include "tests/testing/child_process.h"
+#include "tests/testing/subprocess.h"
+
+namespace tapsim {
+namespace {
+
+using ::tapsim::testing::ChildProcess;
+using ::tapsim::testing::MakeTempDir;
+using ::tapsim::testing::ProcessResult;
+using ::tapsim::testing::RunProcess;
+using ::tapsim::testing::WaitForFile;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+// Seconds a lease lives without a heartbeat (the server's minimum), and
+// between a worker's checkpoints: faults and their recovery take seconds.
+constexpr char kLeaseTtl[] = "2";
+constexpr char kCheckpointEvery[] = "0.2";
+
+// A small model-C sweep of disks: 40 in a box 6 wide.
+struct Sweep {
+  std::vector<double> eps = {1};
+  int average = 600;  // measured taps per point, a sample every 2: ~4 s of work
+  int seed = 21;
+
+  std::vector<std::string> Flags() const {
+    return {"--model",       "C",  "--particles", "40",
+            "--width",       "6",  "--eps",       absl::StrJoin(eps, ","),
+            "--equilibrate", "10", "--average",   std::to_string(average),
+            "--every",       "2",  "--seed",      std::to_string(seed)};
+  }
+  sim::SweepSpec Spec() const {
+    sim::SweepSpec s;
+    s.model = sim::ModelKind::kC;
+    s.container.dim = 2;
+    s.container.width = 6;
+    s.container.boundary = sim::Boundary::kWalls;
+    s.particles = 40;
+    s.intensities = eps;
+    s.equilibrate = 10;
+    s.average = average;
+    s.every = 2;
+    s.seed = seed;
+    return s;
+  }
+  int samples_per_point() const { return average / 2; }
+  // "point|samples|distinct taps" for each point, as the database should hold.
+  std::vector<std::string> ExpectedCounts() const {
+    std::vector<std::string> rows;
+    for (size_t p = 0; p < eps.size(); ++p) {
+      rows.push_back(absl::StrCat(p, "|", samples_per_point(), "|", samples_per_point()));
+    }
+    return rows;
+  }
+};
+
+// The samples of the sweep run by sim directly, in the contract's CSV (doubles
+// in shortest round-trip form: equal text is equal bits).
+std::string ReferenceSamplesCsv(const sim::SweepSpec& spec) {
+  std::vector<sim::Sample> samples;
+  for (int t = 0; t < sim::TaskCount(spec); ++t) {
+    EXPECT_TRUE(
+        sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
+  }
+  return client::SamplesCsv(samples);
+}
+
+// Computed on another thread while the service runs the same sweep.
+std::shared_future<std::string> ReferenceInBackground(const Sweep& sweep) {
+  return std::async(std::launch::async, [spec = sweep.Spec()] { return ReferenceSamplesCsv(spec); })
+      .share();
+}
+
+// Rows of one query, columns joined by '|', on a read-only connection.
+std::vector<std::string> Query(const std::string& db_path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  std::vector<std::string> rows;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << "cannot open " << db_path;
+    sqlite3_close(db);
+    return rows;
+  }
+  sqlite3_busy_timeout(db, 2000);
+  sqlite3_stmt* stmt = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK)
+      << sql << ": " << sqlite3_errmsg(db);
+  while (stmt != nullptr && sqlite3_step(stmt) == SQLITE_ROW) {
+    std::string row;
+    for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
+      const unsigned char* t = sqlite3_column_text(stmt, c);
+      absl::StrAppend(&row, c ? "|" : "", t ? reinterpret_cast<const char*>(t) : "NULL");
+    }
+    rows.push_back(row);
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return rows;
+}
+
+// The single integer a query returns, or -1.
+int64_t QueryInt(const std::string& db_path, const std::string& sql) {
+  const std::vector<std::string> rows = Query(db_path, sql);
+  int64_t v = -1;
+  if (rows.size() != 1 || !absl::SimpleAtoi(rows[0], &v)) return -1;
+  return v;
+}
+
+// Replaces the blob of the one stored checkpoint by edit(blob). REQUIRES: the
+// server is stopped.
+void RewriteCheckpoint(const std::string& db_path,
+                       const std::function<std::string(std::string)>& edit) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT blob FROM checkpoints", -1, &read, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(read), SQLITE_ROW) << "no checkpoint stored";
+  const std::string blob(static_cast<const char*>(sqlite3_column_blob(read, 0)),
+                         sqlite3_column_bytes(read, 0));
+  EXPECT_EQ(sqlite3_step(read), SQLITE_DONE) << "more than one checkpoint stored";
+  sqlite3_finalize(read);
+  const std::string edited = edit(blob);
+  ASSERT_NE(edited, blob);
+  sqlite3_stmt* write = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE checkpoints SET blob = ?", -1, &write, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_blob(write, 1, edited.data(), static_cast<int>(edited.size()), SQLITE_TRANSIENT);
+  EXPECT_EQ(sqlite3_step(write), SQLITE_DONE) << sqlite3_errmsg(db);
+  sqlite3_finalize(write);
+  sqlite3_close(db);
+}
+
+// Polls `done` every 20 ms; whether it held within timeout_seconds.
+bool WaitUntil(const std::function<bool()>& done, double timeout_seconds) {
+  const absl::Time deadline = absl::Now() + absl::Seconds(timeout_seconds);
+  while (absl::Now() < deadline) {
+    if (done()) return true;
+    absl::SleepFor(absl::Milliseconds(20));
+  }
+  return done();
+}
+
+std::string LastLine(const std::string& text) {
+  std::vector<std::string> lines = absl::StrSplit(text, '\n', absl::SkipEmpty());
+  return lines.empty() ? "" : lines.back();
+}
+
+class DurabilityTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    db_ = dir_ + "/lab.db";
+  }
+
+  // On the port of the previous start if there was one, so workers reconnect.
+  void StartServer() {
+    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
+    server_ = ChildProcess::Start({TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
+                                   port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
+                                   "--port-file", port_file, "--lease-ttl", kLeaseTtl},
+                                  absl::StrCat(dir_, "/server", server_starts_));
+    ASSERT_NE(server_, nullptr);
+    const std::string port = WaitForFile(port_file, 20);
+    ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
+    ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &port_));
+    address_ = absl::StrCat("127.0.0.1:", port_);
+  }
+
+  void StopServer() {
+    ASSERT_TRUE(server_->Signal(SIGTERM));
+    EXPECT_EQ(server_->Wait(20), 0) << server_->err();
+  }
+
+  void KillServer() {
+    ASSERT_TRUE(server_->Signal(SIGKILL));
+    EXPECT_EQ(server_->Wait(10), -1);
+  }
+
+  ChildProcess* StartWorker(const std::string& id) {
+    auto w = ChildProcess::Start({TAPSIM_WORKER_BINARY, "--server", address_, "--slots", "1",
+                                  "--id", id, "--checkpoint-every", kCheckpointEvery},
+                                 absl::StrCat(dir_, "/", id));
+    EXPECT_NE(w, nullptr);
+    workers_.push_back(std::move(w));
+    return workers_.back().get();
+  }
+
+  // SIGTERM to every worker still running; each exits 0.
+  void StopWorkers() {
+    for (auto& w : workers_) {
+      if (w->running()) w->Signal(SIGTERM);
+    }
+    for (auto& w : workers_) {
+      const std::optional<int> code = w->Wait(20);
+      if (code != -1) {  // -1: one the test killed
+        EXPECT_EQ(code, 0) << w->err();
+      }
+    }
+  }
+
+  ProcessResult Cli(std::vector<std::string> args, int timeout = 60) {
+    args.insert(args.begin(), TAPSIM_BINARY);
+    args.push_back("--server");
+    args.push_back(address_);
+    return RunProcess(args, timeout);
+  }
+
+  std::string Submit(const Sweep& sweep) {
+    std::vector<std::string> args = sweep.Flags();
+    args.insert(args.begin(), "submit");
+    ProcessResult r = Cli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    const std::string run = LastLine(r.out);
+    EXPECT_TRUE(absl::StartsWith(run, "runs/")) << r.out;
+    return run;
+  }
+
+  void WatchToTheEnd(const std::string& run) {
+    ProcessResult watch = Cli({"watch", run});
+    EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  }
+
+  std::string SamplesCsv(const std::string& run) {
+    ProcessResult r = Cli({"results", run, "--samples", "--format", "csv"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.out;
+  }
+
+  // Waits for a checkpoint of task 0 of `run` past tap 20 and returns its
+  // taps; -1 after 20 s.
+  int64_t WaitForCheckpoint(const std::string& run) {
+    const std::string id = std::string(absl::StripPrefix(run, "runs/"));
+    const std::string sql = absl::StrCat(
+        "SELECT checkpoint_taps_done FROM tasks WHERE run_id = ", id, " AND task_index = 0");
+    int64_t taps = -1;
+    WaitUntil([&] { return (taps = QueryInt(db_, sql)) >= 20; }, 20);
+    return taps >= 20 ? taps : -1;
+  }
+
+  // The checkpoint stored now, and task 0's state, taps done and total.
+  std::vector<std::string> Task0() {
+    return Query(db_,
+                 "SELECT checkpoint_taps_done, state, taps_done, taps_total FROM tasks "
+                 "WHERE task_index = 0");
+  }
+
+  // "attempt=N worker=W" of every lease granted, in order.
+  std::vector<std::string> Leases() {
+    return Query(db_,
+                 "SELECT substr(payload, instr(payload, 'attempt=')) FROM events "
+                 "WHERE kind = 3 AND payload LIKE 'state=LEASED%' ORDER BY seq");
+  }
+
+  std::vector<std::string> SampleCounts() {
+    return Query(db_,
+                 "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples "
+                 "GROUP BY point ORDER BY point");
+  }
+
+  std::string dir_, db_, address_;
+  int port_ = 0, server_starts_ = 0;
+  std::unique_ptr<ChildProcess> server_;
+  std::vector<std::unique_ptr<ChildProcess>> workers_;
+};
+
+TEST_F(DurabilityTest, WorkerKilledMidTaskIsResumedFromItsCheckpointByAnother) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  ASSERT_TRUE(w1->Signal(SIGKILL));
+  ASSERT_EQ(w1->Wait(10), -1);
+  // Killed mid-task: still leased, a checkpoint stored, taps left to do.
+  const std::vector<std::string> at_kill = Task0();
+  ASSERT_EQ(at_kill.size(), 1u);
+  std::vector<std::string> cols = absl::StrSplit(at_kill[0], '|');
+  int64_t checkpoint = 0, total = 0;
+  ASSERT_TRUE(absl::SimpleAtoi(cols[0], &checkpoint));
+  ASSERT_TRUE(absl::SimpleAtoi(cols[3], &total));
+  EXPECT_EQ(cols[1], "2") << "task 0 should still be LEASED to the dead worker";
+  ASSERT_LT(checkpoint, total) << "the kill came too late: the task had finished";
+
+  ChildProcess* w2 = StartWorker("w2");
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get()) << "resumed run and sweep runner differ";
+  StopWorkers();
+  StopServer();
+
+  EXPECT_THAT(w2->err(),
+              HasSubstr(absl::StrCat("attempt 2: resumed at tap ", checkpoint, " of ", total)));
+  EXPECT_THAT(Leases(), ElementsAre("attempt=1 worker=w1/0", "attempt=2 worker=w2/0"));
+  EXPECT_THAT(Query(db_, "SELECT state, attempt, taps_done, taps_total FROM tasks"),
+              ElementsAre(absl::StrCat("3|2|", total, "|", total)));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+}
+
+TEST_F(DurabilityTest, WorkerStoppedPastItsLeaseIsFencedOffWhenItComesBack) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  ASSERT_TRUE(w1->Signal(SIGSTOP));
+  ChildProcess* w2 = StartWorker("w2");
+  WatchToTheEnd(run);  // w2 leases the task once w1's lease expires, and finishes it
+  EXPECT_THAT(Leases(), ElementsAre("attempt=1 worker=w1/0", "attempt=2 worker=w2/0"));
+  const std::vector<std::string> tasks_done = Query(db_, "SELECT * FROM tasks");
+  const std::vector<std::string> runs_done = Query(db_, "SELECT * FROM runs");
+  const int64_t events_done = QueryInt(db_, "SELECT COUNT(*) FROM events");
+  const int64_t samples_done = QueryInt(db_, "SELECT COUNT(*) FROM samples");
+
+  // w1 wakes up under a stale lease, mid-tap, with samples to send.
+  ASSERT_TRUE(w1->Signal(SIGCONT));
+  EXPECT_TRUE(WaitUntil([&] { return absl::StrContains(w1->err(), "abandoning the task"); }, 15))
+      << w1->err();
+  EXPECT_THAT(w1->err(), HasSubstr("attempt 1: lease lost"));
+  EXPECT_TRUE(w1->running()) << "the worker should go on leasing: " << w1->err();
+  EXPECT_EQ(SamplesCsv(run), reference.get());
+  StopWorkers();
+  EXPECT_THAT(w1->err(), HasSubstr("0 tasks completed, 0 released, 0 failed, 0 cancelled, "
+                                   "1 abandoned"));
+  EXPECT_THAT(w2->err(), HasSubstr("1 tasks completed"));
+  StopServer();
+
+  // Nothing w1 sent after its lease expired was stored.
+  EXPECT_EQ(Query(db_, "SELECT * FROM tasks"), tasks_done);
+  EXPECT_EQ(Query(db_, "SELECT * FROM runs"), runs_done);
+  EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM events"), events_done);
+  EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM samples"), samples_done);
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM events WHERE kind = 2 AND payload = 'SUCCEEDED'"),
+              ElementsAre("1"));
+}
+
+// Kills the worker after a checkpoint, stops the server, rewrites the stored
+// checkpoint with `corrupt`, restarts, and lets a second worker run the task.
+// Returns that worker's log.
+class DurabilityCorruptCheckpointTest : public DurabilityTest {
+ protected:
+  std::string RunWithCorruptedCheckpoint(const std::function<std::string(std::string)>& corrupt) {
+    const Sweep sweep;
+    auto reference = ReferenceInBackground(sweep);
+    StartServer();
+    ChildProcess* w1 = StartWorker("w1");
+    const std::string run = Submit(sweep);
+    EXPECT_GE(WaitForCheckpoint(run), 20) << w1->err();
+    w1->Signal(SIGKILL);
+    w1->Wait(10);
+    StopServer();
+    RewriteCheckpoint(db_, corrupt);
+    StartServer();
+    ChildProcess* w2 = StartWorker("w2");
+    WatchToTheEnd(run);
+    EXPECT_EQ(SamplesCsv(run), reference.get()) << "a corrupted checkpoint changed the samples";
+    StopWorkers();
+    StopServer();
+    EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+    EXPECT_THAT(Query(db_, "SELECT state, attempt FROM tasks"), ElementsAre("3|2"));
+    EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+    return w2->err();
+  }
+};
+
+TEST_F(DurabilityCorruptCheckpointTest, TruncatedCheckpointIsRefusedAndTheTaskStartsAfresh) {
+  const std::string log =
+      RunWithCorruptedCheckpoint([](std::string b) { return b.substr(0, b.size() / 2); });
+  EXPECT_THAT(log, HasSubstr("attempt 2: checkpoint unusable ("));
+  EXPECT_THAT(log, HasSubstr("): starting from scratch"));
+  EXPECT_THAT(log, HasSubstr("attempt 2: started, 610 taps"));
+}
+
+TEST_F(DurabilityCorruptCheckpointTest, GarbageCheckpointIsRefusedAndTheTaskStartsAfresh) {
+  // A well-formed TaskCheckpointState whose run state is five stray bytes.
+  const std::string log = RunWithCorruptedCheckpoint(
+      [](std::string) { return std::string("\x0a\x05\xde\xad\xbe\xef\x00", 7); });
+  EXPECT_THAT(log, HasSubstr("attempt 2: checkpoint unusable ("));
+  EXPECT_THAT(log, HasSubstr("attempt 2: started, 610 taps"));
+}
+
+// The offset in a stored checkpoint blob (a serialized TaskCheckpointState,
+// field 1 the run state) of byte `at` of sim::TaskRun::Checkpoint()'s bytes.
+size_t RunStateByte(const std::string& blob, size_t at) {
+  size_t i = 1;  // past the tag of field 1
+  while (static_cast<unsigned char>(blob[i]) & 0x80) ++i;
+  return i + 1 + at;
+}
+
+// TaskRun::Checkpoint() (sim/sweep/task_run.cc): tag, version, task, point,
+// tap in point (4 bytes each), then taps done (8, little-endian), the number
+// of samples measured at the point so far (8), and those samples: point (4),
+// tap (8), epsilon, expansion, phi, ... (8 each).
+constexpr size_t kTapsDoneByte = 20;
+constexpr size_t kFirstSamplePhiTopByte = 36 + 4 + 8 + 8 + 8 + 7;
+
+// One bit flipped in the tap counter: the blob still parses, and the RNG
+// stream of every later tap is keyed by that counter.
+// (Before task checkpoints carried a checksum, this resumed at the wrong tap.)
+TEST_F(DurabilityCorruptCheckpointTest, FlippedTapCounterIsRefusedAndTheTaskStartsAfresh) {
+  const std::string log = RunWithCorruptedCheckpoint([](std::string b) {
+    b[RunStateByte(b, kTapsDoneByte)] ^= 0x01;
+    return b;
+  });
+  EXPECT_THAT(log, HasSubstr("attempt 2: checkpoint unusable ("));
+  EXPECT_THAT(log, HasSubstr("attempt 2: started, 610 taps"));
+}
+
+// One bit flipped in the exponent of a sample kept in the checkpoint for the
+// point's summary: the samples table is right (that sample was stored
+// before), the summary must be too.
+// (Before task checkpoints carried a checksum, the summary took the flip.)
+TEST_F(DurabilityCorruptCheckpointTest, FlippedSampleInACheckpointIsRefusedAndTheTaskStartsAfresh) {
+  const std::string log = RunWithCorruptedCheckpoint([](std::string b) {
+    b[RunStateByte(b, kFirstSamplePhiTopByte)] ^= 0x10;
+    return b;
+  });
+  sim::PointSummary reference;
+  ASSERT_TRUE(
+      sim::RunTask(Sweep().Spec(), 0, {{}, [&](const sim::PointSummary& p) { reference = p; }})
+          .ok());
+  const std::vector<std::string> phi = Query(db_, "SELECT phi_mean FROM summaries");
+  double stored_phi = 0;
+  ASSERT_EQ(phi.size(), 1u);
+  ASSERT_TRUE(absl::SimpleAtod(phi[0], &stored_phi));
+  EXPECT_NEAR(stored_phi, reference.phi.mean, 1e-13) << "the summary took the corrupted sample";
+  EXPECT_THAT(log, HasSubstr("attempt 2: checkpoint unusable ("));
+  EXPECT_THAT(log, HasSubstr("attempt 2: started, 610 taps"));
+}
+
+// Each trial: a 3-point sweep on two workers, the server SIGKILLed at a
+// seeded random moment after the submit, restarted on the same database and
+// port. The workers reconnect; the run finishes; nothing lost or duplicated.
+TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
+  constexpr int kTrials = 3;
+  Sweep sweep;
+  sweep.eps = {0.5, 1, 2};
+  sweep.average = 80;
+  sweep.seed = 13;
+  auto reference = ReferenceInBackground(sweep);
+  std::mt19937 rng(20261213);
+  std::uniform_int_distribution<int> delay_ms(0, 1500);
+  for (int trial = 0; trial < kTrials; ++trial) {
+    SCOPED_TRACE(absl::StrCat("trial ", trial));
+    db_ = absl::StrCat(dir_, "/trial", trial, ".db");
+    port_ = 0;
+    StartServer();
+    StartWorker(absl::StrCat("t", trial, "a"));
+    StartWorker(absl::StrCat("t", trial, "b"));
+    const std::string run = Submit(sweep);
+    const int delay = delay_ms(rng);
+    absl::SleepFor(absl::Milliseconds(delay));
+    const int64_t stored_before = QueryInt(db_, "SELECT COUNT(*) FROM samples");
+    KillServer();
+    StartServer();
+    WatchToTheEnd(run);
+    EXPECT_EQ(SamplesCsv(run), reference.get()) << "killed after " << delay << " ms";
+    StopWorkers();
+    workers_.clear();
+    StopServer();
+    EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()))
+        << "killed after " << delay << " ms, " << stored_before << " samples stored";
+    EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+    EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM summaries"), ElementsAre("3"));
+  }
+}
+
+}  // namespace
+}  // namespace tapsim
