@@ -7,6 +7,10 @@ add_executable(tapsim_bench_model_b model_b_bench.cc)
 target_link_libraries(tapsim_bench_model_b PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_model_b)
 
+add_executable(tapsim_bench_model_d model_d_bench.cc)
+target_link_libraries(tapsim_bench_model_d PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
+tapsim_apply_flags(tapsim_bench_model_d)
+
 add_executable(tapsim_bench_rng rng_bench.cc)
 target_link_libraries(tapsim_bench_rng PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_rng)
