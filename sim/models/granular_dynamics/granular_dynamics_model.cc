@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -71,33 +70,24 @@ const std::vector<ParamDef>& GranularDynamicsParamDefs() {
   return *kDefs;
 }
 
-double GranularDynamicsParam(const SweepSpec& spec, absl::string_view name) {
-  auto it = spec.params.find(std::string(name));
-  if (it != spec.params.end()) return it->second;
-  for (const ParamDef& d : GranularDynamicsParamDefs()) {
-    if (d.name == name) return d.default_value;
-  }
-  return std::numeric_limits<double>::quiet_NaN();
-}
-
 GranularDynamicsModel::GranularDynamicsModel(const SweepSpec& spec, int task)
     : container_(spec.container),
       particles_(spec.particles),
-      omega_(GranularDynamicsParam(spec, "omega")),
-      max_steps_(static_cast<int64_t>(GranularDynamicsParam(spec, "max_steps_per_tap"))),
-      rest_ke_(GranularDynamicsParam(spec, "rest_ke")),
-      rest_time_(GranularDynamicsParam(spec, "rest_time")),
-      column_phi_(GranularDynamicsParam(spec, "column_phi")),
+      omega_(Param(spec, "omega")),
+      max_steps_(static_cast<int64_t>(Param(spec, "max_steps_per_tap"))),
+      rest_ke_(Param(spec, "rest_ke")),
+      rest_time_(Param(spec, "rest_time")),
+      column_phi_(Param(spec, "column_phi")),
       seed_(spec.seed),
       task_(static_cast<uint32_t>(task)),
       supports_(Supports::Unsupported(spec.particles, 2)),
       geometric_(Supports::Unsupported(spec.particles, 2)) {
-  params_.mu = GranularDynamicsParam(spec, "mu");
-  params_.k_n = GranularDynamicsParam(spec, "k_n");
-  params_.gamma_n = GranularDynamicsParam(spec, "gamma_n");
-  params_.k_s = GranularDynamicsParam(spec, "k_s");
-  params_.gamma_s = GranularDynamicsParam(spec, "gamma_s");
-  params_.dt = GranularDynamicsParam(spec, "dt");
+  params_.mu = Param(spec, "mu");
+  params_.k_n = Param(spec, "k_n");
+  params_.gamma_n = Param(spec, "gamma_n");
+  params_.k_s = Param(spec, "k_s");
+  params_.gamma_s = Param(spec, "gamma_s");
+  params_.dt = Param(spec, "dt");
 }
 
 absl::Status GranularDynamicsModel::CheckSettings() const {

@@ -44,10 +44,6 @@ namespace tapsim::sim {
 
 // Model D's parameters (for ModelParamDefs(ModelKind::kD)).
 const std::vector<ParamDef>& GranularDynamicsParamDefs();
-// A model-D parameter: the spec's value, else its default here (NaN for an
-// unknown name). Reads spec.params directly, so it works before model D is
-// registered in ModelParamDefs.
-double GranularDynamicsParam(const SweepSpec& spec, absl::string_view name);
 
 class GranularDynamicsModel final : public TappingModel {
  public:

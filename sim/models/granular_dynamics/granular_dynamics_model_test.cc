@@ -131,11 +131,11 @@ TEST(GranularDynamicsModelTest, RefusesPeriodicContainer) {
 
 TEST(GranularDynamicsModelTest, ParamsFallBackToDefaults) {
   SweepSpec spec = SmallSpec();
-  EXPECT_EQ(GranularDynamicsParam(spec, "rest_ke"), 1e-6);
+  EXPECT_EQ(Param(spec, "rest_ke"), 1e-6);
   spec.params["omega"] = 2.5;
-  EXPECT_EQ(GranularDynamicsParam(spec, "omega"), 2.5);
+  EXPECT_EQ(Param(spec, "omega"), 2.5);
   EXPECT_EQ(GranularDynamicsModel(spec, 0).omega(), 2.5);
-  EXPECT_TRUE(std::isnan(GranularDynamicsParam(spec, "no_such")));
+  EXPECT_TRUE(std::isnan(Param(spec, "no_such")));
   for (const ParamDef& d : GranularDynamicsParamDefs()) {
     EXPECT_LE(d.min, d.default_value) << d.name;
     EXPECT_GE(d.max, d.default_value) << d.name;
