@@ -28,6 +28,7 @@
 #include "gtest/gtest.h"
 #include "sim/sweep/task_run.h"
 #include "tests/testing/child_process.h"
+#include "tests/testing/db_query.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
@@ -36,6 +37,7 @@ namespace {
 using ::tapsim::testing::ChildProcess;
 using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::ProcessResult;
+using ::tapsim::testing::Query;
 using ::tapsim::testing::RunProcess;
 using ::tapsim::testing::WaitForFile;
 using ::testing::ElementsAre;
@@ -98,32 +100,6 @@ std::string ReferenceSamplesCsv(const sim::SweepSpec& spec) {
 std::shared_future<std::string> ReferenceInBackground(const Sweep& sweep) {
   return std::async(std::launch::async, [spec = sweep.Spec()] { return ReferenceSamplesCsv(spec); })
       .share();
-}
-
-// Rows of one query, columns joined by '|', on a read-only connection.
-std::vector<std::string> Query(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  std::vector<std::string> rows;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    ADD_FAILURE() << "cannot open " << db_path;
-    sqlite3_close(db);
-    return rows;
-  }
-  sqlite3_busy_timeout(db, 2000);
-  sqlite3_stmt* stmt = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK)
-      << sql << ": " << sqlite3_errmsg(db);
-  while (stmt != nullptr && sqlite3_step(stmt) == SQLITE_ROW) {
-    std::string row;
-    for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
-      const unsigned char* t = sqlite3_column_text(stmt, c);
-      absl::StrAppend(&row, c ? "|" : "", t ? reinterpret_cast<const char*>(t) : "NULL");
-    }
-    rows.push_back(row);
-  }
-  sqlite3_finalize(stmt);
-  sqlite3_close(db);
-  return rows;
 }
 
 // The single integer a query returns, or -1.

@@ -2,7 +2,6 @@
 // temporary database), real tapsim-worker processes and the real tapsim CLI.
 // Every process is stopped by its pid.
 #include <signal.h>
-#include <sqlite3.h>
 
 #include <fstream>
 #include <iterator>
@@ -26,6 +25,7 @@
 #include "gtest/gtest.h"
 #include "sim/sweep/task_run.h"
 #include "tests/testing/child_process.h"
+#include "tests/testing/db_query.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
@@ -34,6 +34,7 @@ namespace {
 using ::tapsim::testing::ChildProcess;
 using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::ProcessResult;
+using ::tapsim::testing::Query;
 using ::tapsim::testing::RunProcess;
 using ::tapsim::testing::WaitForFile;
 using ::testing::HasSubstr;
@@ -58,30 +59,6 @@ sim::SweepSpec SweepSpecOfFlags() {
   s.every = 2;
   s.seed = 11;
   return s;
-}
-
-// Rows of one SQL query, each row's columns joined by '|', read with a
-// connection of the test's own (the server has stopped, or is only read).
-std::vector<std::string> Query(const std::string& db_path, const std::string& sql) {
-  sqlite3* db = nullptr;
-  std::vector<std::string> rows;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    ADD_FAILURE() << "cannot open " << db_path;
-    return rows;
-  }
-  sqlite3_stmt* stmt = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr), SQLITE_OK) << sql;
-  while (stmt != nullptr && sqlite3_step(stmt) == SQLITE_ROW) {
-    std::string row;
-    for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
-      const unsigned char* t = sqlite3_column_text(stmt, c);
-      absl::StrAppend(&row, c ? "|" : "", t ? reinterpret_cast<const char*>(t) : "NULL");
-    }
-    rows.push_back(row);
-  }
-  sqlite3_finalize(stmt);
-  sqlite3_close(db);
-  return rows;
 }
 
 std::string LastLine(const std::string& text) {

@@ -1,4 +1,4 @@
 tapsim_cc_library(NAME tapsim_testing
-  SRCS subprocess.cc child_process.cc
-  HDRS subprocess.h child_process.h
-  DEPS GTest::gtest)
+  SRCS subprocess.cc child_process.cc db_query.cc
+  HDRS subprocess.h child_process.h db_query.h
+  DEPS GTest::gtest SQLite::SQLite3 absl::strings)
