@@ -72,13 +72,16 @@ void AddSpecOptions(CLI::App& app, SpecFlags& f) {
       ->group(g);
   app.add_option("--eps", f.eps,
                  "tap intensities epsilon = sqrt(A - 1), > 0: LIST = 0.1,0.5,2 or START:STOP:STEP\n"
-                 "(default 0.1,0.5,1,2,3)")
+                 "(default 0.1,0.5,1,2,3). Model D is tapped by Gamma: an epsilon (or A) is\n"
+                 "turned into Gamma = epsilon / sqrt(0.0159), the paper's fit A = 0.0159 Gamma^2 + 1,\n"
+                 "and its epsilon is then measured")
       ->type_name("LIST")
       ->group(g);
   app.add_option("--expansion", f.expansion, "tap intensities as the expansion factor A > 1: LIST")
       ->type_name("LIST")
       ->group(g);
-  app.add_option("--gamma", f.gamma, "tap intensities Gamma = z0 omega^2 / g, for model D: LIST")
+  app.add_option("--gamma", f.gamma,
+                 "tap intensities Gamma = z0 omega^2 / g, for model D: LIST (epsilon measured)")
       ->type_name("LIST")
       ->group(g);
   app.add_option("--equilibrate", f.equilibrate,

@@ -110,8 +110,8 @@ std::string SamplesCsv(const std::vector<sim::Sample>& samples) {
 std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
   bool arches = false;
   for (const auto& p : points) arches |= !std::isnan(p.arches.mean);
-  // Model D sets Gamma and measures epsilon (with an error); A-C set both.
-  const bool measured = spec.intensity_kind == sim::IntensityKind::kGamma;
+  // Model D is tapped by Gamma and measures epsilon (with an error); A-C set both.
+  const bool measured = spec.model == sim::ModelKind::kD;
   std::string out =
       measured ? absl::StrFormat("%5s  %8s  %-19s  %-19s  %-19s  %7s", "point", "Gamma",
                                  "epsilon (measured)", "phi", "phi_half", "samples")

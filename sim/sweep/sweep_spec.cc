@@ -47,11 +47,9 @@ absl::Status ValidateIntensities(const SweepSpec& s) {
     return absl::InvalidArgumentError(
         "intensities: give at least one (--eps, --expansion or --gamma)");
   }
-  const bool model_d = s.model == ModelKind::kD;
-  if (model_d != (s.intensity_kind == IntensityKind::kGamma)) {
+  if (s.model != ModelKind::kD && s.intensity_kind == IntensityKind::kGamma) {
     return absl::InvalidArgumentError(
-        model_d ? "intensities: model D is tapped by Gamma (--gamma), not by epsilon or A"
-                : "intensities: --gamma is for model D; models A-C take --eps or --expansion");
+        "intensities: --gamma is for model D; models A-C take --eps or --expansion");
   }
   for (double v : s.intensities) {
     switch (s.intensity_kind) {
@@ -171,6 +169,16 @@ absl::Status Validate(const SweepSpec& spec) {
 
 PointIntensity PointAt(const SweepSpec& spec, int point) {
   const double v = spec.intensities[point];
+  if (spec.model == ModelKind::kD) {
+    // Tapped by Gamma whatever was given; epsilon and A are measured.
+    double gamma = v;
+    if (spec.intensity_kind == IntensityKind::kEpsilon) {
+      gamma = v / std::sqrt(kModelDExpansionFit);
+    } else if (spec.intensity_kind == IntensityKind::kExpansion) {
+      gamma = std::sqrt((v - 1.0) / kModelDExpansionFit);
+    }
+    return {kNaN, kNaN, gamma};
+  }
   switch (spec.intensity_kind) {
     case IntensityKind::kEpsilon:
       return {v, 1.0 + v * v, kNaN};

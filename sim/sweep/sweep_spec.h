@@ -22,8 +22,17 @@ inline constexpr int kMaxTaps = 100000000;  // equilibrate and average, each
 
 enum class ModelKind { kA, kB, kC, kD };
 // How the intensities of a spec are given: epsilon = sqrt(A - 1), the
-// expansion factor A itself (models A-C), or Gamma = z0 omega^2 / g (model D).
+// expansion factor A itself, or Gamma = z0 omega^2 / g (model D only).
+// Model D is always tapped by Gamma; an epsilon or A given for it is turned
+// into Gamma through the paper's fit (kModelDExpansionFit), and its epsilon
+// is then measured like that of a Gamma point.
 enum class IntensityKind { kEpsilon, kExpansion, kGamma };
+
+// The paper's fit of model D's expansion against Gamma (its Fig. 1):
+// A = 1 + kModelDExpansionFit Gamma^2, so Gamma = epsilon / sqrt(fit). The
+// default omega reproduces it within 10% in the slope (measured: 3%; see
+// reproduce/model-d-calibration.sh).
+inline constexpr double kModelDExpansionFit = 0.0159;
 enum class Protocol { kIndependent, kAnnealing };
 
 absl::string_view ModelName(ModelKind m);  // "A".."D"
@@ -51,7 +60,8 @@ struct SweepSpec {
 struct PointIntensity {
   double epsilon = 0;    // NaN for model D (measured there, not set)
   double expansion = 0;  // A; NaN for model D
-  double gamma = 0;      // NaN for models A-C
+  double gamma = 0;      // NaN for models A-C; for model D given epsilon or A,
+                         // Gamma from kModelDExpansionFit
   // What the model's Tap() takes: A for models A-C, Gamma for model D.
   double tap_argument() const;
 };

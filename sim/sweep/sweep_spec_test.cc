@@ -85,6 +85,30 @@ TEST(SweepSpecTest, PointsTasksAndIntensities) {
   EXPECT_EQ(Param(s, "window"), 50);
 }
 
+TEST(SweepSpecTest, ModelDTurnsEpsilonAndExpansionIntoGammaThroughThePapersFit) {
+  SweepSpec s = *Preset("paper-D");
+  const PointIntensity direct = PointAt(s, 0);
+  EXPECT_DOUBLE_EQ(direct.gamma, s.intensities[0]);
+  EXPECT_TRUE(std::isnan(direct.epsilon));  // measured, not set
+
+  s.intensity_kind = IntensityKind::kEpsilon;
+  s.intensities = {1.0, 2.0};
+  ASSERT_TRUE(Validate(s).ok()) << Validate(s);
+  // A - 1 = 0.0159 Gamma^2 = epsilon^2.
+  const PointIntensity e = PointAt(s, 1);
+  EXPECT_NEAR(e.gamma, 2.0 / std::sqrt(0.0159), 1e-12);
+  EXPECT_NEAR(kModelDExpansionFit * e.gamma * e.gamma, 4.0, 1e-12);
+  EXPECT_TRUE(std::isnan(e.epsilon));
+  EXPECT_TRUE(std::isnan(e.expansion));
+  EXPECT_DOUBLE_EQ(e.tap_argument(), e.gamma);
+
+  s.intensity_kind = IntensityKind::kExpansion;
+  s.intensities = {1.0159};
+  EXPECT_NEAR(PointAt(s, 0).gamma, 1.0, 1e-12);
+  s.intensities = {1.0};
+  EXPECT_THAT(std::string(Validate(s).message()), HasSubstr("expansion: must be in (1"));
+}
+
 TEST(PresetTest, PaperTableOne) {
   auto c2 = Preset("paper-C2");
   ASSERT_TRUE(c2.ok());
