@@ -11,6 +11,6 @@ function pm(name, digits) {
   return sprintf("%." digits "f +- %." digits "f", $col[name], $col[name "_err"])
 }
 {
-  printf "%8s  %-17s  %-17s  %-15s  %-15s  %.3f\n", $col["epsilon"], pm("phi", 4), pm("phi_half", 4),
+  printf "%8.4g  %-17s  %-17s  %-15s  %-15s  %.3f\n", $col["epsilon"], pm("phi", 4), pm("phi_half", 4),
          pm("arches", 1), pm("mean_arch_size", 3), $col["in_arches"]
 }

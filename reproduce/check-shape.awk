@@ -12,7 +12,7 @@ END {
     if (eps[i] > eps[hi]) hi = i
     if (phi[i] < phi[m]) m = i
   }
-  printf "minimum phi = %.4f +- %.4f at epsilon = %s; phi(%s) = %.4f, phi(%s) = %.4f\n",
+  printf "minimum phi = %.4f +- %.4f at epsilon = %.4g; phi(%.4g) = %.4f, phi(%.4g) = %.4f\n",
          phi[m], err[m], eps[m], eps[lo], phi[lo], eps[hi], phi[hi]
   fall = phi[lo] - phi[m] > 3 * sqrt(err[lo]^2 + err[m]^2)
   rise = phi[hi] - phi[m] > 3 * sqrt(err[hi]^2 + err[m]^2)
