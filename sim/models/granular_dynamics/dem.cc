@@ -6,7 +6,6 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "sim/geometry/container.h"
 #include "util/status_macros.h"
 
 namespace tapsim::sim::granular_dynamics {
@@ -52,6 +51,41 @@ inline double TangentialForce(const DemParams& p, double f_n, double v_t, double
     if (p.k_s * std::abs(*zeta) > limit) *zeta = std::copysign(limit / p.k_s, *zeta);
   }
   return *zeta > 0 ? -magnitude : (*zeta < 0 ? magnitude : 0.0);
+}
+
+// The two halves of a velocity Verlet step (DemEngine::Step), as free
+// functions over distinct arrays (restrict), which GCC vectorizes.
+void Kick(int n, double half, const double* __restrict fx, const double* __restrict fz,
+          const double* __restrict torque, const double* __restrict inv_inertia,
+          double* __restrict vx, double* __restrict vz, double* __restrict omega) {
+  for (int k = 0; k < n; ++k) {
+    vx[k] += half * fx[k] * kInvMass;
+    vz[k] += half * fz[k] * kInvMass;
+    omega[k] += half * torque[k] * inv_inertia[k];
+  }
+}
+
+// Kick, then drift; returns whether some disk is now farther than
+// sqrt(limit2) from its reference position.
+bool KickDrift(int n, double dt, double limit2, const double* __restrict fx,
+               const double* __restrict fz, const double* __restrict torque,
+               const double* __restrict inv_inertia, const double* __restrict x_ref,
+               const double* __restrict z_ref, double* __restrict vx, double* __restrict vz,
+               double* __restrict omega, double* __restrict x, double* __restrict z,
+               double* __restrict angle) {
+  const double half = 0.5 * dt;
+  int moved = 0;
+  for (int k = 0; k < n; ++k) {
+    vx[k] += half * fx[k] * kInvMass;
+    vz[k] += half * fz[k] * kInvMass;
+    omega[k] += half * torque[k] * inv_inertia[k];
+    x[k] += dt * vx[k];
+    z[k] += dt * vz[k];
+    angle[k] += dt * omega[k];
+    const double dx = x[k] - x_ref[k], dz = z[k] - z_ref[k];
+    if (dx * dx + dz * dz > limit2) moved = 1;  // (not |=: that one GCC 12 won't vectorize)
+  }
+  return moved != 0;
 }
 
 }  // namespace
@@ -101,7 +135,12 @@ void DemEngine::Init() {
   fx_.resize(n, 0.0);
   fz_.resize(n, 0.0);
   torque_.resize(n, 0.0);
-  cell_pos_.assign(n, Vec3::Zero());
+  sweep_order_.resize(n);
+  for (size_t k = 0; k < n; ++k) sweep_order_[k] = static_cast<int32_t>(k);
+  sweep_order_sorted_ = false;
+  column_.resize(n);
+  pair_end_.reserve(n);
+  for (std::vector<int32_t>& c : wall_candidates_) c.reserve(n);
 }
 
 void DemEngine::SetVelocity(int i, double vx, double vz, double omega) {
@@ -120,74 +159,124 @@ void DemEngine::SetVelocity(int i, double vx, double vz, double omega) {
 // of relative size ~ gamma dt / m_eff (0.03-0.06 here; it is why a head-on
 // collision gives e = 0.0554 against the analytic 0.0583). The spring
 // stretch zeta += v_t(t+dt/2) dt is the midpoint rule, second order.
+//
+// The drift half also checks the neighbour list: it is rebuilt once some
+// disk has moved more than skin / 2 since the last build.
 void DemEngine::Step(double container_z, double container_vz) {
-  const double dt = params_.dt, half = 0.5 * dt;
+  const double dt = params_.dt;
   const int n = size();
-  double *x = x_.data(), *z = z_.data(), *vx = vx_.data(), *vz = vz_.data();
-  double *angle = angle_.data(), *omega = omega_.data();
-  const double *fx = fx_.data(), *fz = fz_.data(), *torque = torque_.data();
-  const double* inv_inertia = inv_inertia_.data();
-  for (int k = 0; k < n; ++k) {
-    vx[k] += half * fx[k] * kInvMass;
-    vz[k] += half * fz[k] * kInvMass;
-    omega[k] += half * torque[k] * inv_inertia[k];
-    x[k] += dt * vx[k];
-    z[k] += dt * vz[k];
-    angle[k] += dt * omega[k];
-  }
+  const bool moved =
+      KickDrift(n, dt, 0.25 * params_.skin * params_.skin, fx_.data(), fz_.data(), torque_.data(),
+                inv_inertia_.data(), x_ref_.data(), z_ref_.data(), vx_.data(), vz_.data(),
+                omega_.data(), x_.data(), z_.data(), angle_.data());
   container_z_ = container_z;
   container_vz_ = container_vz;
   ++step_;
-  if (NeedsRebuild()) RebuildNeighbors();
-  ComputeForces(/*advance_springs=*/true);
-  for (int k = 0; k < n; ++k) {
-    vx[k] += half * fx[k] * kInvMass;
-    vz[k] += half * fz[k] * kInvMass;
-    omega[k] += half * torque[k] * inv_inertia[k];
+  if (moved) {
+    RebuildNeighbors();
+  } else if (std::abs(container_z_ - floor_ref_) > 0.5 * params_.skin) {
+    UpdateFloorCandidates();
   }
+  ComputeForces(/*advance_springs=*/true);
+  Kick(n, 0.5 * dt, fx_.data(), fz_.data(), torque_.data(), inv_inertia_.data(), vx_.data(),
+       vz_.data(), omega_.data());
 }
 
 void DemEngine::Run(int64_t n) {
   for (int64_t s = 0; s < n; ++s) Step(container_z_, 0.0);
 }
 
-bool DemEngine::NeedsRebuild() const {
-  const double limit2 = 0.25 * params_.skin * params_.skin;
+// Broad phase: sort and sweep in z within columns. The box is cut into
+// columns at least reach = 2 max_radius + skin wide (a pair lies in one
+// column or two neighbouring ones) and the disks are kept sorted by
+// (column, z) in sweep_order_: by an insertion sort between rebuilds, since
+// no disk moves more than skin / 2 between them, after a full sort on the
+// first. Nothing costs in proportion to the empty height of an expanded bed
+// (MODELS.md), nor to the width times the disks.
+void DemEngine::SortForSweep(double reach) {
   const int n = size();
+  const double* x = x_.data();
+  const double* z = z_.data();
+  const int columns = std::max(1, static_cast<int>(width_ / (reach * (1.0 + 1e-6))));
+  const double per_width = columns / width_;
   for (int k = 0; k < n; ++k) {
-    const double dx = x_[k] - x_ref_[k], dz = z_[k] - z_ref_[k];
-    if (dx * dx + dz * dz > limit2) return true;
+    column_[k] = std::clamp(static_cast<int32_t>(x[k] * per_width), 0, columns - 1);
   }
-  return false;
+  const int32_t* column = column_.data();
+  const auto before = [column, z](int32_t a, int32_t b) {
+    return column[a] < column[b] ||
+           (column[a] == column[b] && (z[a] < z[b] || (z[a] == z[b] && a < b)));
+  };
+  int32_t* order = sweep_order_.data();
+  if (!sweep_order_sorted_) {
+    std::sort(order, order + n, before);
+    sweep_order_sorted_ = true;
+  } else {
+    for (int a = 1; a < n; ++a) {
+      const int32_t k = order[a];
+      int b = a;
+      for (; b > 0 && before(k, order[b - 1]); --b) order[b] = order[b - 1];
+      order[b] = k;
+    }
+  }
+  column_begin_.assign(columns + 1, 0);
+  for (int k = 0; k < n; ++k) ++column_begin_[column[k] + 1];
+  for (int c = 0; c < columns; ++c) column_begin_[c + 1] += column_begin_[c];
 }
 
 // Lists every pair i < j closer than r_i + r_j + skin, sorted by (i, j), and
 // carries the springs of the old list over by a merge of the two sorted
 // lists. No contact is lost: a touching pair is closer than the cutoff.
+//
+// Each disk is tested against those above it in its column and those at
+// most reach above or below it in the next column (a window that only moves
+// up as the disk does), while the height gap is below reach: a pair with a
+// larger gap fails the distance test too. The pairs found then go into
+// (i, j) order: a counting sort on i, then an insertion sort of each disk's
+// few j.
 void DemEngine::RebuildNeighbors() {
   const int n = size();
-  if (!cells_) {
-    Container c;
-    c.dim = 2;
-    c.width = width_;
-    c.boundary = Boundary::kSoftWalls;
-    cells_.emplace(c, 2.0 * max_radius_ + params_.skin);
+  const double skin = params_.skin, reach = 2.0 * max_radius_ + skin;
+  SortForSweep(reach);
+  const double *x = x_.data(), *z = z_.data(), *radius = radius_.data();
+  const int32_t* order = sweep_order_.data();
+  const int columns = static_cast<int>(column_begin_.size()) - 1;
+  found_.clear();
+  pair_end_.assign(n, 0);
+  const auto test = [&](int32_t ka, int32_t kb) {
+    const int32_t i = std::min(ka, kb), j = std::max(ka, kb);
+    const double dx = x[j] - x[i], dz = z[j] - z[i], cut = radius[i] + radius[j] + skin;
+    if (dx * dx + dz * dz < cut * cut) {
+      found_.push_back({i, j});
+      ++pair_end_[i];
+    }
+  };
+  for (int c = 0; c < columns; ++c) {
+    const int begin = column_begin_[c], end = column_begin_[c + 1];
+    const int next_end = c + 1 < columns ? column_begin_[c + 2] : end;
+    int window = end;  // first disk of column c + 1 not below the current disk's reach
+    for (int a = begin; a < end; ++a) {
+      const int32_t ka = order[a];
+      const double za = z[ka];
+      for (int b = a + 1; b < end && z[order[b]] - za < reach; ++b) test(ka, order[b]);
+      while (window < next_end && za - z[order[window]] >= reach) ++window;
+      for (int b = window; b < next_end && z[order[b]] - za < reach; ++b) test(ka, order[b]);
+    }
   }
-  for (int k = 0; k < n; ++k) cell_pos_[k] = Vec3(x_[k], 0.0, z_[k]);
-  cells_->Rebuild(cell_pos_);
-  scratch_pairs_.clear();
-  const double skin = params_.skin;
+  for (int i = 1; i < n; ++i) pair_end_[i] += pair_end_[i - 1];
+  scratch_pairs_.resize(found_.size());
+  // Filled from the back of each disk's range, leaving pair_end_[i] at its start.
+  for (const auto& [i, j] : found_) scratch_pairs_[--pair_end_[i]] = Pair{i, j, -1, 0.0};
   for (int i = 0; i < n; ++i) {
-    const size_t begin = scratch_pairs_.size();
-    const double xi = x_[i], zi = z_[i], ri = radius_[i];
-    cells_->ForEachNeighborOf(i, [&](int j, double xj, double, double zj) {
-      if (j <= i) return true;
-      const double dx = xj - xi, dz = zj - zi, cut = ri + radius_[j] + skin;
-      if (dx * dx + dz * dz < cut * cut) scratch_pairs_.push_back(Pair{i, j, -1, 0.0});
-      return true;
-    });
-    std::sort(scratch_pairs_.begin() + begin, scratch_pairs_.end(),
-              [](const Pair& a, const Pair& b) { return a.j < b.j; });
+    const int32_t begin = pair_end_[i],
+                  end = i + 1 < n ? pair_end_[i + 1] : static_cast<int32_t>(found_.size());
+    for (int32_t a = begin + 1; a < end; ++a) {
+      const Pair p = scratch_pairs_[a];
+      int32_t b = a;
+      for (; b > begin && scratch_pairs_[b - 1].j > p.j; --b)
+        scratch_pairs_[b] = scratch_pairs_[b - 1];
+      scratch_pairs_[b] = p;
+    }
   }
   auto old = pairs_.begin();
   for (Pair& p : scratch_pairs_) {
@@ -201,6 +290,51 @@ void DemEngine::RebuildNeighbors() {
   x_ref_ = x_;
   z_ref_ = z_;
   ++rebuilds_;
+  UpdateWallCandidates();
+}
+
+// A disk touches a wall only while its overlap there is > 0. Since the last
+// rebuild it has moved at most skin / 2 (the rebuild rule), and the floor
+// at most skin / 2 since floor_ref_ (Step's rule), so a disk farther than
+// skin / 2 (side walls) or skin (floor) from a wall at its reference
+// position cannot touch it; the candidates keep twice that margin against
+// roundoff. A disk that is no candidate is apart from that wall now, so
+// resetting its spring is what WallForces would do this step.
+void DemEngine::UpdateWallCandidates() {
+  const int n = size();
+  const double margin = params_.skin;
+  for (int w = 0; w < 2; ++w) {
+    std::vector<int32_t>& candidates = wall_candidates_[w];
+    candidates.clear();
+    for (int k = 0; k < n; ++k) {
+      const double gap = (w == 0 ? x_ref_[k] : width_ - x_ref_[k]) - radius_[k];
+      const size_t slot = static_cast<size_t>(w) * n + k;
+      if (gap < margin) {
+        candidates.push_back(k);
+      } else {
+        wall_formed_[slot] = -1;
+        wall_zeta_[slot] = 0.0;
+      }
+    }
+  }
+  UpdateFloorCandidates();
+}
+
+void DemEngine::UpdateFloorCandidates() {
+  const int n = size();
+  const double margin = 2.0 * params_.skin;
+  floor_ref_ = container_z_;
+  std::vector<int32_t>& candidates = wall_candidates_[2];
+  candidates.clear();
+  for (int k = 0; k < n; ++k) {
+    const size_t slot = static_cast<size_t>(2) * n + k;
+    if (z_ref_[k] - floor_ref_ - radius_[k] < margin) {
+      candidates.push_back(k);
+    } else {
+      wall_formed_[slot] = -1;
+      wall_zeta_[slot] = 0.0;
+    }
+  }
 }
 
 void DemEngine::ComputeForces(bool advance_springs) {
@@ -258,6 +392,8 @@ void DemEngine::PairForces(bool advance_springs) {
 
 // A wall is the partner "i" of infinite radius and mass and no spin, moving
 // with velocity (0, container_vz); the disk is "j"; n points into the disk.
+// Only candidates can touch (UpdateWallCandidates). Wall by wall, so each
+// disk still adds its wall forces in the order left, right, floor.
 void DemEngine::WallForces(bool advance_springs) {
   const DemParams p = params_;
   const int64_t step = step_;
@@ -269,22 +405,23 @@ void DemEngine::WallForces(bool advance_springs) {
   int64_t* formed = wall_formed_.data();
   double* zeta = wall_zeta_.data();
   static constexpr double kNx[kWalls] = {1.0, -1.0, 0.0}, kNz[kWalls] = {0.0, 0.0, 1.0};
-  for (int k = 0; k < n; ++k) {
-    const double r = radius[k];
-    const double dvx = vx[k], dvz = vz[k] - wall_vz;
-    // Left wall n = (1, 0), right wall (-1, 0), floor (0, 1).
-    const double overlap[kWalls] = {r - x[k], r - (width - x[k]), r - (z[k] - floor_z)};
-    for (int w = 0; w < kWalls; ++w) {
+  for (int w = 0; w < kWalls; ++w) {
+    const double nx = kNx[w], nz = kNz[w];
+    for (const int32_t k : wall_candidates_[w]) {
+      const double r = radius[k];
+      // Left wall n = (1, 0), right wall (-1, 0), floor (0, 1).
+      const double overlap =
+          w == 0 ? r - x[k] : (w == 1 ? r - (width - x[k]) : r - (z[k] - floor_z));
       const size_t slot = static_cast<size_t>(w) * n + k;
-      if (overlap[w] <= 0) {
+      if (overlap <= 0) {
         formed[slot] = -1;
         zeta[slot] = 0.0;
         continue;
       }
-      const double nx = kNx[w], nz = kNz[w];
+      const double dvx = vx[k], dvz = vz[k] - wall_vz;
       const double v_n = dvx * nx + dvz * nz;
       const double v_t = -dvx * nz + dvz * nx - r * omega[k];
-      const double f_n = p.k_n * overlap[w] - p.gamma_n * v_n;
+      const double f_n = p.k_n * overlap - p.gamma_n * v_n;
       if (formed[slot] < 0) {
         formed[slot] = step;
         zeta[slot] = 0.0;
@@ -405,6 +542,7 @@ absl::StatusOr<DemEngine> DemEngine::Load(ByteReader& r) {
       return absl::DataLossError("DEM checkpoint: pairs out of order");
   }
   e.Init();
+  e.UpdateWallCandidates();
   return e;
 }
 

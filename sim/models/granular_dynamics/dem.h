@@ -38,13 +38,12 @@
 #define TAPSIM_SIM_MODELS_GRANULAR_DYNAMICS_DEM_H_
 
 #include <cstdint>
-#include <optional>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "sim/bed.h"
 #include "sim/checkpoint.h"
-#include "sim/spatial/cell_list.h"
 
 namespace tapsim::sim::granular_dynamics {
 
@@ -130,8 +129,14 @@ class DemEngine {
 
   DemEngine() = default;
   void Init();
-  bool NeedsRebuild() const;
   void RebuildNeighbors();
+  // Brings sweep_order_ and column_begin_ up to date (RebuildNeighbors).
+  void SortForSweep(double reach);
+  // The disks that may touch each wall before the next rebuild (or, for the
+  // floor, before the container moves skin / 2 from floor_ref_); every other
+  // disk's wall springs are reset, as WallForces would do for a disk apart.
+  void UpdateWallCandidates();
+  void UpdateFloorCandidates();
   // Forces at the current positions; advance_springs: integrate each
   // spring's zeta over the step just taken (false at creation).
   void ComputeForces(bool advance_springs);
@@ -151,12 +156,21 @@ class DemEngine {
   // Neighbour list, sorted by (i, j), and the positions it was built at.
   std::vector<Pair> pairs_, scratch_pairs_;
   std::vector<double> x_ref_, z_ref_;
-  // Rebuild scratch (not state: a checkpoint does not store it).
-  std::optional<CellList> cells_;
-  std::vector<Vec3> cell_pos_;
+  // Rebuild scratch (not state: a checkpoint does not store it): the disks
+  // by (column, z) as of the last rebuild and their columns, where each
+  // column starts in that order, the pairs found, and per disk i the start
+  // of its pairs in scratch_pairs_.
+  std::vector<int32_t> sweep_order_, column_, column_begin_;
+  bool sweep_order_sorted_ = false;
+  std::vector<std::pair<int32_t, int32_t>> found_;
+  std::vector<int32_t> pair_end_;
   // Wall springs: index wall * size() + disk, wall = -1 - DemWall.
   std::vector<int64_t> wall_formed_;
   std::vector<double> wall_zeta_;
+  // Wall candidates (derived from x_ref_, z_ref_ and floor_ref_, not state:
+  // recomputed on Load), in increasing disk order; capacity size().
+  std::vector<int32_t> wall_candidates_[kWalls];
+  double floor_ref_ = 0.0;
 };
 
 }  // namespace tapsim::sim::granular_dynamics
