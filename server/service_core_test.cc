@@ -83,7 +83,7 @@ TEST_F(ServiceCoreTest, SubmitStoresTheSpecAsSubmitted) {
 
 TEST_F(ServiceCoreTest, UnavailableModelIsRefusedAndNothingStored) {
   SubmittedSpec s = SmallSpec();
-  s.spec.model = sim::ModelKind::kA;
+  s.spec.model = static_cast<sim::ModelKind>(7);  // no model of this build (A-D all are)
   auto r = core_->Submit({s, "alice", "", false});
   ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(r.status().message()), HasSubstr("spec.model"));

@@ -21,6 +21,11 @@ tapsim_cc_library(NAME tapsim_sim
     models/granular_dynamics/dem.cc
     models/granular_dynamics/history_supports.cc
     models/granular_dynamics/granular_dynamics_model.cc
+    models/drop_and_roll/sphere_geometry.cc
+    models/drop_and_roll/dr_deposition.cc
+    models/drop_and_roll/mc_compaction.cc
+    models/drop_and_roll/deposit_check_3d.cc
+    models/drop_and_roll/hybrid_model.cc
     sweep/presets.cc
     sweep/statistics.cc
     sweep/sweep_spec.cc
@@ -43,6 +48,8 @@ if(TAPSIM_BUILD_TESTS)
       models/pseudodynamics/pd_deposition_test.cc
       models/granular_dynamics/dem_test.cc
       models/granular_dynamics/granular_dynamics_model_test.cc
+      models/drop_and_roll/sphere_geometry_test.cc
+      models/drop_and_roll/dr_deposition_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc

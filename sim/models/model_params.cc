@@ -1,5 +1,6 @@
 #include "sim/models/model_params.h"
 
+#include "sim/models/drop_and_roll/hybrid_model.h"
 #include "sim/models/granular_dynamics/granular_dynamics_model.h"
 
 namespace tapsim::sim {
@@ -41,6 +42,8 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
        "packing fraction of the dilute random column the first deposit starts from"},
   };
   switch (model) {
+    case ModelKind::kA:  // MODELS.md, "Model A"
+      return HybridParamDefs();
     case ModelKind::kB:
       return *kModelB;
     case ModelKind::kC:
@@ -52,10 +55,20 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
   }
 }
 
-bool ModelAvailable(ModelKind model) { return model != ModelKind::kA; }
+bool ModelAvailable(ModelKind model) {
+  switch (model) {
+    case ModelKind::kA:
+    case ModelKind::kB:
+    case ModelKind::kC:
+    case ModelKind::kD:
+      return true;
+  }
+  return false;  // a value outside the enum (a corrupt or future spec)
+}
 
 int ModelVersion(ModelKind model) {
   switch (model) {
+    case ModelKind::kA:
     case ModelKind::kB:
     case ModelKind::kC:
     case ModelKind::kD:

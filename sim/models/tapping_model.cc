@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "sim/analysis/arches.h"
+#include "sim/models/drop_and_roll/hybrid_model.h"
 #include "sim/models/granular_dynamics/granular_dynamics_model.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
@@ -30,6 +31,8 @@ void AddArches(const Supports& supports, Observation& o) {
 
 absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, int task) {
   switch (spec.model) {
+    case ModelKind::kA:
+      return std::unique_ptr<TappingModel>(new HybridModel(spec, task));
     case ModelKind::kB:
       return std::unique_ptr<TappingModel>(new PseudodynamicsModel(spec, task));
     case ModelKind::kC:
@@ -38,7 +41,7 @@ absl::StatusOr<std::unique_ptr<TappingModel>> MakeModel(const SweepSpec& spec, i
       return std::unique_ptr<TappingModel>(new GranularDynamicsModel(spec, task));
     default:
       return absl::UnimplementedError(absl::StrCat(
-          "model ", ModelName(spec.model), " is not available in this build yet; models B, C and D are"));
+          "model ", ModelName(spec.model), " is not available in this build"));
   }
 }
 

@@ -253,10 +253,12 @@ TEST(CliTest, RunKeepsItsRunsInTheDatabase) {
   EXPECT_EQ(memory.out, first.out);
 }
 
-TEST(CliTest, UnavailableModelFailsWithExitOne) {
-  const ProcessResult r = Tapsim({"run", "--preset", "paper-A", "-q"});
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.err, HasSubstr("model A is not available"));
+// Every model of the paper is available now, so the CLI can only name a
+// model that does not exist; it is refused as bad input before any run.
+TEST(CliTest, UnknownModelIsRefusedAsBadInput) {
+  const ProcessResult r = Tapsim({"run", "--model", "E", "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("'E' is not one of A, B, C, D"));
 }
 
 // The commands that talk to a server: their help, their bad input, and a

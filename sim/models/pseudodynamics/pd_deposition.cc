@@ -6,37 +6,11 @@
 #include <vector>
 
 #include "sim/models/pseudodynamics/contact_geometry.h"
+#include "sim/models/unstable_set.h"
 #include "sim/spatial/cell_list.h"
 
 namespace tapsim::sim::pseudodynamics {
 namespace {
-
-// The set of unstable disks, with O(1) insert, erase and uniform pick.
-class UnstableSet {
- public:
-  explicit UnstableSet(int n) : where_(n, -1) { items_.reserve(n); }
-  bool empty() const { return items_.empty(); }
-  int size() const { return static_cast<int>(items_.size()); }
-  int at(int k) const { return items_[k]; }
-  void Insert(int i) {
-    if (where_[i] >= 0) return;
-    where_[i] = static_cast<int>(items_.size());
-    items_.push_back(i);
-  }
-  void Erase(int i) {
-    const int k = where_[i];
-    if (k < 0) return;
-    const int last = items_.back();
-    items_[k] = last;
-    where_[last] = k;
-    items_.pop_back();
-    where_[i] = -1;
-  }
-
- private:
-  std::vector<int> items_;
-  std::vector<int> where_;
-};
 
 class Deposition {
  public:

@@ -1,0 +1,222 @@
+#include "sim/models/drop_and_roll/dr_deposition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "sim/models/drop_and_roll/sphere_geometry.h"
+#include "sim/models/unstable_set.h"
+#include "sim/spatial/cell_list.h"
+
+namespace tapsim::sim::drop_and_roll {
+namespace {
+
+class Deposition {
+ public:
+  Deposition(Bed& bed, Supports& sup, const DrParams& p)
+      : bed_(bed),
+        sup_(sup),
+        p_(p),
+        cells_(bed.container, CellSize(bed, p.delta)),
+        unstable_(bed.size()),
+        dependents_(bed.size()) {
+    cells_.Rebuild(bed_.pos);
+    for (auto& d : dependents_) d.reserve(4);
+    for (int i = 0; i < bed_.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        if (IsParticleId(sup_.of[i][k])) dependents_[sup_.of[i][k]].push_back(i);
+      }
+      if (!sup_.IsStable(i)) unstable_.Insert(i);
+    }
+    scratch_.reserve(64);
+  }
+
+  DrStats Run(RandomStream& rng, const DrMoveHook& hook) {
+    while (!unstable_.empty()) {
+      if (st_.moves >= p_.max_moves) {
+        st_.capped = true;
+        break;
+      }
+      const int i = unstable_.at(static_cast<int>(rng.Below(static_cast<uint32_t>(unstable_.size()))));
+      const Vec3 from = bed_.pos[i];
+      switch (Count(i)) {
+        case 0:
+          Fall(i);
+          break;
+        case 1:
+          RollOne(i, rng);
+          break;
+        default:
+          RollTwo(i, rng);
+          break;
+      }
+      ++st_.moves;
+      if (bed_.pos[i] == from) ++st_.zero_moves;
+      if (hook) hook(i, from, bed_.pos[i]);
+    }
+    return st_;
+  }
+
+ private:
+  static double CellSize(const Bed& bed, double delta) {
+    const double rmax = *std::max_element(bed.radius.begin(), bed.radius.end());
+    return 2 * rmax + delta;
+  }
+
+  int Count(int i) const {
+    int k = 0;
+    while (k < 3 && sup_.of[i][k] != kNone) ++k;
+    return k;
+  }
+  Ball BallOf(int j) const { return {bed_.pos[j], bed_.radius[j], j}; }
+
+  void GatherObstacles(int i) {
+    scratch_.clear();
+    cells_.ForEachNeighborOf(i, [&](int j, double x, double y, double z) {
+      if (j != i) scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
+      return true;
+    });
+  }
+  // What a fall can meet: spheres in the rows at and below i's cell whose
+  // centre is below i's and horizontally within contact distance.
+  void GatherFallObstacles(int i) {
+    scratch_.clear();
+    const Vec3& c = bed_.pos[i];
+    const double ri = bed_.radius[i];
+    // (x, y) is j's image nearest i's cell: within reach of i it is the
+    // minimum image (a period holds more than two reaches; a farther image
+    // fails the test either way), so no wrap is needed here.
+    cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double y, double z) {
+      if (z >= c.z() || j == i) return true;
+      const double reach = ri + bed_.radius[j];
+      const double dx = x - c.x(), dy = y - c.y();
+      if (dx * dx + dy * dy < reach * reach) scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
+      return true;
+    });
+  }
+
+  // Sphere i has moved: the spheres resting on it drop it and are unstable.
+  void Moved(int i, Vec3 to) {
+    to.x() = Container::WrapNear(to.x(), bed_.container.width);
+    to.y() = Container::WrapNear(to.y(), bed_.container.depth);
+    bed_.pos[i] = to;
+    cells_.Move(i, to);
+    for (int j : dependents_[i]) {
+      RemoveSlot(j, i);
+      unstable_.Insert(j);
+    }
+    dependents_[i].clear();
+  }
+  // Removes body b from i's slots, keeping the filled slots first.
+  void RemoveSlot(int i, int b) {
+    auto& s = sup_.of[i];
+    int k = 0;
+    for (int m = 0; m < 3; ++m) {
+      if (s[m] != b) s[k++] = s[m];
+    }
+    for (; k < 3; ++k) s[k] = kNone;
+  }
+  void AddSupport(int i, int body) {
+    sup_.of[i][Count(i)] = body;
+    dependents_[body].push_back(i);
+  }
+  void DropSupport(int i, int slot) {
+    const int body = sup_.of[i][slot];
+    RemoveSlot(i, body);
+    auto& d = dependents_[body];
+    auto it = std::find(d.begin(), d.end(), i);
+    if (it != d.end()) {
+      *it = d.back();
+      d.pop_back();
+    }
+  }
+  void OnFloor(int i) {
+    while (Count(i) > 0) DropSupport(i, 0);
+    sup_.SetFloor(i);
+    unstable_.Erase(i);
+  }
+
+  void Fall(int i) {
+    ++st_.falls;
+    GatherFallObstacles(i);
+    const MoveResult f = drop_and_roll::Fall(BallOf(i), p_.delta, scratch_, bed_.container);
+    if (f.center != bed_.pos[i]) Moved(i, f.center);
+    if (f.hit.kind == HitKind::kFloor) {
+      OnFloor(i);
+    } else if (f.hit.kind == HitKind::kSphere) {
+      AddSupport(i, f.hit.id);
+    }
+  }
+
+  void RollOne(int i, RandomStream& rng) {
+    ++st_.rolls;
+    const Ball s = BallOf(sup_.of[i][0]);
+    const Vec3& c = bed_.pos[i];
+    const Vec3 u = c - NearestImage(s.c, c, bed_.container);
+    double azimuth = 0;
+    if (std::hypot(u.x(), u.y()) <= kTouchTolerance) {
+      azimuth = 2 * std::numbers::pi * rng.Uniform32();  // never a fixed side
+    }
+    GatherObstacles(i);
+    const MoveResult r = RollOnOne(BallOf(i), s, azimuth, p_.delta, scratch_, bed_.container);
+    if (r.center != c) Moved(i, r.center);
+    if (r.lost_support) {
+      DropSupport(i, 0);
+    } else if (r.hit.kind == HitKind::kFloor) {
+      OnFloor(i);
+    } else if (r.hit.kind == HitKind::kSphere) {
+      AddSupport(i, r.hit.id);
+    }
+  }
+
+  void RollTwo(int i, RandomStream& rng) {
+    const Ball me = BallOf(i), s1 = BallOf(sup_.of[i][0]), s2 = BallOf(sup_.of[i][1]);
+    const GrooveMotion how = ChooseGrooveMotion(me, s1, s2, bed_.container);
+    if (how != GrooveMotion::kGroove) {
+      DropSupport(i, how == GrooveMotion::kReleaseFirst ? 0 : 1);
+      RollOne(i, rng);
+      return;
+    }
+    ++st_.grooves;
+    const bool flip = rng.Below(2) == 1;
+    GatherObstacles(i);
+    const MoveResult r = RollInGroove(me, s1, s2, flip, p_.delta, scratch_, bed_.container);
+    if (r.center != me.c) Moved(i, r.center);
+    if (r.hit.kind == HitKind::kFloor) {
+      OnFloor(i);
+    } else if (r.hit.kind == HitKind::kSphere) {
+      const Vec3& c = bed_.pos[i];
+      const std::array<Ball, 3> three{s1, s2, BallOf(r.hit.id)};
+      if (IsStableOnThree(c, me.r, three, bed_.container)) {
+        AddSupport(i, r.hit.id);
+        unstable_.Erase(i);
+        return;
+      }
+      DropSupport(i, SupportToDrop(c, me.r, three, 2, bed_.container));
+      AddSupport(i, r.hit.id);
+    } else if (r.released >= 0) {
+      DropSupport(i, r.released);
+    }
+  }
+
+  Bed& bed_;
+  Supports& sup_;
+  const DrParams& p_;
+  CellList cells_;
+  UnstableSet unstable_;
+  std::vector<std::vector<int>> dependents_;  // dependents_[j]: spheres with j as a support
+  std::vector<Ball> scratch_;
+  DrStats st_;
+};
+
+}  // namespace
+
+DrStats DrDeposit(Bed& bed, Supports& supports, const DrParams& params, RandomStream& rng,
+                  const DrMoveHook& hook) {
+  if (bed.size() == 0) return {};
+  Deposition d(bed, supports, params);
+  return d.Run(rng, hook);
+}
+
+}  // namespace tapsim::sim::drop_and_roll

@@ -1,0 +1,72 @@
+// Model A's drop-and-roll (MODELS.md, "Model A", phase 2; paper section
+// II.A): hard spheres fall or roll by short steps, one at a time, in an order
+// drawn at random among the unstable ones, against the current (possibly
+// unstable) positions of the others, until every sphere rests on three
+// supports or on the floor.
+//
+// One move of an unstable sphere i, picked uniformly among the unstable:
+// - no support: it falls by up to delta (Fall). A sphere it stops on becomes
+//   its first support; the floor makes it stable.
+// - one support q: it rolls on q by an arc of up to delta in the vertical
+//   plane through both centres, downhill (RollOnOne; a random azimuth when q
+//   is exactly below). A sphere it meets becomes its second support; the
+//   floor makes it stable; level with q's centre it loses q and falls next.
+// - two supports: steepest descent with both contacts as one-sided
+//   constraints (ChooseGrooveMotion): if one of them would carry a negative
+//   load it is released and the sphere rolls on the other (as above, in the
+//   same move); otherwise it rolls in their groove (RollInGroove). A support
+//   whose load reaches zero on the way is released. A third sphere it meets
+//   is tested with the two (IsStableOnThree): stable, it becomes the third
+//   support; otherwise the support opposite the edge the sphere leans over
+//   is dropped (SupportToDrop) and the sphere keeps rolling on the other two.
+// - A sphere that moves takes itself away from the supports of the spheres
+//   resting on it: each drops it and becomes unstable again.
+//
+// The state is the bed and its Supports record (dim 3; the filled slots
+// first, in the order they were gained; the floor fills all three).
+//
+// Speed: a sparse cell list (cells 2 r_max + delta) gives each move's
+// obstacles; a reverse index (who rests on whom) makes the invalidation
+// O(dependents); a move allocates nothing.
+#ifndef TAPSIM_SIM_MODELS_DROP_AND_ROLL_DR_DEPOSITION_H_
+#define TAPSIM_SIM_MODELS_DROP_AND_ROLL_DR_DEPOSITION_H_
+
+#include <cstdint>
+#include <functional>
+
+#include "sim/analysis/supports.h"
+#include "sim/bed.h"
+#include "sim/rng/philox.h"
+
+namespace tapsim::sim::drop_and_roll {
+
+struct DrParams {
+  double delta = 0.01;  // step: fall length or roll arc length, in d
+  // Cap on moves per deposition; a capped deposition is reported, not hidden.
+  int64_t max_moves = 2'000'000'000;
+};
+
+struct DrStats {
+  int64_t moves = 0;  // picks of an unstable sphere
+  int64_t falls = 0;
+  int64_t rolls = 0;    // on one support
+  int64_t grooves = 0;  // in the groove of two
+  // Moves that did not change the sphere's position (it stopped on a contact
+  // it already touched, or only released a support).
+  int64_t zero_moves = 0;
+  bool capped = false;  // max_moves reached with spheres still unstable
+};
+
+// Called after every move with the sphere, its old and new centre. For
+// tests; leave empty in production.
+using DrMoveHook = std::function<void(int id, const Vec3& from, const Vec3& to)>;
+
+// Deposits the 3D `bed` in place, updating `supports` (dim 3).
+// REQUIRES: no overlap beyond kTouchTolerance; every recorded support
+// touches its sphere; filled slots come first.
+DrStats DrDeposit(Bed& bed, Supports& supports, const DrParams& params, RandomStream& rng,
+                  const DrMoveHook& hook = nullptr);
+
+}  // namespace tapsim::sim::drop_and_roll
+
+#endif  // TAPSIM_SIM_MODELS_DROP_AND_ROLL_DR_DEPOSITION_H_

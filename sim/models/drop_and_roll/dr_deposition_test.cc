@@ -1,0 +1,331 @@
+#include "sim/models/drop_and_roll/dr_deposition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "sim/analysis/arches.h"
+#include "sim/analysis/packing_xyz.h"
+#include "sim/models/drop_and_roll/deposit_check_3d.h"
+#include "sim/models/drop_and_roll/hybrid_model.h"
+#include "sim/models/drop_and_roll/mc_compaction.h"
+#include "sim/models/drop_and_roll/sphere_geometry.h"
+#include "sim/models/initial_column.h"
+#include "sim/models/model_params.h"
+#include "sim/rng/stream_ids.h"
+#include "sim/sweep/task_run.h"
+
+namespace tapsim::sim::drop_and_roll {
+namespace {
+
+constexpr double kBudget = 1e-9;  // MODELS.md: no overlap beyond 1e-9
+const Container kBox{3, 7, 7, Boundary::kPeriodic};
+const double kH = std::sqrt(3.0) / 2;  // height of the unit triangle
+
+Bed MakeBed(std::vector<Vec3> pos, Container box = kBox) {
+  Bed bed;
+  bed.container = box;
+  bed.pos = std::move(pos);
+  bed.radius.assign(bed.pos.size(), 0.5);
+  return bed;
+}
+
+// Spheres 0..n-2 rest on the floor; the last is dropped. Returns its supports.
+std::set<int> Drop(Bed& bed, DrStats* stats = nullptr, double delta = 0.01) {
+  Supports s = Supports::Unsupported(bed.size(), 3);
+  for (int i = 0; i + 1 < bed.size(); ++i) s.SetFloor(i);
+  RandomStream rng(1, StreamId::kBallistic, 0, 0);
+  const DrStats st = DrDeposit(bed, s, {delta, 1000000}, rng);
+  EXPECT_FALSE(st.capped);
+  if (stats) *stats = st;
+  const absl::Status valid = CheckDeposit3D(bed, s, kBudget);
+  EXPECT_TRUE(valid.ok()) << valid;
+  const auto& last = s.of[bed.size() - 1];
+  return {last[0], last[1], last[2]};
+}
+
+TEST(DrDepositionTest, ASphereDroppedOnATouchingTrioRestsAtTheTetrahedronApex) {
+  const Vec3 centroid(3.5, 3 + kH / 3, 0);
+  for (const Vec3& off : {Vec3(0, 0, 0), Vec3(0.04, 0.03, 0), Vec3(-0.05, 0.01, 0)}) {
+    Bed bed = MakeBed({Vec3(3, 3, 0.5), Vec3(4, 3, 0.5), Vec3(3.5, 3 + kH, 0.5),
+                       centroid + off + Vec3(0, 0, 5)});
+    EXPECT_EQ(Drop(bed), (std::set<int>{0, 1, 2}));
+    const Vec3 apex = centroid + Vec3(0, 0, 0.5 + std::sqrt(2.0 / 3.0));
+    EXPECT_NEAR((bed.pos[3] - apex).norm(), 0, 1e-9) << off.transpose();
+  }
+}
+
+TEST(DrDepositionTest, ASphereDroppedOnTwoRollsIntoTheirGrooveThenToAThird) {
+  // 0 and 1 touch; 2 touches neither, across the groove at 1.2 from its axis.
+  Bed bed = MakeBed({Vec3(3, 3, 0.5), Vec3(4, 3, 0.5), Vec3(3.5, 4.2, 0.5), Vec3(3.45, 3.2, 5)});
+  DrStats st;
+  EXPECT_EQ(Drop(bed, &st), (std::set<int>{0, 1, 2}));
+  EXPECT_GT(st.grooves, 0);
+  EXPECT_GT(st.rolls, 0);
+  // The groove circle (radius rho about the axis y = 3, z = 0.5) meets
+  // sphere 2 where rho^2 - 2.4 rho sin t + 1.44 = 1.
+  const double rho = std::sqrt(0.75), s = (rho * rho + 0.44) / (2.4 * rho);
+  EXPECT_NEAR(bed.pos[3].x(), 3.5, 1e-9);
+  EXPECT_NEAR(bed.pos[3].y(), 3 + rho * s, 1e-9);
+  EXPECT_NEAR(bed.pos[3].z(), 0.5 + rho * std::sqrt(1 - s * s), 1e-9);
+}
+
+TEST(DrDepositionTest, AGrooveRollOfTwoReachesTheFloor) {
+  Bed bed = MakeBed({Vec3(3, 3, 0.5), Vec3(4, 3, 0.5), Vec3(3.45, 3.2, 5)});
+  DrStats st;
+  EXPECT_EQ(Drop(bed, &st), (std::set<int>{kFloor}));
+  EXPECT_GT(st.grooves, 0);
+  EXPECT_NEAR(bed.pos[2].x(), 3.5, 1e-9);
+  EXPECT_NEAR(bed.pos[2].y(), 3 + kH, 1e-9);
+  EXPECT_EQ(bed.pos[2].z(), 0.5);
+}
+
+TEST(DrDepositionTest, ASphereDroppedOffCentreOnOneRollsOffIt) {
+  Bed bed = MakeBed({Vec3(3, 3, 0.5), Vec3(3.3, 3.1, 5)});
+  DrStats st;
+  EXPECT_EQ(Drop(bed, &st), (std::set<int>{kFloor}));
+  EXPECT_GT(st.rolls, 0);
+  const Vec3 d = bed.pos[1] - bed.pos[0];
+  EXPECT_EQ(bed.pos[1].z(), 0.5);
+  EXPECT_NEAR(std::hypot(d.x(), d.y()), 1, 1e-9);
+  EXPECT_NEAR(std::atan2(d.y(), d.x()), std::atan2(0.1, 0.3), 1e-9);  // the plane it fell in
+}
+
+TEST(DrDepositionTest, ATrioAcrossThePeriodicCornerHoldsASphere) {
+  // The trio straddles x = 0 and y = 0; the dropped sphere sees it through
+  // its minimum images.
+  const Vec3 a(6.8, 6.9, 0.5);
+  auto wrap = [](Vec3 p) {
+    p.x() = Container::Wrap(p.x(), 7);
+    p.y() = Container::Wrap(p.y(), 7);
+    return p;
+  };
+  const Vec3 centroid = a + Vec3(0.5, kH / 3, 0);
+  Bed bed = MakeBed({a, wrap(a + Vec3(1, 0, 0)), wrap(a + Vec3(0.5, kH, 0)),
+                     wrap(centroid + Vec3(0.03, -0.02, 5))});
+  EXPECT_EQ(Drop(bed), (std::set<int>{0, 1, 2}));
+  const Vec3 apex = wrap(centroid + Vec3(0, 0, std::sqrt(2.0 / 3.0)));
+  EXPECT_NEAR((bed.pos[3] - apex).norm(), 0, 1e-9);
+}
+
+TEST(DrDepositionTest, EveryDepositOfARandomColumnIsValid) {
+  for (uint64_t seed : {1, 2, 3}) {
+    const Container box{3, 4, 4, Boundary::kPeriodic};
+    RandomStream place(seed, StreamId::kInitialPlacement, 0, 0);
+    auto bed = PlaceDiluteColumn(box, 150, 0.5, 0.2, place);
+    ASSERT_TRUE(bed.ok());
+    RandomStream mc(seed, StreamId::kHybridMonteCarlo, 0, 0);
+    const CompactionStats cs = McCompact(*bed, {}, mc);
+    EXPECT_EQ(cs.trials, 150 * 200);
+    EXPECT_GT(cs.accepted, 0);
+    Supports s = Supports::Unsupported(150, 3);
+    RandomStream rng(seed, StreamId::kBallistic, 0, 0);
+    const DrStats st = DrDeposit(*bed, s, {}, rng);
+    EXPECT_FALSE(st.capped);
+    const absl::Status valid = CheckDeposit3D(*bed, s, kBudget);
+    ASSERT_TRUE(valid.ok()) << "seed " << seed << ": " << valid;
+    // The recorded supports give arches the analysis can read.
+    EXPECT_TRUE(ValidateSupports(s).ok());
+  }
+}
+
+TEST(DrDepositionTest, TheCheckRefusesBadDeposits) {
+  Bed bed = MakeBed({Vec3(3, 3, 0.5), Vec3(3.5, 3, 0.5)});
+  Supports s = Supports::Unsupported(2, 3);
+  s.SetFloor(0);
+  s.SetFloor(1);
+  EXPECT_FALSE(CheckDeposit3D(bed, s).ok());  // they overlap
+  bed.pos[1] = Vec3(4.5, 3, 0.6);
+  EXPECT_FALSE(CheckDeposit3D(bed, s).ok());  // not touching the floor
+  bed.pos[1] = Vec3(4.5, 3, 0.5);
+  EXPECT_TRUE(CheckDeposit3D(bed, s).ok());
+  s.Clear(1);
+  EXPECT_FALSE(CheckDeposit3D(bed, s).ok());  // unstable
+}
+
+// Two spheres leaning on each other, each also resting on two floor
+// spheres of its own: mutually stable, one arch of size 2.
+TEST(DrDepositionTest, AHandBuilt3DArchOfTwo) {
+  const double u = 0.3, v = 0.55, h = 0.5 + std::sqrt(1 - u * u - v * v);
+  Bed bed = MakeBed({Vec3(2.5, 3, h), Vec3(3.5, 3, h),                  // 0, 1: the arch
+                     Vec3(2.5 - u, 3 - v, 0.5), Vec3(2.5 - u, 3 + v, 0.5),  // under 0
+                     Vec3(3.5 + u, 3 - v, 0.5), Vec3(3.5 + u, 3 + v, 0.5)});
+  Supports s = Supports::Unsupported(6, 3);
+  s.of[0] = {1, 2, 3};
+  s.of[1] = {0, 4, 5};
+  for (int i = 2; i < 6; ++i) s.SetFloor(i);
+  const absl::Status valid = CheckDeposit3D(bed, s, kBudget);
+  ASSERT_TRUE(valid.ok()) << valid;
+  const ArchStats a = FindArches(s);
+  EXPECT_EQ(a.arches, 1);
+  EXPECT_EQ(a.size_counts, (std::map<int, int64_t>{{2, 1}}));
+  EXPECT_EQ(a.mean_arch_size, 2);
+  // Neither could stand alone: without the other, its two floor spheres
+  // leave the vertical outside.
+  const std::array<Ball, 3> without{Ball{bed.pos[2], 0.5, 2}, Ball{bed.pos[3], 0.5, 3},
+                                    Ball{Vec3(2.5 - u, 3, -5), 0.5, 9}};
+  EXPECT_FALSE(IsStableOnThree(bed.pos[0], 0.5, without, kBox));
+  // A deposition handed this record has nothing to do.
+  RandomStream rng(1, StreamId::kBallistic, 0, 0);
+  const Bed before = bed;
+  EXPECT_EQ(DrDeposit(bed, s, {}, rng).moves, 0);
+  EXPECT_EQ(bed.pos, before.pos);
+}
+
+TEST(DrDepositionTest, AMovingSphereTakesTheSupportFromThoseOnIt) {
+  // Sphere 1 rests on 0 mid-air (0 unsupported): 0 falls, 1 must follow.
+  Bed bed = MakeBed({Vec3(3, 3, 3), Vec3(3, 3, 4), Vec3(5, 5, 0.5)});
+  Supports s = Supports::Unsupported(3, 3);
+  s.of[1] = {0, kNone, kNone};
+  s.SetFloor(2);
+  RandomStream rng(4, StreamId::kBallistic, 0, 0);
+  const DrStats st = DrDeposit(bed, s, {}, rng);
+  EXPECT_FALSE(st.capped);
+  ASSERT_TRUE(CheckDeposit3D(bed, s, kBudget).ok()) << CheckDeposit3D(bed, s, kBudget);
+  EXPECT_TRUE(s.OnFloor(0));
+}
+
+// ---- The TappingModel ----
+
+SweepSpec SmallA() {
+  SweepSpec s;
+  s.model = ModelKind::kA;
+  s.container = {3, 4, 4, Boundary::kPeriodic};
+  s.particles = 80;
+  s.intensities = {1, 2};
+  s.equilibrate = 1;
+  s.average = 2;
+  s.every = 1;
+  s.seed = 11;
+  return s;
+}
+
+TEST(HybridModelTest, EveryTapGivesAValidDepositWithArches) {
+  HybridModel m(SmallA(), 0);
+  ASSERT_TRUE(m.Prepare().ok());
+  ASSERT_TRUE(CheckDeposit3D(m.bed(), *m.supports(), kBudget).ok());
+  for (uint32_t tap = 1; tap <= 3; ++tap) {
+    ASSERT_TRUE(m.Tap(1 + 2 * 2, tap).ok());
+    const absl::Status valid = CheckDeposit3D(m.bed(), *m.supports(), kBudget);
+    ASSERT_TRUE(valid.ok()) << "tap " << tap << ": " << valid;
+    EXPECT_FALSE(m.last_stats().capped);
+    EXPECT_EQ(m.last_compaction().trials, 80 * 200);
+  }
+  const Observation o = m.Observe();
+  EXPECT_TRUE(o.has_arches);
+  EXPECT_GT(o.phi, 0.45);
+  EXPECT_LT(o.phi, 0.7405);
+  EXPECT_DOUBLE_EQ(o.expansion, 5);
+}
+
+TEST(HybridModelTest, TheSameSeedGivesTheSameBedAndACheckpointContinuesBitIdentically) {
+  const SweepSpec spec = SmallA();
+  HybridModel a(spec, 0), b(spec, 0);
+  ASSERT_TRUE(a.Prepare().ok());
+  ASSERT_TRUE(b.Prepare().ok());
+  ASSERT_TRUE(a.Tap(2, 1).ok());
+  ASSERT_TRUE(b.Tap(2, 1).ok());
+  EXPECT_EQ(a.SaveState(), b.SaveState());
+  const std::string saved = a.SaveState();
+  ASSERT_TRUE(a.Tap(3, 2).ok());
+  HybridModel c(spec, 0);
+  ASSERT_TRUE(c.RestoreState(saved).ok());
+  EXPECT_EQ(c.SaveState(), saved);
+  ASSERT_TRUE(c.Tap(3, 2).ok());
+  EXPECT_EQ(a.bed().pos, c.bed().pos);
+  EXPECT_EQ(a.supports()->of, c.supports()->of);
+  EXPECT_EQ(a.SaveState(), c.SaveState());
+  EXPECT_EQ(a.Observe().phi, c.Observe().phi);
+  EXPECT_EQ(a.Observe().arch_sizes, c.Observe().arch_sizes);
+  SweepSpec other = spec;
+  other.seed = 12;
+  HybridModel d(other, 0);
+  ASSERT_TRUE(d.Prepare().ok());
+  EXPECT_NE(d.bed().pos, b.bed().pos);
+}
+
+TEST(HybridModelTest, ACorruptCheckpointIsRefused) {
+  HybridModel a(SmallA(), 0);
+  ASSERT_TRUE(a.Prepare().ok());
+  const std::string saved = a.SaveState();
+  HybridModel b(SmallA(), 0);
+  EXPECT_FALSE(b.RestoreState(saved.substr(0, saved.size() - 3)).ok());
+  EXPECT_FALSE(b.RestoreState(saved + "x").ok());
+  std::string bad_tag = saved;
+  bad_tag[0] ^= 0x5a;
+  EXPECT_FALSE(b.RestoreState(bad_tag).ok());
+  // A model of another size refuses it.
+  SweepSpec bigger = SmallA();
+  bigger.particles = 81;
+  HybridModel c(bigger, 0);
+  EXPECT_FALSE(c.RestoreState(saved).ok());
+}
+
+TEST(HybridModelTest, ATaskRunOfModelAReportsArchesAndResumesBitIdentically) {
+  const SweepSpec spec = SmallA();
+  ASSERT_TRUE(Validate(spec).ok()) << Validate(spec);
+  std::vector<Sample> full;
+  ASSERT_TRUE(RunTask(spec, 1, {[&](const Sample& s) { full.push_back(s); }, nullptr}).ok());
+  ASSERT_EQ(full.size(), 2u);
+  auto run = TaskRun::Start(spec, 1);
+  ASSERT_TRUE(run.ok());
+  std::vector<Sample> resumed;
+  const SweepSink sink{[&](const Sample& s) { resumed.push_back(s); }, nullptr};
+  ASSERT_TRUE(run->Step(sink).ok());
+  auto again = TaskRun::Resume(spec, 1, run->Checkpoint());
+  ASSERT_TRUE(again.ok()) << again.status();
+  while (!again->done()) ASSERT_TRUE(again->Step(sink).ok());
+  ASSERT_EQ(resumed.size(), full.size());
+  for (size_t i = 0; i < full.size(); ++i) {
+    EXPECT_EQ(resumed[i].phi, full[i].phi);
+    EXPECT_EQ(resumed[i].arches, full[i].arches);
+  }
+}
+
+// The final packing exports as model B's does: its recorded supports, three
+// columns per sphere, after the arch index.
+TEST(HybridModelTest, ThePackingExportsWithThreeSupportsPerSphere) {
+  HybridModel m(SmallA(), 0);
+  ASSERT_TRUE(m.Prepare().ok());
+  const std::string xyz = FormatExtendedXyz(m.bed(), m.supports(), "");
+  std::vector<std::string> lines;
+  for (size_t at = 0, end; at < xyz.size(); at = end + 1) {
+    end = xyz.find('\n', at);
+    if (end == std::string::npos) end = xyz.size();
+    lines.push_back(xyz.substr(at, end - at));
+  }
+  ASSERT_GE(lines.size(), 82u);
+  EXPECT_EQ(lines[0], "80");
+  EXPECT_NE(lines[1].find("pbc=\"T T F\""), std::string::npos) << lines[1];
+  for (int i = 0; i < 80; ++i) {
+    std::vector<std::string> f;
+    for (size_t at = 0, end; at < lines[i + 2].size(); at = end + 1) {
+      end = lines[i + 2].find(' ', at);
+      if (end == std::string::npos) end = lines[i + 2].size();
+      if (end > at) f.push_back(lines[i + 2].substr(at, end - at));
+    }
+    ASSERT_EQ(f.size(), 9u) << lines[i + 2];  // P x y z r arch s0 s1 s2
+    const auto& s = m.supports()->of[i];
+    EXPECT_EQ(f[6] + " " + f[7] + " " + f[8],
+              std::to_string(s[0]) + " " + std::to_string(s[1]) + " " + std::to_string(s[2]));
+  }
+}
+
+TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
+  EXPECT_TRUE(ModelAvailable(ModelKind::kA));
+  EXPECT_EQ(ModelVersion(ModelKind::kA), 1);
+  const SweepSpec spec = SmallA();
+  EXPECT_EQ(Param(spec, "mc_delta"), 0.1);
+  EXPECT_EQ(Param(spec, "mc_temperature"), 0.05);
+  EXPECT_EQ(Param(spec, "mc_sweeps"), 200);
+  EXPECT_EQ(Param(spec, "delta"), 0.01);
+  EXPECT_EQ(Param(spec, "column_phi"), 0.2);
+  EXPECT_GT(Param(spec, "max_moves_per_sphere"), 0);
+  auto model = MakeModel(spec, 0);
+  ASSERT_TRUE(model.ok()) << model.status();
+}
+
+}  // namespace
+}  // namespace tapsim::sim::drop_and_roll

@@ -1,0 +1,150 @@
+#include "sim/models/drop_and_roll/hybrid_model.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "sim/checkpoint.h"
+#include "sim/models/initial_column.h"
+#include "sim/rng/stream_ids.h"
+#include "util/status_macros.h"
+
+namespace tapsim::sim {
+namespace {
+constexpr uint32_t kStateTag = 0x41524453;  // "SDRA"
+constexpr uint32_t kStateVersion = 1;
+constexpr double kRadius = 0.5;  // monodisperse, d = 1
+}  // namespace
+
+const std::vector<ParamDef>& HybridParamDefs() {
+  // MODELS.md, "Model A": the Metropolis defaults are Barker and Mehta's
+  // (Delta = 0.1 d, T = 0.05 m g d, 200 sweeps). The drop-and-roll step is
+  // not in the paper; 0.01 d is model B's (the same "short steps" dynamics).
+  static const auto* const kDefs = new std::vector<ParamDef>{
+      {"delta", 0.01, 1e-4, 0.5, false, "d",
+       "drop-and-roll step: a sphere with no support falls by delta, one with one or two "
+       "supports rolls by an arc length delta"},
+      {"mc_delta", 0.1, 0, 1, false, "d",
+       "half-side of the cube of Metropolis trial displacements after each expansion"},
+      {"mc_temperature", 0.05, 1e-6, 100, false, "mgd",
+       "temperature of the Metropolis compaction in the field U = sum m g z"},
+      {"mc_sweeps", 200, 0, 1e6, true, "sweeps",
+       "Metropolis sweeps after each expansion (every sphere once per sweep)"},
+      {"max_moves_per_sphere", 1e6, 1, 1e12, false, "moves",
+       "cap on drop-and-roll moves per deposition, per sphere; a capped deposition is "
+       "reported (capped column)"},
+      {"column_phi", 0.2, 0.01, 0.5, false, "",
+       "packing fraction of the dilute random column the first deposit starts from"},
+  };
+  return *kDefs;
+}
+
+HybridModel::HybridModel(const SweepSpec& spec, int task)
+    : container_(spec.container),
+      particles_(spec.particles),
+      column_phi_(Param(spec, "column_phi")),
+      seed_(spec.seed),
+      task_(static_cast<uint32_t>(task)),
+      supports_(Supports::Unsupported(spec.particles, 3)) {
+  params_.delta = Param(spec, "delta");
+  params_.max_moves = static_cast<int64_t>(
+      std::min(9.0e18, Param(spec, "max_moves_per_sphere") * static_cast<double>(particles_)));
+  mc_.step = Param(spec, "mc_delta");
+  mc_.temperature = Param(spec, "mc_temperature");
+  mc_.sweeps = static_cast<int>(Param(spec, "mc_sweeps"));
+}
+
+void HybridModel::Settle(uint32_t tap_index) {
+  RandomStream mc(seed_, StreamId::kHybridMonteCarlo, task_, tap_index);
+  last_mc_ = drop_and_roll::McCompact(bed_, mc_, mc);
+  supports_ = Supports::Unsupported(particles_, 3);
+  RandomStream dr(seed_, StreamId::kBallistic, task_, tap_index);
+  last_ = drop_and_roll::DrDeposit(bed_, supports_, params_, dr);
+}
+
+absl::Status HybridModel::Prepare() {
+  if (container_.dim != 3) return absl::InvalidArgumentError("model A needs a 3D container");
+  // The contact geometry takes each neighbour at one image: the periods must
+  // exceed two contact distances with room to spare.
+  if (container_.width < 3 || container_.depth < 3) {
+    return absl::InvalidArgumentError("model A needs a box at least 3 d wide and deep");
+  }
+  RandomStream place(seed_, StreamId::kInitialPlacement, task_, 0);
+  TAPSIM_ASSIGN_OR_RETURN(bed_,
+                          PlaceDiluteColumn(container_, particles_, kRadius, column_phi_, place));
+  last_expansion_ = 1.0;
+  Settle(0);
+  return absl::OkStatus();
+}
+
+absl::Status HybridModel::Tap(double expansion, uint32_t tap_index) {
+  for (auto& p : bed_.pos) p.z() *= expansion;  // homogeneous: no gap shrinks
+  last_expansion_ = expansion;
+  Settle(tap_index);
+  return absl::OkStatus();
+}
+
+Observation HybridModel::Observe() const {
+  Observation o = MeasureBed(bed_, HeightRule::kHighestTop, last_expansion_);
+  AddArches(supports_, o);
+  o.capped = last_.capped;
+  return o;
+}
+
+std::string HybridModel::SaveState() const {
+  ByteWriter w;
+  w.Header(kStateTag, kStateVersion);
+  w.WriteBed(bed_);
+  for (const auto& s : supports_.of) {
+    for (int k = 0; k < 3; ++k) w.U32(static_cast<uint32_t>(s[k]));
+  }
+  w.F64(last_expansion_);
+  w.I64(last_.moves);
+  w.I64(last_.falls);
+  w.I64(last_.rolls);
+  w.I64(last_.grooves);
+  w.I64(last_.zero_moves);
+  w.U8(last_.capped);
+  w.I64(last_mc_.trials);
+  w.I64(last_mc_.accepted);
+  return w.Release();
+}
+
+absl::Status HybridModel::RestoreState(absl::string_view bytes) {
+  ByteReader r(bytes);
+  TAPSIM_RETURN_IF_ERROR(r.Header(kStateTag, kStateVersion).status());
+  TAPSIM_ASSIGN_OR_RETURN(Bed bed, r.ReadBed());
+  if (bed.size() != particles_ || bed.container.dim != 3) {
+    return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
+  }
+  Supports s = Supports::Unsupported(particles_, 3);
+  for (auto& slots : s.of) {
+    for (int k = 0; k < 3; ++k) {
+      TAPSIM_ASSIGN_OR_RETURN(uint32_t v, r.U32());
+      slots[k] = static_cast<int>(v);
+    }
+  }
+  if (absl::Status st = ValidateSupports(s); !st.ok()) {
+    return absl::DataLossError(absl::StrCat("checkpoint: bad supports: ", st.message()));
+  }
+  drop_and_roll::DrStats last;
+  drop_and_roll::CompactionStats mc;
+  TAPSIM_ASSIGN_OR_RETURN(const double expansion, r.F64());
+  TAPSIM_ASSIGN_OR_RETURN(last.moves, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(last.falls, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(last.rolls, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(last.grooves, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(last.zero_moves, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
+  TAPSIM_ASSIGN_OR_RETURN(mc.trials, r.I64());
+  TAPSIM_ASSIGN_OR_RETURN(mc.accepted, r.I64());
+  if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
+  last.capped = capped != 0;
+  bed_ = std::move(bed);
+  supports_ = std::move(s);
+  last_ = last;
+  last_mc_ = mc;
+  last_expansion_ = expansion;
+  return absl::OkStatus();
+}
+
+}  // namespace tapsim::sim
