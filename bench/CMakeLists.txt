@@ -7,9 +7,18 @@ add_executable(tapsim_bench_model_b model_b_bench.cc)
 target_link_libraries(tapsim_bench_model_b PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_model_b)
 
+add_executable(tapsim_bench_model_a model_a_bench.cc)
+target_link_libraries(tapsim_bench_model_a PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
+tapsim_apply_flags(tapsim_bench_model_a)
+
 add_executable(tapsim_bench_model_d model_d_bench.cc)
 target_link_libraries(tapsim_bench_model_d PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_model_d)
+
+# Issue 5: model D against LAMMPS (bench/compare-lammps runs it).
+add_executable(tapsim_compare_model_d compare_model_d.cc)
+target_link_libraries(tapsim_compare_model_d PRIVATE tapsim_sim)
+tapsim_apply_flags(tapsim_compare_model_d)
 
 add_executable(tapsim_bench_rng rng_bench.cc)
 target_link_libraries(tapsim_bench_rng PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
