@@ -22,6 +22,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+# Debian's cpp-httplib is a compiled library: its pkg-config target carries
+# the defines it was built with (TOOLCHAIN.md, pitfall 1).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # The service: protobuf + gRPC (FindProtobuf module: Debian ships no config) and SQLite.
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
@@ -37,11 +40,16 @@ if(TAPSIM_BUILD_BENCH)
 endif()
 
 # Dependencies only point down: client -> server/worker -> proto, sim -> util.
+# One exception: client/output (result formats and plots: tapsim_output,
+# which needs only sim and the proto conversions) also serves the server's
+# REST face.
 add_subdirectory(util)
 add_subdirectory(sim)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
   add_subdirectory(proto)
 endif()
+# tapsim_web_assets: the dashboard's files embedded (needs scripts/vendor-web).
+add_subdirectory(web)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()

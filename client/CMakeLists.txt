@@ -1,3 +1,14 @@
+# tapsim_output: result formats (CSV, JSON, tables) and pictures (plots,
+# packings), for the CLI and the server's REST face alike.
+tapsim_cc_library(NAME tapsim_output
+  SRCS
+    output/packing_picture.cc
+    output/cairo_file.cc
+    output/plot.cc
+    output/results_format.cc
+    output/text_file.cc
+  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format PkgConfig::CAIRO)
+
 tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
@@ -14,15 +25,10 @@ tapsim_cc_library(NAME tapsim_client
     commands/status.cc
     commands/submit.cc
     commands/watch.cc
-    output/packing_picture.cc
-    output/cairo_file.cc
-    output/plot.cc
     output/progress.cc
-    output/results_format.cc
     output/run_format.cc
-    output/text_file.cc
     output/watch_view.cc
-  DEPS tapsim_sim tapsim_server tapsim_host tapsim_util absl::strings absl::str_format absl::synchronization
+  DEPS tapsim_output tapsim_sim tapsim_server tapsim_host tapsim_util absl::strings absl::str_format absl::synchronization
        absl::time PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.

@@ -167,10 +167,14 @@ void AddStatus(CLI::App& app, StatusOptions& o) {
   CLI::App* cmd = app.add_subcommand(
       "status",
       "show one run: state, spec, label, owner, times, progress, error, and each task (points,\n"
-      "state, taps, rate, worker, heartbeat age)");
+      "state, attempt number, taps, rate, worker, heartbeat age, and its last error if an\n"
+      "attempt failed: a worker's error, or an expired lease)");
   Footer(*cmd, "Example: tapsim status 12\n         tapsim status runs/12 --format json");
   AddRunArgument(*cmd, o.run);
-  AddFormat(*cmd, o.format, "the Run; csv: its row as in tapsim list");
+  AddFormat(*cmd, o.format,
+            "the Run with a \"tasks\" array appended, each task's attempt and error among its "
+            "fields; csv: its row as in tapsim list, then the columns task_attempts (1;3;1) and "
+            "task_errors");
   AddServerOptions(*cmd, o.call);
 }
 

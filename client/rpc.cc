@@ -89,6 +89,13 @@ int ExitCode(const absl::Status& status) {
 std::string ErrorMessage(const absl::Status& status, const CallOptions& call) {
   switch (status.code()) {
     case absl::StatusCode::kUnavailable:
+      // The server answered: it is its database that cannot be written now
+      // (locked by another process); server/store/sqlite_db.cc names it first.
+      if (absl::StartsWith(status.message(), "database ")) {
+        return absl::StrCat("the server at ", call.server,
+                            " cannot write its database now, so nothing was changed: ",
+                            status.message());
+      }
       return absl::StrCat("the server at ", call.server, " is not reachable (", status.message(),
                           "). Start one with `tapsim-server --db FILE`, or point --server "
                           "(or $TAPSIM_SERVER) at a running one.");

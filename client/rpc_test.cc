@@ -49,6 +49,18 @@ TEST(ErrorMessageTest, UnavailableSaysHowToStartAServer) {
   EXPECT_EQ(ErrorMessage(absl::NotFoundError("no run runs/9"), call), "no run runs/9");
 }
 
+// UNAVAILABLE from a server that answered (its database is locked) is not
+// "start a server".
+TEST(ErrorMessageTest, UnavailableDatabaseSaysTheServerCannotWriteIt) {
+  CallOptions call;
+  call.server = "lab:7070";
+  const std::string msg = ErrorMessage(
+      absl::UnavailableError("database /srv/lab.db: exec: database is locked"), call);
+  EXPECT_EQ(msg,
+            "the server at lab:7070 cannot write its database now, so nothing was changed: "
+            "database /srv/lab.db: exec: database is locked");
+}
+
 TEST(CheckTest, FormatAndCallOptions) {
   EXPECT_TRUE(CheckFormat("csv").ok());
   EXPECT_THAT(std::string(CheckFormat("xml").message()), HasSubstr("--format"));

@@ -14,6 +14,8 @@ tapsim_cc_library(NAME tapsim_server
 # tapsim_service: the service core over the store and its gRPC face.
 tapsim_cc_library(NAME tapsim_service
   SRCS
+    api.cc
+    metrics.cc
     run_filter.cc
     service_core.cc
     run_watch.cc
@@ -21,6 +23,8 @@ tapsim_cc_library(NAME tapsim_service
     grpc/tapsim_service.cc
     grpc/worker_queue_service.cc
   HDRS
+    api.h
+    metrics.h
     run_filter.h
     service_core.h
     record_convert.h
@@ -29,16 +33,22 @@ tapsim_cc_library(NAME tapsim_service
   DEPS tapsim_server tapsim_store tapsim_util gRPC::grpc++ absl::synchronization
     absl::flat_hash_map absl::time)
 
+# tapsim_rest: the REST/JSON face (cpp-httplib) over the same API calls.
+tapsim_cc_library(NAME tapsim_rest
+  SRCS http/rest_server.cc
+  HDRS http/rest_server.h
+  DEPS tapsim_service tapsim_output PkgConfig::HTTPLIB)
+
 if(EXISTS ${CMAKE_SOURCE_DIR}/worker/CMakeLists.txt)
   # tapsim_host: a running server process (store, core, gRPC, health,
   # reflection, embedded workers): tapsim-server and `tapsim run` use it.
   tapsim_cc_library(NAME tapsim_host
     SRCS server.cc
     HDRS server.h
-    DEPS tapsim_service tapsim_worker gRPC::grpc++ gRPC::grpc++_reflection)
+    DEPS tapsim_service tapsim_rest tapsim_worker gRPC::grpc++ gRPC::grpc++_reflection)
 
   add_executable(tapsim-server server_main.cc)
-  target_link_libraries(tapsim-server PRIVATE tapsim_host CLI11::CLI11)
+  target_link_libraries(tapsim-server PRIVATE tapsim_host CLI11::CLI11 tapsim_web_assets)
   tapsim_apply_flags(tapsim-server)
 endif()
 

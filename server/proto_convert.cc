@@ -148,19 +148,23 @@ absl::Status ValidateTags(const PbSpec& proto) {
 // protobuf's parse errors, on one line and in our "field: problem" form:
 // "(particles): invalid value..." -> "particles: invalid value...", and a
 // syntax error's two lines of context -> "(near '...')".
-absl::Status JsonError(absl::string_view message) {
+absl::Status JsonError(absl::string_view message, absl::string_view what = "spec") {
   std::vector<absl::string_view> lines = absl::StrSplit(message, '\n');
   absl::string_view first = absl::StripAsciiWhitespace(lines[0]);
   absl::ConsumePrefix(&first, ": ");  // a message about the root has an empty path
   std::string text(first);
   const size_t close = text.find("): ");
+  const size_t nested = text.find(") ");
   if (absl::StartsWith(text, "(") && close != std::string::npos) {
     text = absl::StrCat(text.substr(1, close - 1), text.substr(close + 1));
+  } else if (absl::StartsWith(text, "(") && nested != std::string::npos) {
+    // "(spec) particlez: Cannot find field." names the field spec.particlez.
+    text = absl::StrCat(text.substr(1, nested - 1), ".", text.substr(nested + 2));
   }
   if (lines.size() > 1 && !absl::StripAsciiWhitespace(lines[1]).empty()) {
     absl::StrAppend(&text, " (near '", absl::StripAsciiWhitespace(lines[1]), "')");
   }
-  return absl::InvalidArgumentError(absl::StrCat("spec JSON: ", text));
+  return absl::InvalidArgumentError(absl::StrCat(what, " JSON: ", text));
 }
 
 // protobuf's parser takes a bare value for a repeated field as a list of one
@@ -360,9 +364,20 @@ absl::StatusOr<tapsim::v1::SweepSpec> SpecFromJson(absl::string_view json) {
   return proto;
 }
 
-std::string MessageToJson(const google::protobuf::Message& message) {
+absl::Status MessageFromJson(absl::string_view json, absl::string_view what,
+                             google::protobuf::Message* message) {
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  options.case_insensitive_enum_parsing = false;
+  const auto st = google::protobuf::util::JsonStringToMessage(
+      google::protobuf::StringPiece(json.data(), json.size()), message, options);
+  if (!st.ok()) return JsonError(st.message().as_string(), what);
+  return absl::OkStatus();
+}
+
+std::string MessageToJson(const google::protobuf::Message& message, bool indent) {
   google::protobuf::util::JsonPrintOptions options;
-  options.add_whitespace = true;
+  options.add_whitespace = indent;
   options.always_print_primitive_fields = true;
   std::string json;
   // Cannot fail for messages without Any fields (ours have none).

@@ -72,9 +72,13 @@ absl::Time FromProtoTime(const google::protobuf::Timestamp& t);
 google::protobuf::Duration ToProtoDuration(absl::Duration d);
 absl::Duration FromProtoDuration(const google::protobuf::Duration& d);
 
-// Any message in protobuf's JSON mapping: indented, every field present
-// (zeros too), lowerCamelCase names.
-std::string MessageToJson(const google::protobuf::Message& message);
+// Any message in protobuf's JSON mapping: indented (or on one line), every
+// field present (zeros too), lowerCamelCase names.
+std::string MessageToJson(const google::protobuf::Message& message, bool indent = true);
+// Parses `json` into `message`, strictly as SpecFromJson does; the error
+// reads "<what> JSON: <field path>: <the parser's reason>".
+absl::Status MessageFromJson(absl::string_view json, absl::string_view what,
+                             google::protobuf::Message* message);
 
 // Protobuf's JSON mapping of a spec. Parsing is strict: malformed JSON, an
 // unknown field or a value of the wrong type is INVALID_ARGUMENT, with the

@@ -8,6 +8,7 @@
 #include "gmock/gmock.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "gtest/gtest.h"
+#include "proto/tapsim/v1/tapsim.pb.h"
 #include "sim/sweep/presets.h"
 #include "sim/sweep/spec_hash.h"
 
@@ -283,6 +284,18 @@ TEST(ProtoConvertTest, JsonPrintsEveryFieldWithEnumNames) {
 TEST(ProtoConvertTest, JsonUnknownFieldIsRefusedByName) {
   EXPECT_EQ(JsonErrorOf(R"({"model": "C", "partcles": 30})"),
             "spec JSON: partcles: Cannot find field.");
+}
+
+TEST(ProtoConvertTest, MessageFromJsonNamesNestedFieldsByTheirPath) {
+  tapsim::v1::SubmitSweepRequest req;
+  EXPECT_EQ(MessageFromJson(R"({"spec": {"partcles": 30}})", "body", &req).message(),
+            "body JSON: spec.partcles: Cannot find field.");
+  EXPECT_THAT(std::string(MessageFromJson(R"({"spec": {"particles": "x"}})", "body", &req).message()),
+              HasSubstr("body JSON: spec.particles: invalid value"));
+  EXPECT_EQ(MessageFromJson(R"({"force": true, "requestId": "r1"})", "body", &req).code(),
+            absl::StatusCode::kOk);
+  EXPECT_TRUE(req.force());
+  EXPECT_EQ(req.request_id(), "r1");
 }
 
 TEST(ProtoConvertTest, JsonWrongTypeIsRefusedByName) {

@@ -38,6 +38,10 @@ pb::TaskProgress TaskProgressToProto(int64_t run_id, const TaskProgressInfo& inf
   if (info.task.last_heartbeat && info.task.state == store::TaskState::kLeased) {
     *out.mutable_last_heartbeat_time() = ToProtoTime(*info.task.last_heartbeat);
   }
+  out.set_attempt(info.task.attempt);
+  out.set_error(info.task.error);
+  out.set_failures(info.task.failures);
+  out.set_lease_losses(info.task.lease_losses);
   return out;
 }
 

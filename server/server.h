@@ -24,6 +24,8 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "grpcpp/grpcpp.h"
+#include "server/http/rest_server.h"
+#include "server/metrics.h"
 #include "server/service_core.h"
 #include "worker/worker.h"
 
@@ -33,7 +35,23 @@ struct ServerOptions {
   std::string db_path = "tapsim.db";
   // HOST:PORT to listen on (port 0: the OS picks); empty: in-process only.
   std::string listen = "127.0.0.1:7070";
+  // HOST:PORT of the REST/JSON face and the dashboard (port 0: the OS picks;
+  // an empty HOST is 127.0.0.1); empty: no HTTP.
+  std::string http_listen;
+  // The dashboard's files, served by the REST face at / and /static/.
+  std::vector<StaticFile> web_files;
   int embedded_workers = 0;  // worker slots run inside this process
+  // Limits of a task's failed attempts (store::SqliteStore::Options): failures
+  // its workers report, and leases lost in a row without progress.
+  int max_attempts = 3;
+  int max_lease_losses = 10;
+  // The database may grow to this many bytes (0: no limit but the disk's);
+  // past it, writes fail as on a full disk (RESOURCE_EXHAUSTED).
+  int64_t db_max_bytes = 0;
+  // How long Shutdown() waits for remote workers to checkpoint and give back
+  // the tasks they hold (each is asked at its next heartbeat) before it stops
+  // serving; tasks still leased then are requeued when their leases expire.
+  absl::Duration drain_timeout = absl::Seconds(30);
   ServiceOptions service;
   worker::WorkerOptions worker;  // for the embedded workers (slots ignored)
   // One line per event (start, health changes, shutdown); may be empty.
@@ -50,12 +68,16 @@ class TapsimServer {
 
   // The TCP port listened on (0 when in-process only).
   int port() const { return port_; }
+  // The REST face's port (0 without one).
+  int http_port() const { return rest_ ? rest_->port() : 0; }
   // A channel to this server that needs no network.
   std::shared_ptr<grpc::Channel> InProcessChannel();
   ServiceCore& core() { return *core_; }
+  Metrics& metrics() { return metrics_; }
 
-  // Graceful stop: health NOT_SERVING, no more leases, embedded workers
-  // checkpoint and release their tasks, then in-flight calls get `grace` to
+  // Graceful stop: health NOT_SERVING, no more leases, every worker (embedded
+  // or remote) is asked to checkpoint and release its tasks, and the server
+  // waits up to drain_timeout for them; then in-flight calls get `grace` to
   // finish. Idempotent.
   void Shutdown(absl::Duration grace = absl::Seconds(5));
 
@@ -71,6 +93,8 @@ class TapsimServer {
   std::unique_ptr<ServiceCore> core_;
   std::unique_ptr<grpc::Service> tapsim_service_, worker_service_;
   std::unique_ptr<grpc::Server> server_;
+  Metrics metrics_;
+  std::unique_ptr<RestServer> rest_;
   std::unique_ptr<worker::Worker> workers_;
   int port_ = 0;
   std::thread health_;

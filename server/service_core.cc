@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "server/run_filter.h"
 #include "sim/models/model_params.h"
@@ -76,18 +79,38 @@ void ServiceCore::SweepLoop() {
   }
 }
 
+absl::StatusOr<ServiceStats> ServiceCore::Stats() {
+  ServiceStats stats;
+  TAPSIM_ASSIGN_OR_RETURN(stats.queue, store_->GetQueueStats());
+  stats.samples_stored = samples_stored_.load();
+  stats.samples_duplicate = samples_duplicate_.load();
+  absl::MutexLock lock(&mu_);
+  for (const auto& key : stats.queue.leased) {
+    if (auto it = live_.find(key); it != live_.end()) stats.taps_per_second += it->second.taps_per_second;
+  }
+  return stats;
+}
+
 // --- Users -------------------------------------------------------------------
 
 absl::StatusOr<SubmitResult> ServiceCore::Submit(const SubmitRequest& request) {
   const sim::SweepSpec& spec = request.submitted.spec;
   if (!sim::ModelAvailable(spec.model)) {
+    std::vector<std::string> available;
+    for (sim::ModelKind m : {sim::ModelKind::kA, sim::ModelKind::kB, sim::ModelKind::kC,
+                             sim::ModelKind::kD}) {
+      if (sim::ModelAvailable(m)) available.emplace_back(sim::ModelName(m));
+    }
     return absl::InvalidArgumentError(absl::StrCat(
-        "spec.model: model ", sim::ModelName(spec.model),
-        " is not available in this build yet (available: C); nothing was stored"));
+        "spec.model: model ", sim::ModelName(spec.model), " is not available in this build yet "
+        "(available: ", absl::StrJoin(available, ", "), "); nothing was stored"));
   }
   if (request.request_id.size() > 128) {
     return absl::InvalidArgumentError("request_id: at most 128 characters");
   }
+  // A run accepted now could not run: refused with the database's error
+  // until the health check finds it writable again.
+  TAPSIM_RETURN_IF_ERROR(store_->WriteError());
   store::NewRun run;
   run.spec = SpecToJson(ToProto(request.submitted));
   run.spec_hash = sim::SpecHash(spec);
@@ -263,6 +286,12 @@ absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_vi
   int64_t seen = generation();
   while (true) {
     if (draining_) return absl::UnavailableError("the server is shutting down; lease elsewhere");
+    // A task leased now could store nothing (its attempt would only fail):
+    // workers wait until the database takes writes again.
+    if (absl::Status st = store_->WriteError(); !st.ok()) {
+      return absl::UnavailableError(
+          absl::StrCat(st.message(), "; no task is leased until it can be written again"));
+    }
     TAPSIM_ASSIGN_OR_RETURN(std::optional<store::Lease> lease,
                             store_->LeaseTask(worker, options_.lease_ttl, Now()));
     if (lease) {
@@ -333,6 +362,8 @@ absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
     }
   }
   TAPSIM_ASSIGN_OR_RETURN(store::AppendResult r, store_->AppendSamples(token, samples));
+  samples_stored_ += r.inserted;
+  samples_duplicate_ += r.duplicates;
   Notify();
   return r;
 }

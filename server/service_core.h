@@ -142,6 +142,14 @@ struct HeartbeatReply {
 
 enum class FailKind { kPermanent, kTransient, kReleased };
 
+// The service at a glance (the server's /metrics).
+struct ServiceStats {
+  store::QueueStats queue;
+  double taps_per_second = 0;   // summed over the leased tasks, as their workers report
+  int64_t samples_stored = 0;   // new samples stored since this core started
+  int64_t samples_duplicate = 0;  // retried samples acknowledged without storing
+};
+
 class ServiceCore {
  public:
   ServiceCore(std::unique_ptr<store::RunStore> store, ServiceOptions options);
@@ -152,15 +160,23 @@ class ServiceCore {
   // Starts the lease sweeper thread.
   void Start();
   // Stops leasing (LeaseTask: UNAVAILABLE "draining") but keeps taking the
-  // writes of running tasks, so workers can checkpoint and release.
+  // writes of running tasks, so workers can checkpoint and release; each
+  // running task's worker is asked to (TaskStream Release) at its next
+  // heartbeat.
   void Drain();
   // Drain(), wakes every waiter, stops the sweeper. Idempotent.
   void Shutdown();
   bool draining() const { return draining_.load(); }
   // OK when the database takes writes and the server is not draining.
   absl::Status CheckHealth();
+  // Tasks leased now, by any worker (a draining server waits for them).
+  absl::StatusOr<int> LeasedTasks() { return store_->CountLeased(); }
+  absl::StatusOr<ServiceStats> Stats();
 
   // --- Users -----------------------------------------------------------------
+  // Refused with the database's error (UNAVAILABLE locked, RESOURCE_EXHAUSTED
+  // full, ...) while its last write failed for a reason of the file, until
+  // the health check finds it writable again.
   absl::StatusOr<SubmitResult> Submit(const SubmitRequest& request);
   absl::StatusOr<store::RunRecord> GetRun(int64_t run_id);
   // `filter` in the language of run_filter.h.
@@ -188,6 +204,9 @@ class ServiceCore {
 
   // --- Workers ---------------------------------------------------------------
   // Waits up to `wait` (capped by max_lease_wait) for a queued task.
+  // UNAVAILABLE while draining, and while the last write failed for a reason
+  // of the database file (store::RunStore::WriteError) until the health check
+  // finds it writable again.
   absl::StatusOr<std::optional<LeaseGrant>> LeaseTask(absl::string_view worker,
                                                       absl::Duration wait);
   absl::StatusOr<HeartbeatReply> Heartbeat(const store::LeaseToken& token, int64_t taps_done,
@@ -240,6 +259,7 @@ class ServiceCore {
   const ServiceOptions options_;
   const std::unique_ptr<store::RunStore> store_;
   std::atomic<bool> draining_{false};
+  std::atomic<int64_t> samples_stored_{0}, samples_duplicate_{0};
 
   absl::Mutex notify_mu_;
   absl::CondVar changed_;

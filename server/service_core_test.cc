@@ -7,9 +7,12 @@
 #include <optional>
 #include <thread>
 
+#include <sqlite3.h>
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/store/sqlite_store.h"
+#include "server/store/store_test_util.h"
 
 namespace tapsim::server {
 namespace {
@@ -395,6 +398,38 @@ TEST(RunNameTest, ParsesBothForms) {
   EXPECT_EQ(t->second, 1);
   EXPECT_FALSE(ParseTaskName("runs/3").ok());
   EXPECT_EQ(TaskName(3, 1), "runs/3/tasks/1");
+}
+
+// Another process holds the database's write lock: the health check says so,
+// naming the file, no task is leased (its attempt could store nothing), and
+// both recover once the lock is let go.
+TEST(ServiceCoreDatabaseTest, NoLeasesWhileTheDatabaseCannotBeWritten) {
+  store::testing::TempDbPath db;
+  store::SqliteStore::Options store_options;
+  store_options.busy_timeout = absl::Milliseconds(100);
+  ServiceOptions opt;
+  opt.code_version = "test";
+  ServiceCore core(std::move(*store::SqliteStore::Open(db.path(), store_options)), opt);
+  ASSERT_TRUE(core.Submit({SmallSpec(1), "alice@lab", "", false}).ok());
+  ASSERT_TRUE(core.CheckHealth().ok());
+
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(db.path().c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  const absl::Status health = core.CheckHealth();
+  EXPECT_EQ(health.code(), absl::StatusCode::kUnavailable) << health;
+  EXPECT_THAT(std::string(health.message()), HasSubstr("database " + db.path()));
+  auto refused = core.LeaseTask("w1", absl::Milliseconds(100));
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable) << refused.status();
+  EXPECT_THAT(std::string(refused.status().message()),
+              HasSubstr("no task is leased until it can be written again"));
+  ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+
+  EXPECT_TRUE(core.CheckHealth().ok());
+  auto lease = core.LeaseTask("w1", absl::Seconds(1));
+  ASSERT_TRUE(lease.ok()) << lease.status();
+  EXPECT_TRUE(lease->has_value());
 }
 
 }  // namespace

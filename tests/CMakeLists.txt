@@ -3,3 +3,7 @@
 add_subdirectory(testing)
 add_subdirectory(physics)
 add_subdirectory(integration)
+# The web dashboard in headless Chromium (skipped where it is not installed).
+if(TARGET tapsim-server AND TARGET tapsim-worker)
+  add_subdirectory(browser)
+endif()

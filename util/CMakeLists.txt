@@ -1,7 +1,7 @@
 tapsim_cc_library(NAME tapsim_util
   SRCS format.cc sha256.cc
   HDRS format.h status_macros.h sha256.h
-  DEPS absl::status absl::statusor absl::strings)
+  DEPS absl::status absl::statusor absl::strings absl::str_format)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_util_test SRCS format_test.cc sha256_test.cc DEPS tapsim_util)

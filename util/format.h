@@ -14,6 +14,10 @@ namespace tapsim {
 // same text, byte for byte.
 std::string ShortestDouble(double value);
 
+// `text` as a JSON string literal, quotes included: ", \ and control
+// characters escaped, everything else (UTF-8 too) as it is.
+std::string JsonQuote(absl::string_view text);
+
 // Parses a whole string as a finite double; an error names what was wrong.
 absl::StatusOr<double> ParseDouble(absl::string_view text);
 

@@ -31,3 +31,16 @@ TEST(ParseTest, RejectsGarbage) {
 
 }  // namespace
 }  // namespace tapsim
+
+namespace tapsim {
+namespace {
+
+TEST(JsonQuoteTest, EscapesQuotesBackslashesAndControlCharacters) {
+  EXPECT_EQ(JsonQuote(""), "\"\"");
+  EXPECT_EQ(JsonQuote("plain é"), "\"plain é\"");
+  EXPECT_EQ(JsonQuote("a\"b\\c"), "\"a\\\"b\\\\c\"");
+  EXPECT_EQ(JsonQuote("line\nnext\ttab\x01"), "\"line\\nnext\\u0009tab\\u0001\"");
+}
+
+}  // namespace
+}  // namespace tapsim

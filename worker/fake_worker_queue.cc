@@ -137,6 +137,11 @@ bool FakeWorkerQueue::Handle(const v1::TaskStreamRequest& request, int messages,
   if (options_.abort_first_stream_after >= 0 && !aborted_once_ &&
       messages > options_.abort_first_stream_after) {
     aborted_once_ = true;
+    if (options_.abort_code != grpc::StatusCode::ABORTED) {
+      state_.events.push_back(absl::StrCat("refuse ", task, " ", request.attempt()));
+      *end = grpc::Status(options_.abort_code, "database fake.db: the disk is full");
+      return false;
+    }
     state_.live.erase(task);  // as if the lease had expired
     state_.queue.push_back(state_.base[task]);
     state_.events.push_back(absl::StrCat("abort ", task, " ", request.attempt()));
@@ -195,6 +200,16 @@ grpc::Status FakeWorkerQueue::CompleteTask(grpc::ServerContext* context,
   absl::MutexLock lock(&mu_);
   if (Fenced(request->task(), request->attempt())) {
     return grpc::Status(grpc::StatusCode::ABORTED, "stale lease");
+  }
+  if (options_.refuse_first_complete != grpc::StatusCode::OK && !refused_complete_) {
+    refused_complete_ = true;
+    state_.events.push_back(
+        absl::StrCat("refuse complete ", request->task(), " ", request->attempt()));
+    if (options_.refuse_first_complete == grpc::StatusCode::ABORTED) {
+      state_.live.erase(request->task());
+      return grpc::Status(grpc::StatusCode::ABORTED, "stale lease");
+    }
+    return grpc::Status(options_.refuse_first_complete, "database fake.db: the disk is full");
   }
   state_.live.erase(request->task());
   state_.completed[request->task()] = *request;

@@ -36,6 +36,13 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     // N >= 0: the first stream handles N messages, then ends with ABORTED on
     // the next one, and its task is queued again (as if its lease had expired).
     int abort_first_stream_after = -1;
+    // How that stream ends. ABORTED: a stale lease (the task is requeued);
+    // any other code: the server refused a write, and the lease stays the
+    // worker's.
+    grpc::StatusCode abort_code = grpc::StatusCode::ABORTED;
+    // Not OK: the first CompleteTask is refused with this code (the lease
+    // stays the worker's unless it is ABORTED).
+    grpc::StatusCode refuse_first_complete = grpc::StatusCode::OK;
   };
 
   // Everything the fake saw. Read it with Await() or Snapshot().
@@ -109,6 +116,7 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
   State state_ ABSL_GUARDED_BY(mu_);
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   bool aborted_once_ ABSL_GUARDED_BY(mu_) = false;
+  bool refused_complete_ ABSL_GUARDED_BY(mu_) = false;
   bool cancelled_once_ ABSL_GUARDED_BY(mu_) = false;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -108,7 +109,7 @@ TaskRunner::Outcome TaskRunner::Conclude(const sim::TaskRun& run, Stop stop) {
       TearDown();
       return Cancelled();
     case Stop::kBroken:
-      return Abandon(TearDown());
+      return EndBroken(TearDown(), run);
     case Stop::kReleased:
       if (run.taps_done() != checkpoint_taps_) QueueCheckpoint(run);
       break;
@@ -124,11 +125,15 @@ TaskRunner::Outcome TaskRunner::Conclude(const sim::TaskRun& run, Stop stop) {
   if (final_status.error_code() == grpc::StatusCode::ABORTED) return Abandon(final_status);
   if (stop == Stop::kReleased) {
     if (!acked) Log("not every sample was acknowledged before release");
-    return Fail(v1::FailTaskRequest::RELEASED,
-                absl::StrCat("worker shutting down at tap ", run.taps_done()));
+    std::string why;
+    {
+      absl::MutexLock lock(&mu_);
+      why = release_reason_.empty() ? "worker shutting down" : release_reason_;
+    }
+    return Fail(v1::FailTaskRequest::RELEASED, absl::StrCat(why, ", at tap ", run.taps_done()));
   }
   if (!acked) {
-    if (!final_status.ok() && !cancelled_call_) return Abandon(final_status);
+    if (!final_status.ok() && !cancelled_call_) return EndBroken(final_status, run);
     return Fail(v1::FailTaskRequest::TRANSIENT,
                 absl::StrCat("samples not acknowledged within ",
                              absl::FormatDuration(options_.rpc_deadline)));
@@ -256,6 +261,13 @@ grpc::Status TaskRunner::TearDown() {
   {
     absl::MutexLock lock(&mu_);
     stop_sender_ = true;
+    // A failed write means the call is over (the server ended it, or the
+    // transport broke): the read side sees that at once. Waiting for it keeps
+    // the server's status (ABORTED, RESOURCE_EXHAUSTED, ...) from being
+    // replaced by our own CANCELLED.
+    if (write_failed_ && !read_done_) {
+      mu_.AwaitWithTimeout(absl::Condition(&read_done_), absl::Seconds(1));
+    }
     // Once the server has ended the stream, a write fails at once and Finish()
     // returns the server's status; cancelling now would replace it.
     cancel = !read_done_;
@@ -299,6 +311,37 @@ TaskRunner::Outcome TaskRunner::Abandon(const grpc::Status& status) {
   return Outcome::kAbandoned;
 }
 
+bool TaskRunner::LeaseMayStillBeOurs(const grpc::Status& status) {
+  switch (status.error_code()) {
+    case grpc::StatusCode::OK:
+    case grpc::StatusCode::ABORTED:            // fenced out: another attempt holds it
+    case grpc::StatusCode::UNAVAILABLE:        // server down, or its database busy
+    case grpc::StatusCode::DEADLINE_EXCEEDED:  // no answer: nothing is known
+    case grpc::StatusCode::CANCELLED:
+    case grpc::StatusCode::UNKNOWN:  // what the transport says of a stream cut short
+      return false;
+    case grpc::StatusCode::INTERNAL:
+      // The transport's too (a reset stream), unless the server's database
+      // said it (server/store/sqlite_db.cc names the file first).
+      return absl::StartsWith(status.error_message(), "database ");
+    default:
+      return true;
+  }
+}
+
+TaskRunner::Outcome TaskRunner::EndBroken(const grpc::Status& status, const sim::TaskRun& run) {
+  if (!LeaseMayStillBeOurs(status)) return Abandon(status);
+  // The server answered and refused a write (its database full, a message it
+  // found invalid, ...): it can still record why, so the run shows the real
+  // error rather than an expired lease later.
+  Log(absl::StrCat("the server refused a write (", Describe(status), ")"));
+  return Fail(status.error_code() == grpc::StatusCode::INVALID_ARGUMENT
+                  ? v1::FailTaskRequest::PERMANENT
+                  : v1::FailTaskRequest::TRANSIENT,
+              absl::StrCat("at tap ", run.taps_done(), " the server refused a write: ",
+                           Describe(status)));
+}
+
 TaskRunner::Outcome TaskRunner::Fail(Kind kind, absl::string_view error) {
   if (kind != v1::FailTaskRequest::RELEASED) {
     Log(absl::StrCat("failed (", v1::FailTaskRequest::Kind_Name(kind), "): ", error));
@@ -333,8 +376,17 @@ TaskRunner::Outcome TaskRunner::Complete(int64_t taps_done) {
     return stub_->CompleteTask(context, request, &response);
   });
   if (!status.ok()) {
-    Log(absl::StrCat("CompleteTask failed (", Describe(status), "): abandoning the task"));
-    return Outcome::kAbandoned;
+    if (!LeaseMayStillBeOurs(status)) {
+      Log(absl::StrCat("CompleteTask failed (", Describe(status), "): abandoning the task"));
+      return Outcome::kAbandoned;
+    }
+    // Refused for a reason the server can record (not a stale lease, not an
+    // unreachable server): fail the attempt with that reason.
+    Log(absl::StrCat("CompleteTask refused (", Describe(status), ")"));
+    return Fail(status.error_code() == grpc::StatusCode::INVALID_ARGUMENT
+                    ? v1::FailTaskRequest::PERMANENT
+                    : v1::FailTaskRequest::TRANSIENT,
+                absl::StrCat("CompleteTask refused: ", Describe(status)));
   }
   double tps;
   int64_t samples;
@@ -464,6 +516,9 @@ void TaskRunner::ReaderLoop() {
     } else if (response.has_cancel()) {
       cancel_ = true;
       cancel_reason_ = response.cancel().reason();
+    } else if (response.has_release() && !release_) {
+      release_ = true;  // as Release(): checkpoint and give the task back
+      release_reason_ = response.release().reason();
     }
   }
   absl::MutexLock lock(&mu_);

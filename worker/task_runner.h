@@ -28,15 +28,22 @@
 // How a run ends (Outcome):
 //   kCompleted  every sample and finished point acked, then
 //               CompleteTask{summaries, taps_done}.
-//   kReleased   Release() was called: stopped after the tap in progress,
-//               checkpoint, samples acked, FailTask RELEASED.
+//   kReleased   Release() was called, or the server sent Release (it is
+//               draining): stopped after the tap in progress, checkpoint,
+//               samples acked, FailTask RELEASED.
 //   kFailed     a bad spec or a sim error: FailTask PERMANENT (INVALID_ARGUMENT,
 //               FAILED_PRECONDITION, UNIMPLEMENTED) or TRANSIENT (anything else,
 //               and samples that were never acked).
 //   kCancelled  the server sent Cancel: stopped, no CompleteTask/FailTask.
-//   kAbandoned  the stream ended under us (ABORTED: a stale lease; or a
-//               transport error) or CompleteTask was refused: stopped, nothing
-//               more is sent; the lease expires on the server.
+//   kAbandoned  the stream or CompleteTask ended with ABORTED (a stale lease:
+//               another attempt holds the task) or with the server unreachable
+//               (UNAVAILABLE, DEADLINE_EXCEEDED, a transport error): stopped,
+//               nothing more is sent; the lease expires on the server. Any
+//               other refusal of a write (RESOURCE_EXHAUSTED: the database is
+//               full; INTERNAL from the database; INVALID_ARGUMENT ...) is
+//               reported instead, with FailTask TRANSIENT (PERMANENT for
+//               INVALID_ARGUMENT) and the server's message, so the run shows
+//               the real error (kFailed).
 //
 //   TaskRunner runner(stub, lease, "host:42/0", options);
 //   TaskRunner::Outcome outcome = runner.Run();   // blocks for the task's length
@@ -124,6 +131,15 @@ class TaskRunner {
 
   Outcome Cancelled();
   Outcome Abandon(const grpc::Status& status);
+  // The stream ended with `status` before the task did: abandoned if the
+  // lease may be another's now or the server is unreachable (ABORTED,
+  // UNAVAILABLE, DEADLINE_EXCEEDED, CANCELLED, UNKNOWN, and INTERNAL from the
+  // transport); otherwise the server refused a write and the attempt is
+  // failed with its error (PERMANENT for INVALID_ARGUMENT, else TRANSIENT).
+  Outcome EndBroken(const grpc::Status& status, const sim::TaskRun& run);
+  // Whether a call that ended with `status` was answered by a server that
+  // still holds our lease and can record a failure (false for OK too).
+  static bool LeaseMayStillBeOurs(const grpc::Status& status);
   Outcome Fail(tapsim::v1::FailTaskRequest::Kind kind, absl::string_view error);
   Outcome Complete(int64_t taps_done);
   // A unary call with a deadline, retried twice on UNAVAILABLE.
@@ -165,7 +181,8 @@ class TaskRunner {
   int current_point_ ABSL_GUARDED_BY(mu_) = 0;
   absl::Time stepping_since_ ABSL_GUARDED_BY(mu_) = absl::InfiniteFuture();
   absl::Time lease_expire_ ABSL_GUARDED_BY(mu_);  // from the lease, then from each ack
-  bool release_ ABSL_GUARDED_BY(mu_) = false;     // Release() called
+  bool release_ ABSL_GUARDED_BY(mu_) = false;     // Release() called, or Release received
+  std::string release_reason_ ABSL_GUARDED_BY(mu_);  // from the server's Release
   bool cancel_ ABSL_GUARDED_BY(mu_) = false;      // Cancel received
   std::string cancel_reason_ ABSL_GUARDED_BY(mu_);
   bool closing_ ABSL_GUARDED_BY(mu_) = false;      // flush, then WritesDone

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "absl/random/random.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "grpcpp/create_channel.h"
@@ -149,8 +150,12 @@ void Worker::SlotLoop(int slot) {
       if (!status.ok()) {
         retry_in = backoff.Next();
         if (!outage_) {
+          // A server that answers with its database's trouble is not unreachable.
+          const bool database = absl::StartsWith(status.error_message(), "database ");
           event = absl::StrCat(
-              IsUnreachable(status.error_code()) ? "server unreachable" : "LeaseTask failed", " (",
+              IsUnreachable(status.error_code()) && !database ? "server unreachable"
+                                                              : "LeaseTask failed",
+              " (",
               server::FromGrpcStatus(status).ToString(), "), retrying in ",
               absl::FormatDuration(retry_in), " (", worker, ")");
         }
@@ -221,7 +226,9 @@ std::string WorkerCodeVersion() {
   return version;
 }
 
-grpc::ChannelArguments WorkerChannelArguments() {
+grpc::ChannelArguments WorkerChannelArguments(absl::Duration max_backoff) {
+  const int max_ms = static_cast<int>(
+      std::clamp<int64_t>(absl::ToInt64Milliseconds(max_backoff), 100, 3600 * 1000));
   grpc::ChannelArguments args;
   args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, 20000);
   args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, 10000);
@@ -229,14 +236,15 @@ grpc::ChannelArguments WorkerChannelArguments() {
   args.SetInt(GRPC_ARG_HTTP2_MAX_PINGS_WITHOUT_DATA, 0);
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, 100);
-  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 10000);
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, max_ms);
   args.SetMaxReceiveMessageSize(INT_MAX);
   return args;
 }
 
-std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address) {
+std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
+                                                 absl::Duration max_backoff) {
   return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(),
-                                   WorkerChannelArguments());
+                                   WorkerChannelArguments(max_backoff));
 }
 
 }  // namespace tapsim::worker

@@ -136,11 +136,13 @@ std::string WorkerCodeVersion();
 
 // Channel arguments for a worker's channel: keepalive pings every 20 s even
 // without calls (the server must permit that rate), reconnection backoff
-// capped at 10 s, and no 4 MB cap on received messages (a lease may carry a
-// large checkpoint).
-grpc::ChannelArguments WorkerChannelArguments();
-// An insecure channel to "host:port" with WorkerChannelArguments().
-std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address);
+// from 100 ms capped at `max_backoff` (the same bound as
+// WorkerOptions::max_backoff: a restarted server is found within it), and no
+// 4 MB cap on received messages (a lease may carry a large checkpoint).
+grpc::ChannelArguments WorkerChannelArguments(absl::Duration max_backoff = absl::Seconds(10));
+// An insecure channel to "host:port" with WorkerChannelArguments(max_backoff).
+std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
+                                                 absl::Duration max_backoff = absl::Seconds(10));
 
 }  // namespace tapsim::worker
 

@@ -179,5 +179,81 @@ TEST(WorkerFaultTest, ShutdownIsPromptWhileBackingOff) {
   EXPECT_LT(absl::Now() - start, absl::Seconds(10));  // far less than the 60 s backoff
 }
 
+// The server answers CompleteTask with an error that is not about the lease
+// (its database is full): the worker reports the attempt failed, with the
+// server's message, instead of leaving the lease to expire.
+TEST(WorkerFaultTest, ARefusedCompleteTaskIsReportedWithTheServersError) {
+  FakeWorkerQueue::Options fake_options;
+  fake_options.refuse_first_complete = grpc::StatusCode::RESOURCE_EXHAUSTED;
+  FakeWorkerQueue fake(fake_options);
+  fake.AddTask(LeaseFor(TinySpec(), 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+  const State state = fake.Snapshot();
+  EXPECT_TRUE(state.completed.empty());
+  EXPECT_EQ(state.failed[0].kind(), v1::FailTaskRequest::TRANSIENT);
+  EXPECT_EQ(state.failed[0].attempt(), 1);
+  EXPECT_EQ(state.failed[0].error(),
+            "CompleteTask refused: RESOURCE_EXHAUSTED: database fake.db: the disk is full");
+  EXPECT_EQ(worker.stats().tasks_failed, 1);
+  EXPECT_EQ(worker.stats().tasks_abandoned, 0);
+}
+
+// ABORTED is the one refusal that means "not yours any more": abandon, send
+// nothing (another attempt holds the task).
+TEST(WorkerFaultTest, ACompleteTaskRefusedAsStaleIsAbandoned) {
+  FakeWorkerQueue::Options fake_options;
+  fake_options.refuse_first_complete = grpc::StatusCode::ABORTED;
+  FakeWorkerQueue fake(fake_options);
+  fake.AddTask(LeaseFor(TinySpec(), 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(log.Await("abandoning the task", kPatience)) << log.All();
+  worker.Shutdown();
+  worker.Wait();
+  const State state = fake.Snapshot();
+  EXPECT_TRUE(state.completed.empty());
+  EXPECT_TRUE(state.failed.empty());
+  EXPECT_EQ(worker.stats().tasks_abandoned, 1);
+  EXPECT_EQ(worker.stats().tasks_failed, 0);
+}
+
+// A sample batch refused (the stream ended with RESOURCE_EXHAUSTED): the
+// same, with the tap it had reached.
+TEST(WorkerFaultTest, AStreamEndedByARefusedWriteIsReportedWithTheServersError) {
+  sim::SweepSpec spec = TinySpec();
+  spec.intensities = {0.5};
+  FakeWorkerQueue::Options fake_options;
+  fake_options.abort_first_stream_after = 1;
+  fake_options.abort_code = grpc::StatusCode::RESOURCE_EXHAUSTED;
+  FakeWorkerQueue fake(fake_options);
+  fake.AddTask(LeaseFor(spec, 0));
+  FakeServer server(&fake);
+  LogLines log;
+  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
+  worker.Start();
+  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
+      << log.All();
+  worker.Shutdown();
+  worker.Wait();
+  const State state = fake.Snapshot();
+  EXPECT_EQ(state.failed[0].kind(), v1::FailTaskRequest::TRANSIENT);
+  EXPECT_TRUE(absl::StrContains(state.failed[0].error(),
+                                "the server refused a write: RESOURCE_EXHAUSTED: database "
+                                "fake.db: the disk is full"))
+      << state.failed[0].error();
+  EXPECT_TRUE(absl::StartsWith(state.failed[0].error(), "at tap ")) << state.failed[0].error();
+  EXPECT_EQ(worker.stats().tasks_failed, 1);
+  EXPECT_EQ(worker.stats().tasks_abandoned, 0);
+}
+
 }  // namespace
 }  // namespace tapsim::worker

@@ -2,10 +2,11 @@
 //
 //   tapsim-worker --server 10.0.0.5:7070 --slots 8
 //
-// SIGTERM or SIGINT: stop leasing, checkpoint and release the running tasks
-// (each stops at the end of its current tap), exit 0. A second signal exits
-// at once (status 1); the server requeues those tasks when their leases
-// expire. Bad flags exit 2.
+// SIGTERM, SIGINT or SIGUSR1 (Slurm's warning before the wall time, e.g.
+// `#SBATCH --signal=USR1@60`): stop leasing, checkpoint and release the
+// running tasks (each stops at the end of its current tap), exit 0. A second
+// signal exits at once (status 1); the server requeues those tasks when their
+// leases expire. Bad flags exit 2.
 #include <signal.h>
 
 #include <algorithm>
@@ -31,8 +32,10 @@ constexpr char kDescription[] =
     "tapsim-worker: runs the tasks of tapsim sweeps. Each slot leases one task (an intensity\n"
     "point, or a whole annealing walk) from the server, runs the model, and streams its samples,\n"
     "heartbeats and checkpoints back. Start as many workers on as many hosts as you like.\n"
-    "SIGTERM/SIGINT: running tasks stop after their current tap, are checkpointed and given back\n"
-    "to the queue (another worker resumes them bit-identically); then the worker exits 0.\n"
+    "SIGTERM/SIGINT/SIGUSR1 (Slurm preemption, or its warning before the wall time): running\n"
+    "tasks stop after their current tap, are checkpointed and given back to the queue (another\n"
+    "worker resumes them bit-identically; a task given back never counts as a failure); then\n"
+    "the worker exits 0. A second signal exits at once (status 1).\n"
     "Events are logged to stderr, one line each, with a UTC timestamp.";
 
 void LogLine(absl::string_view line) {
@@ -47,6 +50,7 @@ struct Flags {
   int slots = 1;
   std::string id;
   double checkpoint_every = 60;
+  double max_backoff = 10;
   bool quiet = false;
 };
 
@@ -69,6 +73,11 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
   app.add_option("--checkpoint-every", f.checkpoint_every,
                  "wall seconds between checkpoints of a running task, > 0 (default 60)")
       ->type_name("SECONDS");
+  app.add_option("--max-backoff", f.max_backoff,
+                 "longest wait, in seconds, between attempts to reach an unreachable server "
+                 "(waits double from 0.1 s up to this, with jitter); also caps the channel's "
+                 "reconnect backoff, so a restarted server is found within it (default 10)")
+      ->type_name("SECONDS");
   app.add_flag("--quiet,-q", f.quiet, "log nothing but startup errors");
   try {
     app.parse(argc, argv);
@@ -86,6 +95,9 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
   if (!(f.checkpoint_every > 0) || f.checkpoint_every > 1e7) {
     error = "--checkpoint-every: must be a number of seconds > 0";
   }
+  if (!(f.max_backoff >= 0.1) || f.max_backoff > 3600) {
+    error = "--max-backoff: must be between 0.1 and 3600 seconds";
+  }
   if (!error.empty()) {
     absl::FPrintF(stderr, "tapsim-worker: %s\n", error);
     return kExitBadInput;
@@ -96,23 +108,27 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  Flags flags;
-  if (std::optional<int> exit = Parse(argc, argv, flags)) return *exit;
-
-  // Block the signals before any thread exists, so every thread inherits the
-  // mask and only the sigwait thread below ever sees them.
+  // Block the signals first, before any thread exists, so every thread
+  // inherits the mask and only the sigwait thread below ever sees them; a
+  // signal that comes while the flags are read waits for it.
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGUSR1);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  Flags flags;
+  if (std::optional<int> exit = Parse(argc, argv, flags)) return *exit;
 
   tapsim::worker::WorkerOptions options;
   options.worker_id = flags.id;
   options.slots = flags.slots;
   options.checkpoint_interval = absl::Seconds(flags.checkpoint_every);
+  options.max_backoff = absl::Seconds(flags.max_backoff);
   if (!flags.quiet) options.log = LogLine;
-  tapsim::worker::Worker worker(tapsim::worker::MakeWorkerChannel(flags.server), options);
+  tapsim::worker::Worker worker(
+      tapsim::worker::MakeWorkerChannel(flags.server, options.max_backoff), options);
 
   std::thread waiter([&worker, signals, quiet = flags.quiet] {
     int signal = 0;

@@ -97,7 +97,7 @@ int RunCommand(const RunOptions& o) {
   if (!submitted.ok()) return BadInput(submitted.status().message());
   const sim::SweepSpec& spec = submitted->spec;
   if (!sim::ModelAvailable(spec.model)) {
-    absl::FPrintF(stderr, "tapsim run: model %s is not available in this build yet (model C is)\n",
+    absl::FPrintF(stderr, "tapsim run: model %s is not available in this build yet\n",
                   sim::ModelName(spec.model));
     return kExitFailure;
   }

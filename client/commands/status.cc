@@ -51,17 +51,17 @@ int StatusCommand(const StatusOptions& o, v1::TapSim::StubInterface& stub) {
   if (!name.ok()) return ReportBadInput("status", name.status().message());
   auto run = GetRun(stub, *name, o.call);
   if (!run.ok()) return ReportError("status", run.status(), o.call);
-  if (o.format == "json") {
-    std::fputs(ProtoJson(*run).c_str(), stdout);
-    return 0;
-  }
-  if (o.format == "csv") {
-    std::fputs(RunsCsv({*run}).c_str(), stdout);
-    return 0;
-  }
   // Tasks are a bonus: without a snapshot the run alone is still the answer.
   auto snapshot = GetSnapshot(stub, *name, o.call);
   const bool fresher = snapshot.ok() && snapshot->run().name() == *name;
+  if (o.format == "json") {
+    std::fputs(StatusJson(*run, snapshot.ok() ? &*snapshot : nullptr).c_str(), stdout);
+    return 0;
+  }
+  if (o.format == "csv") {
+    std::fputs(StatusCsv(*run, snapshot.ok() ? &*snapshot : nullptr).c_str(), stdout);
+    return 0;
+  }
   std::fputs(RunDetails(fresher ? snapshot->run() : *run, snapshot.ok() ? &*snapshot : nullptr,
                         absl::Now())
                  .c_str(),

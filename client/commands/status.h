@@ -1,11 +1,15 @@
 // `tapsim status RUN`: one run in detail, and each of its tasks when the
-// server can give a snapshot (state, taps, rate, worker, heartbeat age).
+// server can give a snapshot (state, attempt number, taps, rate, worker,
+// heartbeat age, and the last error of a task that has one). --format csv
+// and json add each task's attempt and last error too (StatusCsv,
+// StatusJson in client/output/run_format.h).
 //
 //   $ tapsim status 12
 //   runs/12: RUNNING
 //     spec      model C, 300 disks, ...
 //     ...
-//     task    points  state  taps  taps/s  worker  heartbeat
+//     task    points  state  attempt  taps  taps/s  worker  heartbeat
+//               last error: ...
 #ifndef TAPSIM_CLIENT_COMMANDS_STATUS_H_
 #define TAPSIM_CLIENT_COMMANDS_STATUS_H_
 
@@ -20,7 +24,9 @@ namespace tapsim::client {
 struct StatusOptions {
   std::string run;  // "runs/N" or "N"
   CallOptions call;
-  std::string format = "table";  // json: the Run; csv: its row as in `tapsim list`
+  // json: the Run and its tasks; csv: its row as in `tapsim list`, then
+  // task_attempts and task_errors.
+  std::string format = "table";
 };
 
 // GetRun, with a deadline. `name` is "runs/N".

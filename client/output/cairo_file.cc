@@ -3,6 +3,8 @@
 #include <cairo-svg.h>
 
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -31,20 +33,28 @@ bool IsPictureFileName(const std::string& path) {
   return absl::EndsWithIgnoreCase(path, ".png") || absl::EndsWithIgnoreCase(path, ".svg");
 }
 
-absl::Status DrawToFile(const std::string& path, int width_px, int height_px,
-                        const std::function<void(cairo_t*)>& draw) {
-  if (!IsPictureFileName(path)) {
-    return absl::InvalidArgumentError(absl::StrCat("'", path, "': want a .png or .svg file name"));
-  }
+namespace {
+
+cairo_status_t AppendToString(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+absl::Status CheckSize(int width_px, int height_px) {
   if (width_px < 1 || height_px < 1 || width_px > 32767 || height_px > 32767) {
     return absl::InvalidArgumentError(
         absl::StrCat("picture: ", width_px, " x ", height_px, " pixels is not a size to draw"));
   }
-  const bool png = absl::EndsWithIgnoreCase(path, ".png");
-  SurfacePtr surface(png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_px, height_px)
-                         : cairo_svg_surface_create(path.c_str(), width_px, height_px));
+  return absl::OkStatus();
+}
+
+// Draws on `surface` (a PNG image surface or an SVG surface already bound to
+// its output) and finishes it; `png_out` writes a PNG surface out.
+absl::Status DrawOn(SurfacePtr surface, bool png, const std::string& what,
+                    const std::function<void(cairo_t*)>& draw,
+                    const std::function<cairo_status_t(cairo_surface_t*)>& png_out) {
   TAPSIM_RETURN_IF_ERROR(
-      CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("opening ", path)));
+      CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("opening ", what)));
   if (!png) cairo_svg_surface_set_document_unit(surface.get(), CAIRO_SVG_UNIT_PX);
   {
     ContextPtr cr(cairo_create(surface.get()));
@@ -52,12 +62,44 @@ absl::Status DrawToFile(const std::string& path, int width_px, int height_px,
     draw(cr.get());
     TAPSIM_RETURN_IF_ERROR(CairoStatus(cairo_status(cr.get()), "cairo drawing"));
   }
-  if (png) {
-    return CairoStatus(cairo_surface_write_to_png(surface.get(), path.c_str()),
-                       absl::StrCat("writing ", path));
+  if (png) return CairoStatus(png_out(surface.get()), absl::StrCat("writing ", what));
+  cairo_surface_finish(surface.get());  // writes and closes the output
+  return CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("writing ", what));
+}
+
+}  // namespace
+
+absl::Status DrawToFile(const std::string& path, int width_px, int height_px,
+                        const std::function<void(cairo_t*)>& draw) {
+  if (!IsPictureFileName(path)) {
+    return absl::InvalidArgumentError(absl::StrCat("'", path, "': want a .png or .svg file name"));
   }
-  cairo_surface_finish(surface.get());  // writes and closes the file
-  return CairoStatus(cairo_surface_status(surface.get()), absl::StrCat("writing ", path));
+  TAPSIM_RETURN_IF_ERROR(CheckSize(width_px, height_px));
+  const bool png = absl::EndsWithIgnoreCase(path, ".png");
+  SurfacePtr surface(png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_px, height_px)
+                         : cairo_svg_surface_create(path.c_str(), width_px, height_px));
+  return DrawOn(std::move(surface), png, path, draw, [&](cairo_surface_t* s) {
+    return cairo_surface_write_to_png(s, path.c_str());
+  });
+}
+
+absl::StatusOr<std::string> DrawToBytes(absl::string_view format, int width_px, int height_px,
+                                        const std::function<void(cairo_t*)>& draw) {
+  const bool png = absl::EqualsIgnoreCase(format, "png");
+  if (!png && !absl::EqualsIgnoreCase(format, "svg")) {
+    return absl::InvalidArgumentError(absl::StrCat("format: '", format, "' is not png or svg"));
+  }
+  TAPSIM_RETURN_IF_ERROR(CheckSize(width_px, height_px));
+  std::string out;
+  SurfacePtr surface(png ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_px, height_px)
+                         : cairo_svg_surface_create_for_stream(&AppendToString, &out, width_px,
+                                                               height_px));
+  TAPSIM_RETURN_IF_ERROR(DrawOn(std::move(surface), png, absl::StrCat("a ", format, " picture"),
+                                draw, [&](cairo_surface_t* s) {
+                                  return cairo_surface_write_to_png_stream(s, &AppendToString,
+                                                                           &out);
+                                }));
+  return out;
 }
 
 }  // namespace tapsim::client

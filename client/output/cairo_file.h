@@ -10,6 +10,8 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace tapsim::client {
 
@@ -22,6 +24,10 @@ bool IsPictureFileName(const std::string& path);
 // fails.
 absl::Status DrawToFile(const std::string& path, int width_px, int height_px,
                         const std::function<void(cairo_t*)>& draw);
+// The same, into memory: the bytes of a `format` ("png" or "svg", any case)
+// file.
+absl::StatusOr<std::string> DrawToBytes(absl::string_view format, int width_px, int height_px,
+                                        const std::function<void(cairo_t*)>& draw);
 
 }  // namespace tapsim::client
 

@@ -657,4 +657,11 @@ absl::Status WriteFigure(const Figure& figure, const std::string& path) {
                     [&](cairo_t* cr) { DrawFigure(cr, figure, BuildPlan(cr, figure)); });
 }
 
+absl::StatusOr<std::string> RenderFigure(const Figure& figure, absl::string_view format) {
+  TAPSIM_RETURN_IF_ERROR(ValidateFigure(figure));
+  const int height = static_cast<int>(figure.panels.size()) * figure.panel_height_px;
+  return DrawToBytes(format, figure.width_px, height,
+                     [&](cairo_t* cr) { DrawFigure(cr, figure, BuildPlan(cr, figure)); });
+}
+
 }  // namespace tapsim::client

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace tapsim::client {
 
@@ -39,6 +41,8 @@ struct Figure {
 // Errors: INVALID_ARGUMENT for another extension, an empty figure or
 // mismatched series lengths; UNKNOWN if cairo cannot write the file.
 absl::Status WriteFigure(const Figure& figure, const std::string& path);
+// The same figure as the bytes of a PNG or SVG file (`format` "png" or "svg").
+absl::StatusOr<std::string> RenderFigure(const Figure& figure, absl::string_view format);
 
 }  // namespace tapsim::client
 

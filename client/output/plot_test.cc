@@ -9,6 +9,7 @@
 #include <iterator>
 #include <limits>
 #include <memory>
+#include <regex>
 #include <string>
 
 #include "gtest/gtest.h"
@@ -139,6 +140,24 @@ TEST(WriteFigureTest, SvgIsWritten) {
   const std::string svg = ReadFile(path);
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("viewBox=\"0 0 640 900\""), std::string::npos);
+}
+
+TEST(RenderFigureTest, BytesAreThoseOfTheFile) {
+  // cairo numbers the surfaces of a process in its SVG ids ("surface12").
+  const std::regex surface_id("surface[0-9]+");
+  for (const char* format : {"png", "svg"}) {
+    const std::string path = TempPath(std::string("same.") + format);
+    ASSERT_TRUE(WriteFigure(ThreePanelFigure(), path).ok());
+    const absl::StatusOr<std::string> bytes = RenderFigure(ThreePanelFigure(), format);
+    ASSERT_TRUE(bytes.ok()) << bytes.status();
+    EXPECT_EQ(std::regex_replace(*bytes, surface_id, "surface"),
+              std::regex_replace(ReadFile(path), surface_id, "surface"))
+        << format;
+  }
+  EXPECT_EQ(RenderFigure(ThreePanelFigure(), "SVG")->substr(0, 5), "<?xml");
+  EXPECT_EQ(RenderFigure(ThreePanelFigure(), "pdf").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(RenderFigure(Figure{}, "png").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(WriteFigureTest, ExtensionIsCaseInsensitive) {

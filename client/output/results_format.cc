@@ -16,30 +16,6 @@ namespace {
 
 std::string Num(double v) { return std::isnan(v) ? "" : ShortestDouble(v); }
 
-std::string JsonString(absl::string_view s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          absl::StrAppendFormat(&out, "\\u%04x", c);
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
 std::vector<std::string> SummaryFields(const sim::PointSummary& p) {
   return {absl::StrCat(p.point),
           Num(p.epsilon.mean),
@@ -76,7 +52,7 @@ std::string JsonObject(const std::vector<std::string>& keys,
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string& v = csv_fields[i];
     const bool null = v.empty() || v == "inf" || v == "-inf";  // JSON has no infinities
-    parts.push_back(absl::StrCat(JsonString(keys[i]), ":", null ? "null" : v));
+    parts.push_back(absl::StrCat(JsonQuote(keys[i]), ":", null ? "null" : v));
   }
   return absl::StrCat("{", absl::StrJoin(parts, ","), "}");
 }

@@ -17,6 +17,14 @@ namespace v1 = ::tapsim::v1;
 
 std::string OrDash(const std::string& s) { return s.empty() ? "-" : s; }
 
+// Line breaks and tabs as spaces, for one line of a table.
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\t' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
 std::string Age(const google::protobuf::Timestamp& t, absl::Time now) {
   if (!IsSet(t)) return "";
   return absl::StrCat(" (", Progress::FormatDuration(absl::ToDoubleSeconds(now - ToAbslTime(t))),
@@ -49,8 +57,9 @@ std::string SpecSummary(const v1::SweepSpec& s) {
 namespace {
 
 std::string TaskLines(const v1::RunSnapshot& snapshot, absl::Time now) {
-  std::string out = absl::StrFormat("  %-6s  %-10s  %-9s  %-21s  %10s  %-24s  %s\n", "task",
-                                    "points", "state", "taps", "taps/s", "worker", "heartbeat");
+  std::string out =
+      absl::StrFormat("  %-6s  %-10s  %-9s  %7s  %-21s  %10s  %-24s  %s\n", "task", "points",
+                      "state", "attempt", "taps", "taps/s", "worker", "heartbeat");
   for (const v1::TaskProgress& t : snapshot.tasks()) {
     std::string task = t.task();
     if (const size_t slash = task.rfind('/'); slash != std::string::npos)
@@ -69,10 +78,20 @@ std::string TaskLines(const v1::RunSnapshot& snapshot, absl::Time now) {
                       0.0, absl::ToDoubleSeconds(now - ToAbslTime(t.last_heartbeat_time())))),
                   " ago")
             : "-";
-    absl::StrAppendFormat(&out, "  %-6s  %-10s  %-9s  %-21s  %10s  %-24s  %s\n", task, pts,
-                          TaskStateName(t.state()), taps, rate, OrDash(t.worker()), beat);
+    absl::StrAppendFormat(&out, "  %-6s  %-10s  %-9s  %7d  %-21s  %10s  %-24s  %s\n", task, pts,
+                          TaskStateName(t.state()), t.attempt(), taps, rate, OrDash(t.worker()),
+                          beat);
+    if (!t.error().empty()) {
+      absl::StrAppend(&out, "          last error: ", OneLine(t.error()), "\n");
+    }
   }
   return out;
+}
+
+// "3" of "runs/12/tasks/3".
+std::string TaskIndexOf(const std::string& name) {
+  const size_t slash = name.rfind('/');
+  return slash == std::string::npos ? name : name.substr(slash + 1);
 }
 
 }  // namespace
@@ -198,6 +217,54 @@ std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl
     absl::StrAppend(&out, TaskLines(*snapshot, now));
   }
   return out;
+}
+
+const char kStatusCsvExtraColumns[] = "task_attempts,task_errors";
+
+std::string StatusCsv(const v1::Run& run, const v1::RunSnapshot* snapshot) {
+  std::string csv = RunsCsv({run});
+  // The header and the row, each with the task columns appended.
+  const size_t header_end = csv.find('\n');
+  std::vector<std::string> attempts, errors;
+  if (snapshot != nullptr) {
+    for (const v1::TaskProgress& t : snapshot->tasks()) {
+      attempts.push_back(absl::StrCat(t.attempt()));
+      if (!t.error().empty()) {
+        errors.push_back(absl::StrCat("task ", TaskIndexOf(t.task()), ": ", OneLine(t.error())));
+      }
+    }
+  }
+  std::string out = absl::StrCat(csv.substr(0, header_end), ",", kStatusCsvExtraColumns, "\n");
+  std::string row = csv.substr(header_end + 1);
+  if (!row.empty() && row.back() == '\n') row.pop_back();
+  absl::StrAppend(&out, row, ",", absl::StrJoin(attempts, ";"), ",",
+                  CsvField(absl::StrJoin(errors, "; ")), "\n");
+  return out;
+}
+
+std::string StatusJson(const v1::Run& run, const v1::RunSnapshot* snapshot) {
+  std::string json = ProtoJson(run);
+  // Appended as the object's last member: "tasks", each a TaskProgress.
+  const size_t close = json.rfind('}');
+  std::string tasks = "[";
+  if (snapshot != nullptr) {
+    for (int i = 0; i < snapshot->tasks_size(); ++i) {
+      std::string task = ProtoJson(snapshot->tasks(i));
+      while (!task.empty() && task.back() == '\n') task.pop_back();
+      // Indented one level further, inside the array.
+      std::string indented = "\n    ";
+      for (char c : task) {
+        indented += c;
+        if (c == '\n') indented += "    ";
+      }
+      absl::StrAppend(&tasks, i == 0 ? "" : ",", indented);
+    }
+    if (snapshot->tasks_size() > 0) tasks += "\n  ";
+  }
+  tasks += "]";
+  std::string head = json.substr(0, close);
+  while (!head.empty() && (head.back() == '\n' || head.back() == ' ')) head.pop_back();
+  return absl::StrCat(head, ",\n  \"tasks\": ", tasks, "\n}\n");
 }
 
 std::string RunChange(const tapsim::v1::Run& run, const std::string& format) {

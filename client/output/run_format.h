@@ -49,10 +49,23 @@ std::string RunChange(const tapsim::v1::Run& run, const std::string& format);
 std::string RunsTable(const std::vector<tapsim::v1::Run>& runs);
 // Several lines about one run, for people: state, model and spec, label,
 // tags, owner, times (with ages relative to `now`), progress, error; then,
-// when `snapshot` is given, one line per task (points, state, taps, rate,
-// worker and the age of its last heartbeat).
+// when `snapshot` is given, one line per task (points, state, attempt, taps,
+// rate, worker and the age of its last heartbeat), and under a task whose
+// last attempt failed, its error.
 std::string RunDetails(const tapsim::v1::Run& run, const tapsim::v1::RunSnapshot* snapshot,
                        absl::Time now);
+
+// `tapsim status --format csv`: RunsCsv's header and row with two columns
+// appended: task_attempts, each task's attempt number in task order joined by
+// ';' ("1;3;1"), and task_errors, the last error of each task that has one
+// ("task 1: lease of worker w2/0 expired at ..."), joined by "; ". Without a
+// snapshot both are empty.
+extern const char kStatusCsvExtraColumns[];
+std::string StatusCsv(const tapsim::v1::Run& run, const tapsim::v1::RunSnapshot* snapshot);
+// `tapsim status --format json`: the Run in protobuf's JSON mapping with one
+// member appended, "tasks": the snapshot's TaskProgress messages (attempt,
+// error, failures and leaseLosses among their fields); [] without one.
+std::string StatusJson(const tapsim::v1::Run& run, const tapsim::v1::RunSnapshot* snapshot);
 
 // One line about a spec: "model C, 300 disks, W=12.39 walls; epsilon 0.1, 0.5;
 // (20 + 100) taps per point, independent, seed 1".

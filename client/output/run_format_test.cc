@@ -1,6 +1,9 @@
 #include "client/output/run_format.h"
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
 #include "client/testing/fake_tapsim.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -68,6 +71,87 @@ TEST(RunFormatTest, JsonIsTheProtobufMapping) {
   EXPECT_THAT(json, HasSubstr("\"state\": \"QUEUED\""));
   EXPECT_THAT(json, HasSubstr("\"tapsDone\": \"0\""));  // zeros too; int64 as strings
   EXPECT_EQ(json.back(), '\n');
+}
+
+// A snapshot of a run with two tasks: task 0 done at its first attempt, task
+// 1 at its third, its last attempt lost to an expired lease.
+v1::RunSnapshot TwoTaskSnapshot(const v1::Run& run) {
+  v1::RunSnapshot snap;
+  *snap.mutable_run() = run;
+  v1::TaskProgress* t0 = snap.add_tasks();
+  t0->set_task("runs/3/tasks/0");
+  t0->add_points(0);
+  t0->set_state(v1::Task::SUCCEEDED);
+  t0->set_attempt(1);
+  t0->set_taps_done(4);
+  t0->set_taps_total(4);
+  v1::TaskProgress* t1 = snap.add_tasks();
+  t1->set_task("runs/3/tasks/1");
+  t1->add_points(1);
+  t1->set_state(v1::Task::LEASED);
+  t1->set_attempt(3);
+  t1->set_lease_losses(2);
+  t1->set_error("lease of worker w2/0 expired at 2026-01-01T00:01:00Z");
+  t1->set_worker("w1/0");
+  return snap;
+}
+
+TEST(RunFormatTest, DetailsShowEachTasksAttemptAndLastError) {
+  const v1::Run run = MakeRun(3, v1::Run::RUNNING);
+  const v1::RunSnapshot snap = TwoTaskSnapshot(run);
+  const std::string text = RunDetails(run, &snap, absl::FromUnixSeconds(1767225600 + 63));
+  EXPECT_THAT(text, HasSubstr("  task    points      state      attempt  taps"));
+  EXPECT_THAT(text, HasSubstr("  0       0           SUCCEEDED        1  4/4 (100%)"));
+  EXPECT_THAT(text, HasSubstr("  1       1           LEASED           3  0/0 (0%)"));
+  EXPECT_THAT(text, HasSubstr("\n          last error: lease of worker w2/0 expired at "
+                              "2026-01-01T00:01:00Z\n"));
+  // Only task 1 has an error.
+  EXPECT_EQ(text.find("last error"), text.rfind("last error"));
+}
+
+TEST(RunFormatTest, StatusCsvAppendsTaskAttemptsAndErrorsToTheListRow) {
+  const v1::Run run = MakeRun(3, v1::Run::RUNNING);
+  const v1::RunSnapshot snap = TwoTaskSnapshot(run);
+  const std::vector<std::string> lines =
+      absl::StrSplit(StatusCsv(run, &snap), '\n', absl::SkipEmpty());
+  const std::vector<std::string> list = absl::StrSplit(RunsCsv({run}), '\n', absl::SkipEmpty());
+  ASSERT_EQ(lines.size(), 2u);
+  ASSERT_EQ(list.size(), 2u);
+  // The contract's columns, unchanged and in order, then the new ones.
+  EXPECT_EQ(lines[0], absl::StrCat(kRunsCsvHeader, ",task_attempts,task_errors"));
+  EXPECT_EQ(lines[1], absl::StrCat(list[1], ",1;3,task 1: lease of worker w2/0 expired at "
+                                            "2026-01-01T00:01:00Z"));
+  // Without a snapshot: the same columns, empty.
+  const std::vector<std::string> bare =
+      absl::StrSplit(StatusCsv(run, nullptr), '\n', absl::SkipEmpty());
+  EXPECT_EQ(bare[1], absl::StrCat(list[1], ",,"));
+}
+
+TEST(RunFormatTest, StatusJsonIsTheRunWithItsTasksAppended) {
+  const v1::Run run = MakeRun(3, v1::Run::RUNNING);
+  const v1::RunSnapshot snap = TwoTaskSnapshot(run);
+  const std::string json = StatusJson(run, &snap);
+  // Still the Run (every field of ProtoJson(run) is there), now with tasks.
+  v1::Run parsed;
+  google::protobuf::util::JsonParseOptions lenient;
+  lenient.ignore_unknown_fields = true;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &parsed, lenient).ok()) << json;
+  EXPECT_EQ(parsed.SerializeAsString(), run.SerializeAsString());
+  google::protobuf::Struct as_struct;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(json, &as_struct).ok()) << json;
+  const google::protobuf::ListValue& tasks = as_struct.fields().at("tasks").list_value();
+  ASSERT_EQ(tasks.values_size(), 2);
+  const auto& t1 = tasks.values(1).struct_value().fields();
+  EXPECT_EQ(t1.at("task").string_value(), "runs/3/tasks/1");
+  EXPECT_EQ(t1.at("attempt").string_value(), "3");  // int64 as a string
+  EXPECT_EQ(t1.at("leaseLosses").number_value(), 2);
+  EXPECT_EQ(t1.at("error").string_value(), "lease of worker w2/0 expired at 2026-01-01T00:01:00Z");
+  EXPECT_EQ(tasks.values(0).struct_value().fields().at("error").string_value(), "");
+  EXPECT_EQ(json.back(), '\n');
+  // No snapshot: an empty list.
+  google::protobuf::Struct bare;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(StatusJson(run, nullptr), &bare).ok());
+  EXPECT_EQ(bare.fields().at("tasks").list_value().values_size(), 0);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 #include "server/grpc/tapsim_service.h"
 
+#include <utility>
+
 #include "absl/strings/str_cat.h"
+#include "server/api.h"
 #include "server/record_convert.h"
 #include "server/status_mapping.h"
 #include "util/status_macros.h"
@@ -9,79 +12,12 @@ namespace tapsim::server {
 namespace pb = ::tapsim::v1;
 namespace {
 
-constexpr int kDefaultRunPage = 50;
-constexpr int kDefaultSamplePage = 10000;
-
-absl::Status CheckPageSize(int size, int max, absl::string_view field) {
-  if (size < 0 || size > max) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, ": must be 0 (the default) to ", max, ", got ", size));
-  }
-  return absl::OkStatus();
-}
-
-absl::Status DoSubmit(ServiceCore& core, const grpc::ServerContext& ctx,
-                      const pb::SubmitSweepRequest& req, pb::SubmitSweepResponse& resp) {
-  SubmitRequest request;
-  TAPSIM_ASSIGN_OR_RETURN(request.submitted, SubmittedFromProto(req.spec()));
-  request.owner = OwnerOf(ctx);
-  request.request_id = req.request_id();
-  request.force = req.force();
-  TAPSIM_ASSIGN_OR_RETURN(SubmitResult result, core.Submit(request));
-  TAPSIM_ASSIGN_OR_RETURN(*resp.mutable_run(), RunToProto(core, result.run));
-  resp.set_existing(result.existing);
-  return absl::OkStatus();
-}
-
-// GetRun, CancelRun and RetryRun: a run by name, one core call, the run after it.
-absl::Status DoOnRun(ServiceCore& core, const std::string& name,
-                     absl::StatusOr<store::RunRecord> (ServiceCore::*op)(int64_t),
-                     pb::Run& resp) {
-  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(name));
-  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, (core.*op)(id));
-  TAPSIM_ASSIGN_OR_RETURN(resp, RunToProto(core, run));
-  return absl::OkStatus();
-}
-
-absl::Status DoList(ServiceCore& core, const pb::ListRunsRequest& req, pb::ListRunsResponse& resp) {
-  TAPSIM_RETURN_IF_ERROR(CheckPageSize(req.page_size(), store::kMaxRunPageSize, "page_size"));
-  store::PageRequest page{req.page_size() == 0 ? kDefaultRunPage : req.page_size(),
-                          req.page_token()};
-  TAPSIM_ASSIGN_OR_RETURN(store::RunPage runs, core.ListRuns(req.filter(), page));
-  for (const store::RunRecord& r : runs.runs) {
-    TAPSIM_ASSIGN_OR_RETURN(*resp.add_runs(), RunToProto(core, r));
-  }
-  resp.set_next_page_token(runs.next_page_token);
-  return absl::OkStatus();
-}
-
-absl::Status DoResults(ServiceCore& core, const pb::GetResultsRequest& req,
-                       pb::GetResultsResponse& resp) {
-  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
-  TAPSIM_RETURN_IF_ERROR(CheckPageSize(req.page_size(), store::kMaxSamplePageSize, "page_size"));
-  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core.GetRun(id));
-  TAPSIM_ASSIGN_OR_RETURN(*resp.mutable_run(), RunToProto(core, run));
-  TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> summaries, core.GetSummaries(id));
-  for (const sim::PointSummary& s : summaries) {
-    if (!req.has_point() || s.point == req.point()) *resp.add_summaries() = ToProto(s);
-  }
-  if (!req.include_samples()) return absl::OkStatus();
-  store::PageRequest page{req.page_size() == 0 ? kDefaultSamplePage : req.page_size(),
-                          req.page_token()};
-  std::optional<int> point;
-  if (req.has_point()) point = req.point();
-  TAPSIM_ASSIGN_OR_RETURN(store::SamplePage samples, core.GetSamples(id, point, page));
-  for (const sim::Sample& s : samples.samples) *resp.add_samples() = ToProto(s);
-  resp.set_next_page_token(samples.next_page_token);
-  return absl::OkStatus();
-}
-
-// Like GetResults, open to every caller (no owner check).
-absl::Status DoPacking(ServiceCore& core, const pb::GetPackingRequest& req, pb::Packing& resp) {
-  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
-  TAPSIM_ASSIGN_OR_RETURN(store::PackingRecord packing, core.GetPacking(id, req.point()));
-  resp = PackingToProto(id, packing);
-  return absl::OkStatus();
+// A response message from an api:: call, or its error; counted and timed.
+template <typename Message>
+grpc::Status Reply(Metrics::Timer& timer, absl::StatusOr<Message> result, Message* resp) {
+  if (result.ok()) *resp = *std::move(result);
+  timer.Done(absl::StatusCodeToString(result.status().code()));
+  return ToGrpcStatus(result.status());
 }
 
 absl::Status DoWatch(ServiceCore& core, grpc::ServerContext& ctx, const pb::WatchRunRequest& req,
@@ -117,42 +53,52 @@ std::string OwnerOf(const grpc::ServerContext& context) {
 grpc::Status TapSimService::SubmitSweep(grpc::ServerContext* context,
                                         const pb::SubmitSweepRequest* req,
                                         pb::SubmitSweepResponse* resp) {
-  return ToGrpcStatus(DoSubmit(*core_, *context, *req, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "SubmitSweep");
+  return Reply(timer, api::SubmitSweep(*core_, *req, OwnerOf(*context)), resp);
 }
 
 grpc::Status TapSimService::GetRun(grpc::ServerContext*, const pb::GetRunRequest* req,
                                    pb::Run* resp) {
-  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::GetRun, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "GetRun");
+  return Reply(timer, api::GetRun(*core_, req->name()), resp);
 }
 
 grpc::Status TapSimService::ListRuns(grpc::ServerContext*, const pb::ListRunsRequest* req,
                                      pb::ListRunsResponse* resp) {
-  return ToGrpcStatus(DoList(*core_, *req, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "ListRuns");
+  return Reply(timer, api::ListRuns(*core_, *req), resp);
 }
 
 grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::WatchRunRequest* req,
                                      grpc::ServerWriter<pb::WatchRunEvent>* writer) {
-  return ToGrpcStatus(DoWatch(*core_, *context, *req, *writer));
+  Metrics::Timer timer(metrics_, "grpc", "WatchRun");
+  const absl::Status st = DoWatch(*core_, *context, *req, *writer);
+  timer.Done(absl::StatusCodeToString(st.code()));
+  return ToGrpcStatus(st);
 }
 
 grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunRequest* req,
                                       pb::Run* resp) {
-  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::CancelRun, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "CancelRun");
+  return Reply(timer, api::CancelRun(*core_, req->name()), resp);
 }
 
 grpc::Status TapSimService::RetryRun(grpc::ServerContext*, const pb::RetryRunRequest* req,
                                      pb::Run* resp) {
-  return ToGrpcStatus(DoOnRun(*core_, req->name(), &ServiceCore::RetryRun, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "RetryRun");
+  return Reply(timer, api::RetryRun(*core_, req->name()), resp);
 }
 
 grpc::Status TapSimService::GetResults(grpc::ServerContext*, const pb::GetResultsRequest* req,
                                        pb::GetResultsResponse* resp) {
-  return ToGrpcStatus(DoResults(*core_, *req, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "GetResults");
+  return Reply(timer, api::GetResults(*core_, *req), resp);
 }
 
 grpc::Status TapSimService::GetPacking(grpc::ServerContext*, const pb::GetPackingRequest* req,
                                        pb::Packing* resp) {
-  return ToGrpcStatus(DoPacking(*core_, *req, *resp));
+  Metrics::Timer timer(metrics_, "grpc", "GetPacking");
+  return Reply(timer, api::GetPacking(*core_, *req), resp);
 }
 
 }  // namespace tapsim::server

@@ -8,13 +8,16 @@
 #define TAPSIM_SERVER_GRPC_TAPSIM_SERVICE_H_
 
 #include "proto/tapsim/v1/tapsim.grpc.pb.h"
+#include "server/metrics.h"
 #include "server/service_core.h"
 
 namespace tapsim::server {
 
 class TapSimService final : public tapsim::v1::TapSim::Service {
  public:
-  explicit TapSimService(ServiceCore* core) : core_(core) {}  // not owned
+  // Neither is owned; `metrics` (may be null) counts and times every call.
+  explicit TapSimService(ServiceCore* core, Metrics* metrics = nullptr)
+      : core_(core), metrics_(metrics) {}
 
   grpc::Status SubmitSweep(grpc::ServerContext* context, const tapsim::v1::SubmitSweepRequest* req,
                            tapsim::v1::SubmitSweepResponse* resp) override;
@@ -35,6 +38,7 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
 
  private:
   ServiceCore* const core_;
+  Metrics* const metrics_;
 };
 
 // The caller's "tapsim-owner" metadata, or "anonymous".

@@ -70,6 +70,7 @@ absl::Status DoStream(
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>& stream) {
   pb::TaskStreamRequest req;
   std::optional<store::LeaseToken> token;
+  bool release_sent = false;
   while (stream.Read(&req)) {
     TAPSIM_ASSIGN_OR_RETURN(store::LeaseToken t, TokenOf(req.task(), req.attempt()));
     if (token && (t.run_id != token->run_id || t.task_index != token->task_index ||
@@ -81,6 +82,14 @@ absl::Status DoStream(
     TAPSIM_ASSIGN_OR_RETURN(bool end, HandleOne(core, t, req, resp));
     if (!stream.Write(resp)) return absl::CancelledError("the worker went away");
     if (end) return absl::OkStatus();
+    if (req.has_heartbeat() && core.draining() && !release_sent) {
+      // The server is stopping: the worker checkpoints and gives the task
+      // back (FailTask RELEASED) while this server still takes its writes.
+      pb::TaskStreamResponse release;
+      release.mutable_release()->set_reason("the server is shutting down");
+      if (!stream.Write(release)) return absl::CancelledError("the worker went away");
+      release_sent = true;
+    }
   }
   return absl::OkStatus();
 }

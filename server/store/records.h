@@ -7,8 +7,10 @@
 #define TAPSIM_SERVER_STORE_RECORDS_H_
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/string_view.h"
@@ -81,7 +83,8 @@ struct TaskRecord {
   TaskState state = TaskState::kQueued;
   // The fencing token: incremented by every lease, never reused.
   int64_t attempt = 0;
-  int failures = 0;         // FailTask calls and expired leases; max_attempts ends it
+  int failures = 0;      // failures the workers reported (FailTask); max_attempts ends it
+  int lease_losses = 0;  // leases expired since the last checkpoint progress; max_lease_losses
   std::string lease_owner;  // worker id; empty unless LEASED
   std::optional<absl::Time> lease_expires, last_heartbeat;
   bool cancel_requested = false;  // LEASED, its run cancelled or failed
@@ -115,6 +118,14 @@ struct Lease {
 struct HeartbeatResult {
   absl::Time expires;
   bool cancel_requested = false;  // stop, then FailTask or ReleaseTask
+};
+
+// The queue at a glance, for the server's metrics.
+struct QueueStats {
+  std::map<TaskState, int64_t> tasks;  // tasks by state (states with none absent)
+  // Workers holding leases now, each with its latest heartbeat (or lease).
+  std::vector<std::pair<std::string, absl::Time>> workers;
+  std::vector<std::pair<int64_t, int>> leased;  // (run id, task index) of LEASED tasks
 };
 
 struct AppendResult {

@@ -108,21 +108,36 @@ class RunStore {
   // tasks CANCELLED, leased ones flagged).
   virtual absl::Status FailTask(const LeaseToken& token, absl::string_view error,
                                 FailKind kind, absl::Time now) = 0;
-  // The worker gives the task back (it is shutting down): QUEUED again with
-  // its checkpoint, not counted as a failure.
+  // The worker gives the task back (it is shutting down, preempted, or the
+  // server drains): QUEUED again with its checkpoint, counted against
+  // neither limit.
   virtual absl::Status ReleaseTask(const LeaseToken& token, absl::Time now) = 0;
   // Reclaims every lease that expired at or before `now`: each task goes back
-  // to QUEUED with its checkpoint (taps_done rewinds to it) and one more
-  // failure counted, as FailTask would. Returns the tasks reclaimed.
+  // to QUEUED with its checkpoint (taps_done rewinds to it) and one more lease
+  // loss counted; a task that has lost max_lease_losses leases in a row with
+  // no checkpoint progress between them is FAILED, and so is its run. A
+  // checkpoint further than the last resets the count. Returns the tasks
+  // reclaimed.
   virtual absl::StatusOr<std::vector<TaskRef>> ExpireLeases(absl::Time now) = 0;
 
   // --- Health -------------------------------------------------------------
 
   // OK if the database can take a write now: it takes the write lock and
-  // lets go. UNAVAILABLE while another connection holds it past the busy
-  // timeout, FAILED_PRECONDITION if the file is read-only. (A full disk shows
-  // as RESOURCE_EXHAUSTED on the next write.) The server's health check.
+  // lets go (UNAVAILABLE while another connection holds it) and, after a
+  // write failed for a reason of the file, tries a write of 64 KiB and rolls
+  // it back (RESOURCE_EXHAUSTED while the disk or the size limit is full),
+  // then commits a write that changes nothing (FAILED_PRECONDITION or
+  // INTERNAL while the file cannot be written). The server's health check;
+  // the only way WriteError() becomes OK again.
   virtual absl::Status CheckWritable() = 0;
+  // Tasks LEASED now (a draining server waits for them to be released).
+  virtual absl::StatusOr<int> CountLeased() = 0;
+  // OK, or the error of the last write that failed for a reason of the
+  // database file (locked, full, read-only, I/O) until CheckWritable finds
+  // that a write would succeed again. Cheap: no database access.
+  virtual absl::Status WriteError() = 0;
+  // Tasks by state and the workers holding leases (read only).
+  virtual absl::StatusOr<QueueStats> GetQueueStats() = 0;
 
   // --- Results and events -------------------------------------------------
 

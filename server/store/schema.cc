@@ -136,10 +136,17 @@ CREATE TABLE packings (
 );
 )sql";
 
+// Lost leases (expired, not released) counted apart from reported failures,
+// since the task last checkpointed progress: a separate, larger limit.
+constexpr char kSchemaV4[] = R"sql(
+ALTER TABLE tasks ADD COLUMN lease_losses INTEGER NOT NULL DEFAULT 0;
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
     {3, "packings", kSchemaV3},
+    {4, "tasks.lease_losses", kSchemaV4},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

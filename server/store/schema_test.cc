@@ -4,12 +4,14 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/store_test_util.h"
 
@@ -178,16 +180,20 @@ TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
     EXPECT_EQ(v2->schema_version(), 2);
     id = ValueOrDie(v2->CreateRun(MakeRun("h", 2), {}, clock.Now())).run_id;
     lease = *ValueOrDie(v2->LeaseTask("w", absl::Seconds(30), clock.Now()));
-    sim::PointSummary s;
-    s.point = 0;
-    s.phi = {0.8125, 0.001, 50};
-    s.arch_sizes = {{2, 7}};
-    TAPSIM_ASSERT_OK(v2->PutSummary(lease.token, s));
   }
+  // A point's summary as a version-2 server wrote it (this build's store
+  // reads tasks.lease_losses, which a version-2 file does not have yet).
+  EXPECT_EQ(QueryOne(db.path(),
+                     absl::StrCat("INSERT INTO summaries(run_id, point, task_index, epsilon_n, "
+                                  "phi_mean, phi_err, phi_n, phi_half_n, arches_n, "
+                                  "mean_arch_size_n, in_arches_n, samples, capped_taps, "
+                                  "arch_sizes) VALUES (",
+                                  id, ", 0, 0, 0, 0.8125, 0.001, 50, 0, 0, 0, 0, 0, 0, '2:7')")),
+            "<none>");
   EXPECT_EQ(QueryOne(db.path(), "SELECT name FROM sqlite_master WHERE name = 'packings'"),
             "<none>");
   auto store = ValueOrDie(SqliteStore::Open(db.path()));
-  EXPECT_EQ(store->schema_version(), 3);
+  EXPECT_EQ(store->schema_version(), kLatest);
   EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 3"),
             "packings");
   std::vector<sim::PointSummary> kept = ValueOrDie(store->GetSummaries(id));
@@ -229,14 +235,62 @@ TEST(SchemaTest, LockedDatabaseIsUnavailableThenRecovers) {
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &other), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
   EXPECT_THAT(store->CheckWritable(), StatusIs(absl::StatusCode::kUnavailable));
-  EXPECT_THAT(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch()).status(),
-              StatusIs(absl::StatusCode::kUnavailable));
+  const absl::Status refused = store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch()).status();
+  EXPECT_THAT(refused, StatusIsWithMessage(absl::StatusCode::kUnavailable,
+                                           "database " + db.path() + ": "));
+  EXPECT_THAT(refused, StatusIsWithMessage(absl::StatusCode::kUnavailable, "database is locked"));
+  EXPECT_THAT(store->WriteError(), StatusIs(absl::StatusCode::kUnavailable));
   ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(other);
+  EXPECT_THAT(store->WriteError(), StatusIs(absl::StatusCode::kUnavailable));  // until checked
   TAPSIM_EXPECT_OK(store->CheckWritable());
+  TAPSIM_EXPECT_OK(store->WriteError());
   // The refused submit left nothing behind; a retry works.
   EXPECT_TRUE(ValueOrDie(store->ListRuns({}, {})).runs.empty());
   TAPSIM_EXPECT_OK(store->CreateRun(MakeRun("h"), {}, absl::UnixEpoch()));
+}
+
+// A database at its size limit (max_bytes: a lab's quota, or a full disk):
+// the write that does not fit is refused whole, RESOURCE_EXHAUSTED naming the
+// file, and the store reports it (WriteError, CheckWritable) until a write
+// fits again; reopened without the limit, everything stored is there.
+TEST(SchemaTest, FullDatabaseRefusesWholeWritesUntilThereIsRoom) {
+  TempDbPath db;
+  Lease lease;
+  int64_t run = 0, stored = 0;
+  {
+    SqliteStore::Options opt;
+    opt.max_bytes = 256 << 10;
+    auto store = ValueOrDie(SqliteStore::Open(db.path(), opt));
+    run = ValueOrDie(store->CreateRun(MakeRun("h", 1, 1000000), {}, absl::UnixEpoch())).run_id;
+    lease = *ValueOrDie(store->LeaseTask("w", absl::Seconds(30), absl::UnixEpoch()));
+    absl::Status full;
+    for (int64_t first = 1; first < 1000000; first += 500) {
+      absl::StatusOr<AppendResult> r = store->AppendSamples(lease.token, MakeSamples(0, first, 500));
+      if (!r.ok()) {
+        full = r.status();
+        break;
+      }
+      stored += r->inserted;
+    }
+    ASSERT_THAT(full, StatusIsWithMessage(absl::StatusCode::kResourceExhausted,
+                                          "database " + db.path() + ": "));
+    EXPECT_THAT(full, StatusIsWithMessage(absl::StatusCode::kResourceExhausted,
+                                          "database or disk is full"));
+    EXPECT_GT(stored, 0);
+    EXPECT_THAT(store->WriteError(), StatusIs(absl::StatusCode::kResourceExhausted));
+    EXPECT_THAT(store->CheckWritable(), StatusIs(absl::StatusCode::kResourceExhausted));
+    EXPECT_EQ(ValueOrDie(store->GetSamples(run, {10000, ""})).samples.size(),
+              static_cast<size_t>(std::min<int64_t>(stored, 10000)));
+  }
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));  // the limit raised
+  TAPSIM_EXPECT_OK(store->CheckWritable());
+  EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM samples"), std::to_string(stored));
+  // The refused batch was not half stored: it goes in whole now.
+  const AppendResult again =
+      ValueOrDie(store->AppendSamples(lease.token, MakeSamples(0, stored + 1, 500)));
+  EXPECT_EQ(again.inserted, 500);
+  EXPECT_EQ(again.duplicates, 0);
 }
 
 TEST(SchemaTest, MisnumberedMigrationsAreRefused) {
@@ -259,6 +313,10 @@ TEST(SchemaTest, BadOptionsAreRefused) {
   opt.max_attempts = 0;
   EXPECT_THAT(SqliteStore::Open(":memory:", opt).status(),
               StatusIsWithMessage(absl::StatusCode::kInvalidArgument, "max_attempts"));
+  opt.max_attempts = 3;
+  opt.max_lease_losses = 0;
+  EXPECT_THAT(SqliteStore::Open(":memory:", opt).status(),
+              StatusIsWithMessage(absl::StatusCode::kInvalidArgument, "max_lease_losses"));
 }
 
 // Many threads on one store: the mutex serialises them, nothing is lost.

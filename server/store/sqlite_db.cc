@@ -6,33 +6,93 @@
 #include <limits>
 #include <utility>
 
+#include "absl/strings/cord.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 
 namespace tapsim::store::internal {
 
+namespace {
+
+constexpr char kSqliteCodePayload[] = "type.tapsim.dev/sqlite-result-code";
+
+absl::StatusCode CodeOf(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return absl::StatusCode::kUnavailable;
+    case SQLITE_FULL:
+      return absl::StatusCode::kResourceExhausted;
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_CANTOPEN:
+    case SQLITE_NOTADB:
+      return absl::StatusCode::kFailedPrecondition;
+    case SQLITE_CONSTRAINT:
+      return absl::StatusCode::kAlreadyExists;
+    default:
+      return absl::StatusCode::kInternal;
+  }
+}
+
+// What a person can do about it, for the errors of the file rather than of
+// a statement.
+absl::string_view Advice(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return "; another process holds its write lock (only tapsim-server should open it); "
+             "retry once it lets go";
+    case SQLITE_FULL:
+      return "; the disk or the --db-max-size limit is full: nothing more can be stored until "
+             "there is room";
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+      return "; it cannot be written (read-only file, directory or file system)";
+    case SQLITE_IOERR:
+      return "; the file system reported an I/O error";
+    default:
+      return "";
+  }
+}
+
+}  // namespace
+
 absl::Status SqliteError(int rc, absl::string_view what, sqlite3* db) {
-  std::string msg = absl::StrCat(what, ": ", sqlite3_errstr(rc));
+  std::string msg;
+  const char* file = db != nullptr ? sqlite3_db_filename(db, "main") : nullptr;
+  if (file != nullptr && file[0] != '\0') msg = absl::StrCat("database ", file, ": ");
+  absl::StrAppend(&msg, what, ": ", sqlite3_errstr(rc));
   if (db != nullptr) {
     const char* detail = sqlite3_errmsg(db);
     if (detail != nullptr && absl::string_view(detail) != sqlite3_errstr(rc)) {
       absl::StrAppend(&msg, " (", detail, ")");
     }
   }
+  absl::StrAppend(&msg, Advice(rc));
+  absl::Status st(CodeOf(rc), msg);
+  st.SetPayload(kSqliteCodePayload, absl::Cord(absl::StrCat(rc)));
+  return st;
+}
+
+bool IsStorageError(const absl::Status& status) {
+  const auto payload = status.GetPayload(kSqliteCodePayload);
+  int rc = 0;
+  if (!payload || !absl::SimpleAtoi(std::string(*payload), &rc)) return false;
   switch (rc & 0xff) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return absl::UnavailableError(msg);
     case SQLITE_FULL:
-      return absl::ResourceExhaustedError(msg);
+    case SQLITE_IOERR:
     case SQLITE_READONLY:
     case SQLITE_PERM:
     case SQLITE_CANTOPEN:
+    case SQLITE_CORRUPT:
     case SQLITE_NOTADB:
-      return absl::FailedPreconditionError(msg);
-    case SQLITE_CONSTRAINT:
-      return absl::AlreadyExistsError(msg);
+    case SQLITE_NOMEM:
+      return true;
     default:
-      return absl::InternalError(msg);
+      return false;
   }
 }
 

@@ -28,7 +28,14 @@ inline absl::Time FromMicros(int64_t us) { return absl::FromUnixMicros(us); }
 // Maps a SQLite result code to a status: BUSY/LOCKED -> UNAVAILABLE (a retry
 // can help), FULL -> RESOURCE_EXHAUSTED, READONLY/PERM/CANTOPEN ->
 // FAILED_PRECONDITION, CONSTRAINT -> ALREADY_EXISTS, others -> INTERNAL.
+// The message names the database file (when it has one) and, for errors of
+// the file itself (locked, full, read-only, I/O), what can be done.
 absl::Status SqliteError(int rc, absl::string_view what, sqlite3* db);
+// Whether `status` came from SqliteError for a reason of the database file
+// rather than of one statement: locked, full, read-only, I/O error, corrupt,
+// out of memory. Such an error makes the server NOT_SERVING until a write
+// succeeds again.
+bool IsStorageError(const absl::Status& status);
 
 // A prepared statement borrowed from the Db's cache. On destruction it is
 // reset and its bindings cleared, ready for the next borrower. Bind indices

@@ -21,7 +21,8 @@ using internal::ToMicros;
 absl::StatusOr<std::optional<SqliteStore::TaskRow>> SqliteStore::LoadTask(const TaskRef& ref) {
   TAPSIM_ASSIGN_OR_RETURN(
       Stmt q, db_->Prepare("SELECT state, attempt, failures, cancel_requested, lease_ttl_us, "
-                           "COALESCE(lease_expires_us, 0), taps_done, taps_total, lease_owner "
+                           "COALESCE(lease_expires_us, 0), taps_done, taps_total, lease_owner, "
+                           "lease_losses "
                            "FROM tasks WHERE run_id = ? AND task_index = ?"));
   TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(ref.run_id, ref.task_index).Step());
   if (!row) return std::nullopt;
@@ -36,6 +37,7 @@ absl::StatusOr<std::optional<SqliteStore::TaskRow>> SqliteStore::LoadTask(const 
   t.taps_done = q.Int(6);
   t.taps_total = q.Int(7);
   t.lease_owner = q.Text(8);
+  t.lease_losses = static_cast<int>(q.Int(9));
   return t;
 }
 
@@ -56,18 +58,23 @@ absl::StatusOr<SqliteStore::TaskRow> SqliteStore::CheckLease(const LeaseToken& t
 }
 
 absl::Status SqliteStore::SetTaskState(const TaskRow& task, TaskState state, int failures,
-                                       absl::string_view error) {
+                                       int lease_losses, absl::string_view error) {
   {
     // SUCCEEDED: all taps done; QUEUED: work after the checkpoint is lost.
+    // The error of an earlier attempt stays (it is the task's last error)
+    // until another replaces it or the task succeeds.
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, error = ?3, "
+        Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, "
+                             "error = CASE WHEN ?1 = 3 THEN '' WHEN ?3 = '' THEN error "
+                             "ELSE ?3 END, "
                              "lease_owner = '', lease_expires_us = NULL, cancel_requested = 0, "
                              "taps_done = CASE ?1 WHEN 3 THEN taps_total "
-                             "WHEN 1 THEN checkpoint_taps_done ELSE taps_done END "
+                             "WHEN 1 THEN checkpoint_taps_done ELSE taps_done END, "
+                             "lease_losses = ?6 "
                              "WHERE run_id = ?4 AND task_index = ?5"));
-    TAPSIM_RETURN_IF_ERROR(
-        q.BindAll(static_cast<int>(state), failures, error, task.ref.run_id, task.ref.task_index)
-            .Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(static_cast<int>(state), failures, error, task.ref.run_id,
+                                     task.ref.task_index, lease_losses)
+                               .Run());
   }
   std::string payload = absl::StrCat("state=", TaskStateName(state), " attempt=", task.attempt);
   if (!error.empty()) absl::StrAppend(&payload, " error=", error);
@@ -78,11 +85,12 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
                                      absl::Time now) {
   if (task.cancel_requested) {
     // Its run was cancelled or failed while it ran: whatever the worker says.
-    return SetTaskState(task, TaskState::kCancelled, task.failures, "");
+    return SetTaskState(task, TaskState::kCancelled, task.failures, task.lease_losses, "");
   }
   switch (how) {
     case AttemptEnd::kSucceeded: {
-      TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kSucceeded, task.failures, ""));
+      TAPSIM_RETURN_IF_ERROR(
+          SetTaskState(task, TaskState::kSucceeded, task.failures, task.lease_losses, ""));
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> 3"));
       TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, task.ref.run_id).Step());
@@ -92,20 +100,35 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
       return absl::OkStatus();
     }
     case AttemptEnd::kReleased:
-      return SetTaskState(task, TaskState::kQueued, task.failures, "");
+      return SetTaskState(task, TaskState::kQueued, task.failures, task.lease_losses, "");
+    case AttemptEnd::kExpired: {
+      const int losses = task.lease_losses + 1;
+      if (losses < options_.max_lease_losses) {
+        return SetTaskState(task, TaskState::kQueued, task.failures, losses, error);
+      }
+      TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kFailed, task.failures, losses, error));
+      return StopRun(task.ref.run_id, RunState::kFailed, now,
+                     absl::StrCat("task ", task.ref.task_index, " lost its lease ", losses,
+                                  " times in a row without progress (--max-lease-losses); last: ",
+                                  error));
+    }
     case AttemptEnd::kFailed:
     case AttemptEnd::kFailedForGood:
-    case AttemptEnd::kExpired:
       break;
   }
   const int failures = task.failures + 1;
   if (how != AttemptEnd::kFailedForGood && failures < options_.max_attempts) {
-    return SetTaskState(task, TaskState::kQueued, failures, error);
+    return SetTaskState(task, TaskState::kQueued, failures, task.lease_losses, error);
   }
-  TAPSIM_RETURN_IF_ERROR(SetTaskState(task, TaskState::kFailed, failures, error));
+  TAPSIM_RETURN_IF_ERROR(
+      SetTaskState(task, TaskState::kFailed, failures, task.lease_losses, error));
+  if (how == AttemptEnd::kFailedForGood) {
+    return StopRun(task.ref.run_id, RunState::kFailed, now,
+                   absl::StrCat("task ", task.ref.task_index, " failed: ", error));
+  }
   return StopRun(task.ref.run_id, RunState::kFailed, now,
                  absl::StrCat("task ", task.ref.task_index, " failed ", failures,
-                              " times; last error: ", error));
+                              " times (--max-attempts); last error: ", error));
 }
 
 namespace {
@@ -333,7 +356,9 @@ absl::Status SqliteStore::SaveCheckpoint(const LeaseToken& token, absl::string_v
     {
       TAPSIM_ASSIGN_OR_RETURN(Stmt q,
                               db_->Prepare("UPDATE tasks SET checkpoint_taps_done = ?1, "
-                                           "taps_done = MAX(taps_done, ?1) WHERE run_id = ?2 AND "
+                                           "taps_done = MAX(taps_done, ?1), lease_losses = "
+                                           "CASE WHEN ?1 > checkpoint_taps_done THEN 0 "
+                                           "ELSE lease_losses END WHERE run_id = ?2 AND "
                                            "task_index = ?3"));
       TAPSIM_RETURN_IF_ERROR(q.BindAll(taps_done, t.ref.run_id, t.ref.task_index).Run());
     }

@@ -23,6 +23,7 @@ class LeaseQueueTest : public ::testing::Test {
   void SetUp() override {
     SqliteStore::Options opt;
     opt.max_attempts = 3;
+    opt.max_lease_losses = 4;
     store_ = ValueOrDie(SqliteStore::Open(":memory:", opt));
   }
   int64_t Create(const std::string& hash, int tasks, int64_t taps = 100) {
@@ -144,7 +145,9 @@ TEST_F(LeaseQueueTest, ExpiredLeaseRequeuesWithCheckpointAndNextAttempt) {
 
   TaskRecord t = Task(r, 0);
   EXPECT_EQ(t.state, TaskState::kQueued);
-  EXPECT_EQ(t.failures, 1);
+  EXPECT_EQ(t.failures, 0);  // a lost lease is not a reported failure
+  EXPECT_EQ(t.lease_losses, 1);
+  EXPECT_NE(t.error.find("lease of worker w1 expired"), std::string::npos) << t.error;
   EXPECT_EQ(t.taps_done, 40);  // taps after the checkpoint are lost
   EXPECT_TRUE(t.lease_owner.empty());
   EXPECT_EQ(StateOf(r), RunState::kRunning);
@@ -281,17 +284,77 @@ TEST_F(LeaseQueueTest, PermanentFailureFailsTheRunAtOnce) {
   EXPECT_EQ(tasks[1].state, TaskState::kCancelled);
 }
 
-TEST_F(LeaseQueueTest, ExpiriesCountAsFailures) {
+// A task that kills its worker every time, at the same tap: its leases
+// expire with no checkpoint progress, max_lease_losses (4) times, and it fails.
+TEST_F(LeaseQueueTest, ExpiriesWithoutProgressFailTheTaskAtMaxLeaseLosses) {
   const int64_t r = Create("a", 1);
-  for (int i = 0; i < 3; ++i) {
-    MustLease("crashy");
+  for (int i = 1; i <= 4; ++i) {
+    Lease l = MustLease("crashy");
+    EXPECT_EQ(l.token.attempt, i);
+    TAPSIM_ASSERT_OK(store_->SaveCheckpoint(l.token, "ckpt", 20));  // the same tap each time
+    clock_.Advance(kTtl);
+    ASSERT_EQ(ValueOrDie(store_->ExpireLeases(clock_.Now())).size(), 1u);
+    if (i < 4) {
+      EXPECT_EQ(Task(r, 0).state, TaskState::kQueued);
+    }
+  }
+  TaskRecord t = Task(r, 0);
+  EXPECT_EQ(t.state, TaskState::kFailed);
+  EXPECT_EQ(t.failures, 0);
+  EXPECT_EQ(t.lease_losses, 4);
+  RunRecord run = ValueOrDie(store_->GetRun(r));
+  EXPECT_EQ(run.state, RunState::kFailed);
+  EXPECT_NE(run.error.find("lost its lease 4 times in a row without progress"), std::string::npos)
+      << run.error;
+  EXPECT_NE(run.error.find("expired"), std::string::npos) << run.error;
+}
+
+// Leases lost to stopped or preempted workers while the task keeps
+// checkpointing further: never a failure, however many; the fencing token
+// still grows by one a lease.
+TEST_F(LeaseQueueTest, ExpiriesWithProgressBetweenThemNeverFailTheTask) {
+  const int64_t r = Create("a", 1);
+  for (int i = 1; i <= 12; ++i) {
+    Lease l = MustLease("stopped");
+    EXPECT_EQ(l.token.attempt, i);
+    TAPSIM_ASSERT_OK(store_->SaveCheckpoint(l.token, "ckpt", 5 * i));
+    clock_.Advance(kTtl);
+    ASSERT_EQ(ValueOrDie(store_->ExpireLeases(clock_.Now())).size(), 1u);
+    EXPECT_EQ(Task(r, 0).state, TaskState::kQueued) << "lease " << i;
+    EXPECT_EQ(Task(r, 0).lease_losses, 1);
+  }
+  Lease last = MustLease("w");
+  EXPECT_EQ(last.token.attempt, 13);
+  TAPSIM_ASSERT_OK(store_->CompleteTask(last.token, {}, clock_.Now()));
+  EXPECT_EQ(StateOf(r), RunState::kSucceeded);
+}
+
+// Reported failures and lost leases have limits of their own: two of each
+// leave the task queued (limits 3 and 4).
+TEST_F(LeaseQueueTest, FailuresAndLeaseLossesAreCountedApart) {
+  const int64_t r = Create("a", 1);
+  for (int i = 0; i < 2; ++i) {
+    TAPSIM_ASSERT_OK(store_->FailTask(MustLease("w").token, "oops", FailKind::kTransient,
+                                      clock_.Now()));
+    MustLease("w");
     clock_.Advance(kTtl);
     ASSERT_EQ(ValueOrDie(store_->ExpireLeases(clock_.Now())).size(), 1u);
   }
-  EXPECT_EQ(Task(r, 0).state, TaskState::kFailed);
-  RunRecord run = ValueOrDie(store_->GetRun(r));
-  EXPECT_EQ(run.state, RunState::kFailed);
-  EXPECT_NE(run.error.find("expired"), std::string::npos);
+  TaskRecord t = Task(r, 0);
+  EXPECT_EQ(t.state, TaskState::kQueued);
+  EXPECT_EQ(t.failures, 2);
+  EXPECT_EQ(t.lease_losses, 2);
+  EXPECT_EQ(t.attempt, 4);
+  // RetryRun of a failed run resets both.
+  TAPSIM_ASSERT_OK(store_->FailTask(MustLease("w").token, "oops again", FailKind::kTransient,
+                                    clock_.Now()));
+  EXPECT_EQ(StateOf(r), RunState::kFailed);
+  EXPECT_EQ(Task(r, 0).error, "oops again");
+  TAPSIM_ASSERT_OK(store_->RetryRun(r, clock_.Now()));
+  t = Task(r, 0);
+  EXPECT_EQ(t.failures, 0);
+  EXPECT_EQ(t.lease_losses, 0);
+  EXPECT_EQ(MustLease("w").token.attempt, 6);
 }
 
 TEST_F(LeaseQueueTest, ReleaseRequeuesWithoutCountingAFailure) {
@@ -304,6 +367,7 @@ TEST_F(LeaseQueueTest, ReleaseRequeuesWithoutCountingAFailure) {
   TaskRecord t = Task(r, 0);
   EXPECT_EQ(t.state, TaskState::kQueued);
   EXPECT_EQ(t.failures, 0);
+  EXPECT_EQ(t.lease_losses, 0);
   EXPECT_EQ(t.attempt, 5);
   EXPECT_EQ(t.taps_done, 50);
   EXPECT_EQ(MustLease("w").checkpoint_taps_done, 50);

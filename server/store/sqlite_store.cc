@@ -8,6 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include <sqlite3.h>
+
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "server/store/page_token.h"
 
@@ -97,9 +100,21 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::OpenWithMigrations(
     return absl::InvalidArgumentError(
         absl::StrCat("max_attempts: must be >= 1, got ", options.max_attempts));
   }
+  if (options.max_lease_losses < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_lease_losses: must be >= 1, got ", options.max_lease_losses));
+  }
+  if (options.max_bytes < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_bytes: must be >= 0, got ", options.max_bytes));
+  }
   absl::StatusOr<std::unique_ptr<SqliteStore>> store = OpenImpl(path, options, migrations);
   if (store.ok()) return store;
   // Every failure names the file, so "--db" mistakes are plain to see.
+  // (SqliteError names it already.)
+  if (absl::StartsWith(store.status().message(), absl::StrCat("database ", path, ": "))) {
+    return store.status();
+  }
   return absl::Status(store.status().code(),
                       absl::StrCat("database ", path, ": ", store.status().message()));
 }
@@ -125,6 +140,13 @@ absl::StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::OpenImpl(
                                                            : "PRAGMA synchronous = NORMAL"));
   TAPSIM_RETURN_IF_ERROR(db->Exec("PRAGMA foreign_keys = ON"));
   TAPSIM_ASSIGN_OR_RETURN(int version, internal::ApplyMigrations(db.get(), migrations));
+  if (options.max_bytes > 0) {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db->Prepare("PRAGMA page_size"));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+    const int64_t page = row && q.Int(0) > 0 ? q.Int(0) : 4096;
+    TAPSIM_RETURN_IF_ERROR(db->Exec(absl::StrCat(
+        "PRAGMA max_page_count = ", std::max<int64_t>(1, options.max_bytes / page))));
+  }
   return std::unique_ptr<SqliteStore>(new SqliteStore(std::move(db), options, version));
 }
 
@@ -404,7 +426,8 @@ absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
     }
     {
       TAPSIM_ASSIGN_OR_RETURN(Stmt q,
-                              db_->Prepare("UPDATE tasks SET state = 1, failures = 0, error = '', "
+                              db_->Prepare("UPDATE tasks SET state = 1, failures = 0, lease_losses = 0, "
+                                           "error = '', "
                                            "cancel_requested = 0, taps_done = checkpoint_taps_done "
                                            "WHERE run_id = ? AND state IN (4, 5)"));
       TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
@@ -426,7 +449,8 @@ absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
       Stmt q, db_->Prepare("SELECT t.task_index, t.state, t.attempt, t.failures, t.lease_owner, "
                            "t.lease_expires_us, t.last_heartbeat_us, t.cancel_requested, "
                            "COALESCE(LENGTH(c.blob), 0), t.checkpoint_taps_done, t.taps_done, "
-                           "t.taps_total, t.error FROM tasks t LEFT JOIN checkpoints c "
+                           "t.taps_total, t.error, t.lease_losses FROM tasks t "
+                           "LEFT JOIN checkpoints c "
                            "ON c.run_id = t.run_id AND c.task_index = t.task_index "
                            "WHERE t.run_id = ? ORDER BY t.task_index"));
   q.Bind(1, run_id);
@@ -449,6 +473,7 @@ absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
     t.taps_done = q.Int(10);
     t.taps_total = q.Int(11);
     t.error = q.Text(12);
+    t.lease_losses = static_cast<int>(q.Int(13));
     out.push_back(std::move(t));
   }
   return out;
@@ -456,8 +481,90 @@ absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
 
 absl::Status SqliteStore::CheckWritable() {
   absl::MutexLock lock(&mu_);
+  // Waiting the whole busy timeout here would hold every other call back
+  // that long; a lock held by another process shows within a moment.
+  sqlite3_busy_timeout(db_->raw(), 200);
+  absl::Status st;
+  {
+    internal::Transaction txn(db_.get());
+    st = txn.Begin();
+    // The lock was free: after a failed write (full, read-only, I/O), see
+    // whether one would succeed now.
+    if (st.ok() && !write_error_.ok()) st = ProbeRoom();
+  }  // rolled back
+  if (st.ok() && !write_error_.ok()) st = ProbeCommit();
+  sqlite3_busy_timeout(db_->raw(),
+                       static_cast<int>(absl::ToInt64Milliseconds(options_.busy_timeout)));
+  if (st.ok()) {
+    write_error_ = absl::OkStatus();
+  } else if (internal::IsStorageError(st)) {
+    write_error_ = st;
+  } else if (!write_error_.ok()) {
+    st = write_error_;  // the probe's own trouble says less than the write's error
+  }
+  return st;
+}
+
+absl::Status SqliteStore::ProbeRoom() {
+  TAPSIM_RETURN_IF_ERROR(db_->Exec("CREATE TABLE health_probe(data BLOB)"));
+  return db_->Exec("INSERT INTO health_probe VALUES (zeroblob(65536))");
+}
+
+absl::Status SqliteStore::ProbeCommit() {
+  int64_t version = 0;
+  {
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("PRAGMA user_version"));
+    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+    if (row) version = q.Int(0);
+  }
+  // The header page rewritten as it is: nothing changes, but the commit
+  // reaches the file (the WAL), where a read-only or failing file system
+  // (or a full disk) shows. user_version is not used otherwise.
   internal::Transaction txn(db_.get());
-  return txn.Begin();  // rolled back on return
+  TAPSIM_RETURN_IF_ERROR(txn.Begin());
+  TAPSIM_RETURN_IF_ERROR(db_->Exec(absl::StrCat("PRAGMA user_version = ", version)));
+  return txn.Commit();
+}
+
+absl::Status SqliteStore::WriteError() {
+  absl::MutexLock lock(&mu_);
+  return write_error_;
+}
+
+absl::StatusOr<int> SqliteStore::CountLeased() {
+  absl::MutexLock lock(&mu_);
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE state = 2"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+  return row ? static_cast<int>(q.Int(0)) : 0;
+}
+
+absl::StatusOr<QueueStats> SqliteStore::GetQueueStats() {
+  absl::MutexLock lock(&mu_);
+  QueueStats stats;
+  TAPSIM_ASSIGN_OR_RETURN(Stmt by_state,
+                          db_->Prepare("SELECT state, COUNT(*) FROM tasks GROUP BY state"));
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, by_state.Step());
+    if (!row) break;
+    stats.tasks[static_cast<TaskState>(by_state.Int(0))] = by_state.Int(1);
+  }
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt workers,
+      db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, lease_expires_us - lease_ttl_us, 0)) FROM tasks "
+                   "WHERE state = 2 GROUP BY lease_owner ORDER BY lease_owner"));
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, workers.Step());
+    if (!row) break;
+    stats.workers.emplace_back(workers.Text(0), absl::FromUnixMicros(workers.Int(1)));
+  }
+  TAPSIM_ASSIGN_OR_RETURN(Stmt leased,
+                          db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2"));
+  while (true) {
+    TAPSIM_ASSIGN_OR_RETURN(bool row, leased.Step());
+    if (!row) break;
+    stats.leased.emplace_back(leased.Int(0), static_cast<int>(leased.Int(1)));
+  }
+  return stats;
 }
 
 }  // namespace tapsim::store

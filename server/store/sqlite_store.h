@@ -15,6 +15,11 @@
 // Options::synchronous_full trades that speed for durability of each commit
 // across power loss.
 //
+// A write that fails for a reason of the file (locked by another process,
+// full, read-only, I/O error) is refused with its error, naming the file, and
+// rolled back whole; CheckWritable (the server's health) then reports it
+// until a write succeeds again. Nothing committed is ever undone.
+//
 // Only the server opens the database; workers and clients go through it.
 #ifndef TAPSIM_SERVER_STORE_SQLITE_STORE_H_
 #define TAPSIM_SERVER_STORE_SQLITE_STORE_H_
@@ -37,13 +42,23 @@ namespace tapsim::store {
 class SqliteStore final : public RunStore {
  public:
   struct Options {
-    // A task that has failed (FailTask or an expired lease) this many times
-    // is FAILED, and so is its run.
+    // A task whose worker reported a failure (FailTask TRANSIENT) this many
+    // times is FAILED, and so is its run.
     int max_attempts = 3;
+    // A task whose lease expired this many times in a row with no progress
+    // in between (no checkpoint further than the last) is FAILED too: a task
+    // that kills or hangs its worker every time ends, while one that loses
+    // leases to preempted or stopped workers but keeps checkpointing goes on.
+    // Released tasks (FailTask RELEASED) count against neither limit.
+    int max_lease_losses = 10;
     // How long a statement waits for a lock held by another connection
     // before UNAVAILABLE.
     absl::Duration busy_timeout = absl::Seconds(5);
     bool synchronous_full = false;  // see the file comment
+    // The database may grow to about this many bytes (PRAGMA max_page_count;
+    // never below its size at Open); 0: no limit. Past it every write that
+    // needs a new page fails with RESOURCE_EXHAUSTED, as on a full disk.
+    int64_t max_bytes = 0;
   };
 
   // Opens or creates the database at `path` (":memory:" for a private
@@ -96,6 +111,9 @@ class SqliteStore final : public RunStore {
       ABSL_LOCKS_EXCLUDED(mu_);
 
   absl::Status CheckWritable() override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<int> CountLeased() override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::Status WriteError() override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<QueueStats> GetQueueStats() override ABSL_LOCKS_EXCLUDED(mu_);
 
   absl::StatusOr<SamplePage> GetSamples(int64_t run_id, const PageRequest& page) override
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -116,6 +134,7 @@ class SqliteStore final : public RunStore {
     TaskState state = TaskState::kQueued;
     int64_t attempt = 0;
     int failures = 0;
+    int lease_losses = 0;
     bool cancel_requested = false;
     int64_t lease_ttl_us = 0;
     int64_t lease_expires_us = 0;
@@ -132,7 +151,7 @@ class SqliteStore final : public RunStore {
       absl::Span<const internal::Migration> migrations);
 
   // Runs `body` in one BEGIN IMMEDIATE transaction, committed if it returns
-  // OK and rolled back otherwise.
+  // OK and rolled back otherwise. Refused with write_error_ while it is set.
   template <typename F>
   absl::Status InTransaction(F&& body) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
@@ -157,28 +176,48 @@ class SqliteStore final : public RunStore {
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<TaskRow> CheckLease(const LeaseToken& token) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Ends the task's lease in `state` (QUEUED, SUCCEEDED, FAILED, CANCELLED).
-  absl::Status SetTaskState(const TaskRow& task, TaskState state, int failures,
+  // `failures` and `lease_losses` are the task's counts afterwards.
+  absl::Status SetTaskState(const TaskRow& task, TaskState state, int failures, int lease_losses,
                             absl::string_view error) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status EndAttempt(const TaskRow& task, AttemptEnd how, absl::string_view error,
                           absl::Time now) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status WriteSummary(const TaskRow& task, const sim::PointSummary& s)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
+  // In CheckWritable's open transaction: a write of 64 KiB, rolled back after
+  // (whether the size limit or the disk has room again).
+  absl::Status ProbeRoom() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // A commit that changes nothing (whether the file takes writes again).
+  absl::Status ProbeCommit() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
   const Options options_;
   const int schema_version_;
   mutable absl::Mutex mu_;
   std::unique_ptr<internal::Db> db_ ABSL_GUARDED_BY(mu_);
   int64_t commits_ ABSL_GUARDED_BY(mu_) = 0;
+  // The storage error (internal::IsStorageError) of the last failed write
+  // transaction; OK again once CheckWritable's probe succeeds.
+  absl::Status write_error_ ABSL_GUARDED_BY(mu_);
 };
 
 template <typename F>
 absl::Status SqliteStore::InTransaction(F&& body) {
-  internal::Transaction txn(db_.get());
-  TAPSIM_RETURN_IF_ERROR(txn.Begin());
-  TAPSIM_RETURN_IF_ERROR(body());
-  TAPSIM_RETURN_IF_ERROR(txn.Commit());
-  ++commits_;
-  return absl::OkStatus();
+  // Until the health check finds the file writable again, every write is
+  // refused at once with the error that stopped the last one, rather than
+  // each waiting out the busy timeout (and holding every other call back).
+  if (!write_error_.ok()) return write_error_;
+  const absl::Status st = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    internal::Transaction txn(db_.get());
+    TAPSIM_RETURN_IF_ERROR(txn.Begin());
+    TAPSIM_RETURN_IF_ERROR(body());
+    return txn.Commit();
+  }();
+  if (st.ok()) {
+    ++commits_;  // a small write may fit where a larger one did not: write_error_ stays
+  } else if (internal::IsStorageError(st)) {
+    write_error_ = st;
+  }
+  return st;
 }
 
 }  // namespace tapsim::store

@@ -23,10 +23,22 @@ endif()
 if(TARGET tapsim-server AND TARGET tapsim-worker)
   tapsim_cc_test(NAME tapsim_durability_test LABEL integration
     SRCS durability_test.cc
-    DEPS tapsim_testing tapsim_client tapsim_sim SQLite::SQLite3 absl::strings absl::time)
+    DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_sim SQLite::SQLite3
+      absl::strings absl::time)
   target_compile_definitions(tapsim_durability_test PRIVATE
     TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
     TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
     TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
   add_dependencies(tapsim_durability_test tapsim tapsim-server tapsim-worker)
+endif()
+
+# The REST/JSON face of tapsim-server (issue 8) against a real server.
+if(TARGET tapsim-server)
+  tapsim_cc_test(NAME tapsim_rest_test LABEL integration
+    SRCS rest_test.cc
+    DEPS tapsim_testing tapsim_output PkgConfig::HTTPLIB protobuf::libprotobuf absl::strings)
+  target_compile_definitions(tapsim_rest_test PRIVATE
+    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+    TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tapsim_rest_test tapsim-server)
 endif()

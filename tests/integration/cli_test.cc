@@ -61,8 +61,8 @@ TEST(CliTest, HelpNamesThePackingCommandAndOption) {
 // `tapsim run --packings DIR` leaves one extended XYZ file per point, each
 // opening with `tapsim arches`.
 TEST(CliTest, RunWritesEachPointsPackingForArches) {
-  const std::string dir = ::testing::TempDir() + "/cli_packings";
-  std::filesystem::remove_all(dir);
+  const testing::ScopedTempDir temp("cli_packings");
+  const std::string& dir = temp.path();
   const ProcessResult run = Tapsim(Tiny({"--packings", dir, "--format", "csv"}));
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_THAT(run.err, HasSubstr("wrote 2 packings into " + dir));
@@ -84,8 +84,8 @@ TEST(CliTest, RunWritesEachPointsPackingForArches) {
 // Model B records supports: its packings' arches come from them by default,
 // and --supports both prints the geometric analysis beside them.
 TEST(CliTest, ArchesOfAModelBPackingUseItsRecordedSupports) {
-  const std::string dir = ::testing::TempDir() + "/cli_packings_b";
-  std::filesystem::remove_all(dir);
+  const testing::ScopedTempDir temp("cli_packings_b");
+  const std::string& dir = temp.path();
   const ProcessResult run = Tapsim(
       Tiny({"--model", "B", "--packings", dir, "--samples", "--format", "csv", "--quiet"}));
   ASSERT_EQ(run.exit_code, 0) << run.err;
@@ -192,7 +192,8 @@ TEST(CliTest, SameSeedSameBytesWhateverTheWorkers) {
 }
 
 TEST(CliTest, TableJsonAndPlotFiles) {
-  const std::string dir = testing::MakeTempDir("cli");
+  const testing::ScopedTempDir temp("cli");
+  const std::string& dir = temp.path();
   const std::string json = dir + "/results.json", png = dir + "/phi.png", svg = dir + "/phi.svg";
   const ProcessResult r = Tapsim(Tiny({"--format", "json", "--out", json, "--plot", png}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -211,7 +212,8 @@ TEST(CliTest, TableJsonAndPlotFiles) {
 
 // A spec file (protobuf JSON) gives the same run as the same spec in flags.
 TEST(CliTest, SpecFileRunsLikeTheFlags) {
-  const std::string dir = testing::MakeTempDir("spec");
+  const testing::ScopedTempDir temp("spec");
+  const std::string& dir = temp.path();
   const std::string path = dir + "/tiny.json";
   std::ofstream(path) << R"({"model": "C", "dim": 2, "particles": 40, "width": 5, "depth": 0,
       "boundary": "WALLS", "intensityKind": "EPSILON", "intensities": [0.5, 2],
@@ -230,7 +232,8 @@ TEST(CliTest, SpecFileRunsLikeTheFlags) {
 // The database keeps the run: the same spec again is shown, not rerun;
 // --force runs it anew, with the same bytes.
 TEST(CliTest, RunKeepsItsRunsInTheDatabase) {
-  const std::string dir = testing::MakeTempDir("rundb");
+  const testing::ScopedTempDir temp("rundb");
+  const std::string& dir = temp.path();
   const std::string db = dir + "/lab.db";
   std::vector<std::string> base = {"run",       "--particles",   "40", "--width",   "5",
                                    "--eps",     "0.5,2",         "--equilibrate", "1",

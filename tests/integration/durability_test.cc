@@ -5,7 +5,12 @@
 // exactly once and equal, bit for bit, to sim's own runner (sim::RunTask).
 //
 // Progress is polled from the database, opened read-only beside the server
-// (WAL mode); the database is written only while the server is stopped.
+// (WAL mode); the database is written only while the server is stopped (or,
+// in the locked-database test, locked without a write).
+//
+// Each test works in a directory of its own under the test temporary
+// directory, removed when the test passes and kept (logs, databases) when it
+// fails.
 #include <signal.h>
 #include <sqlite3.h>
 
@@ -29,12 +34,14 @@
 #include "sim/sweep/task_run.h"
 #include "tests/testing/child_process.h"
 #include "tests/testing/db_query.h"
+#include "tests/testing/health_check.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
 namespace {
 
 using ::tapsim::testing::ChildProcess;
+using ::tapsim::testing::HealthStatus;
 using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::ProcessResult;
 using ::tapsim::testing::Query;
@@ -47,6 +54,9 @@ using ::testing::HasSubstr;
 // between a worker's checkpoints: faults and their recovery take seconds.
 constexpr char kLeaseTtl[] = "2";
 constexpr char kCheckpointEvery[] = "0.2";
+// The longest wait of a worker between attempts to reach a server that is
+// down: short, so that a restarted server is found at once.
+constexpr char kMaxBackoff[] = "0.2";
 
 // A small model-C sweep of disks: 40 in a box 6 wide.
 struct Sweep {
@@ -156,13 +166,25 @@ class DurabilityTest : public ::testing::Test {
     db_ = dir_ + "/lab.db";
   }
 
+  // Every process stopped (by pid); the directory removed unless the test failed.
+  void TearDown() override {
+    SetImmutable(immutable_, false);
+    for (auto& w : workers_) {
+      if (w->running()) w->Signal(SIGKILL);
+    }
+    workers_.clear();
+    server_.reset();
+    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
+  }
+
   // On the port of the previous start if there was one, so workers reconnect.
-  void StartServer() {
+  void StartServer(const std::vector<std::string>& extra = {}) {
     const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
-    server_ = ChildProcess::Start({TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
-                                   port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
-                                   "--port-file", port_file, "--lease-ttl", kLeaseTtl},
-                                  absl::StrCat(dir_, "/server", server_starts_));
+    std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
+                                     port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
+                                     "--port-file", port_file, "--lease-ttl", kLeaseTtl};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    server_ = ChildProcess::Start(argv, absl::StrCat(dir_, "/server", server_starts_));
     ASSERT_NE(server_, nullptr);
     const std::string port = WaitForFile(port_file, 20);
     ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
@@ -182,7 +204,8 @@ class DurabilityTest : public ::testing::Test {
 
   ChildProcess* StartWorker(const std::string& id) {
     auto w = ChildProcess::Start({TAPSIM_WORKER_BINARY, "--server", address_, "--slots", "1",
-                                  "--id", id, "--checkpoint-every", kCheckpointEvery},
+                                  "--id", id, "--checkpoint-every", kCheckpointEvery,
+                                  "--max-backoff", kMaxBackoff},
                                  absl::StrCat(dir_, "/", id));
     EXPECT_NE(w, nullptr);
     workers_.push_back(std::move(w));
@@ -261,7 +284,20 @@ class DurabilityTest : public ::testing::Test {
                  "GROUP BY point ORDER BY point");
   }
 
+  // chattr +i (or -i) on `files`; whether it worked. Files made immutable
+  // are listed in immutable_, so that TearDown makes them writable again.
+  bool SetImmutable(const std::vector<std::string>& files, bool on) {
+    if (files.empty()) return true;
+    std::vector<std::string> argv = {"/usr/bin/chattr", on ? "+i" : "-i"};
+    argv.insert(argv.end(), files.begin(), files.end());
+    const ProcessResult r = RunProcess(argv, 20);
+    if (r.exit_code != 0) return false;
+    immutable_ = on ? files : std::vector<std::string>();
+    return true;
+  }
+
   std::string dir_, db_, address_;
+  std::vector<std::string> immutable_;
   int port_ = 0, server_starts_ = 0;
   std::unique_ptr<ChildProcess> server_;
   std::vector<std::unique_ptr<ChildProcess>> workers_;
@@ -439,7 +475,7 @@ TEST_F(DurabilityCorruptCheckpointTest, FlippedSampleInACheckpointIsRefusedAndTh
 // seeded random moment after the submit, restarted on the same database and
 // port. The workers reconnect; the run finishes; nothing lost or duplicated.
 TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
-  constexpr int kTrials = 3;
+  constexpr int kTrials = 10;
   Sweep sweep;
   sweep.eps = {0.5, 1, 2};
   sweep.average = 80;
@@ -470,6 +506,242 @@ TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
     EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
     EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM summaries"), ElementsAre("3"));
   }
+}
+
+// The parts of a "a|b|c" row, as integers.
+std::vector<int64_t> Ints(const std::string& row) {
+  std::vector<int64_t> out;
+  for (absl::string_view f : absl::StrSplit(row, '|')) {
+    int64_t v = -1;
+    EXPECT_TRUE(absl::SimpleAtoi(f, &v)) << row;
+    out.push_back(v);
+  }
+  return out;
+}
+
+// Slurm-style preemption: SIGUSR1 (the warning before the wall time) makes
+// the worker stop after its tap, checkpoint, give the task back and exit 0.
+// The task is queued again at once, counted as neither a failure nor a lost
+// lease, and another worker resumes it from that checkpoint, bit-identically.
+TEST_F(DurabilityTest, WorkerPreemptedWithSigusr1ReleasesItsTaskToAnother) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  ASSERT_TRUE(w1->Signal(SIGUSR1));
+  ASSERT_EQ(w1->Wait(10), 0) << w1->err();  // a bound for safety: it takes a fraction of that
+  EXPECT_THAT(w1->err(), HasSubstr("User defined signal 1: releasing the running tasks"));
+  EXPECT_THAT(w1->err(), HasSubstr("0 tasks completed, 1 released, 0 failed, 0 cancelled, "
+                                   "0 abandoned"));
+  // state, attempt, failures, lease losses, checkpoint, total
+  const std::vector<std::string> released =
+      Query(db_,
+            "SELECT state, attempt, failures, lease_losses, checkpoint_taps_done, taps_total "
+            "FROM tasks");
+  ASSERT_EQ(released.size(), 1u);
+  const std::vector<int64_t> t = Ints(released[0]);
+  EXPECT_EQ(t[0], 1) << "the task should be QUEUED again";
+  EXPECT_EQ(t[1], 1);
+  EXPECT_EQ(t[2], 0) << "a release is not a failure";
+  EXPECT_EQ(t[3], 0) << "a release is not a lost lease";
+  ASSERT_LT(t[4], t[5]) << "the signal came too late: the task had finished";
+  // The checkpoint stored is the one taken at the release, after the last tap.
+  EXPECT_THAT(w1->err(),
+              HasSubstr(absl::StrCat("attempt 1: released (worker shutting down, at tap ", t[4],
+                                     "), requeued")));
+
+  ChildProcess* w2 = StartWorker("w2");
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get()) << "resumed run and sweep runner differ";
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(w2->err(),
+              HasSubstr(absl::StrCat("attempt 2: resumed at tap ", t[4], " of ", t[5])));
+  EXPECT_THAT(Query(db_, "SELECT state, attempt, failures, lease_losses FROM tasks"),
+              ElementsAre("3|2|0|0"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+}
+
+// The server drained (SIGTERM) with a task running on a remote worker: the
+// worker is asked to checkpoint and give it back, the server waits for that,
+// then exits 0. Restarted on the same database and port, it hands the task
+// out again to the same worker, which resumes it; the release counted as
+// nothing.
+TEST_F(DurabilityTest, ServerDrainGetsRunningTasksBackCheckpointedAndUncounted) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  StopServer();  // exits 0
+  EXPECT_THAT(server_->err(), HasSubstr("waiting for 1 leased tasks to be checkpointed and "
+                                        "released"));
+  EXPECT_THAT(w1->err(), HasSubstr("attempt 1: released (the server is shutting down, at tap "));
+  const std::vector<std::string> released =
+      Query(db_,
+            "SELECT state, attempt, failures, lease_losses, checkpoint_taps_done, taps_total "
+            "FROM tasks");
+  ASSERT_EQ(released.size(), 1u);
+  const std::vector<int64_t> t = Ints(released[0]);
+  EXPECT_EQ(t[0], 1) << "the task should be QUEUED again";
+  EXPECT_EQ(t[2], 0);
+  EXPECT_EQ(t[3], 0);
+  ASSERT_LT(t[4], t[5]) << "the drain came too late: the task had finished";
+  EXPECT_TRUE(w1->running()) << "a worker outlives its server: " << w1->err();
+
+  StartServer();
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get());
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(w1->err(), HasSubstr(absl::StrCat("attempt 2: resumed at tap ", t[4], " of ", t[5])));
+  EXPECT_THAT(Query(db_, "SELECT state, attempt, failures, lease_losses FROM tasks"),
+              ElementsAre("3|2|0|0"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+}
+
+// Another process opens the database and holds its write lock (BEGIN
+// EXCLUSIVE) while a run is going: the server's health turns NOT_SERVING,
+// a user's write is refused with UNAVAILABLE naming the database, nothing is
+// stored meanwhile and nothing stored is lost. Once the lock is let go the
+// server is SERVING again and the run completes, bit-identical.
+TEST_F(DurabilityTest, DatabaseLockedByAnotherProcessIsNotServingUntilItLetsGo) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  EXPECT_EQ(HealthStatus(address_), "SERVING");
+
+  sqlite3* locker = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_.c_str(), &locker, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  sqlite3_busy_timeout(locker, 10000);
+  ASSERT_EQ(sqlite3_exec(locker, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(locker);
+  const int64_t stored_at_lock = QueryInt(db_, "SELECT COUNT(*) FROM samples");
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 20))
+      << HealthStatus(address_) << "\n" << server_->err();
+
+  Sweep other;
+  other.seed = 22;
+  std::vector<std::string> args = other.Flags();
+  args.insert(args.begin(), "submit");
+  const ProcessResult refused = Cli(args);
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+  EXPECT_THAT(refused.err, HasSubstr("database is locked"));
+  EXPECT_EQ(HealthStatus(address_), "NOT_SERVING");
+  EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM samples"), stored_at_lock);
+
+  ASSERT_EQ(sqlite3_exec(locker, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(locker);
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20))
+      << HealthStatus(address_) << "\n" << server_->err();
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the lock cost samples";
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(server_->err(), HasSubstr(absl::StrCat("health: NOT_SERVING: database ", db_)));
+  EXPECT_THAT(server_->err(), HasSubstr("health: SERVING again"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"))
+      << "the refused submit stored a run";
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+}
+
+// The database reaches its size limit (--db-max-size, as a lab quota or a
+// full disk would stop it) mid-run: writes are refused with
+// RESOURCE_EXHAUSTED naming the database, health turns NOT_SERVING, no
+// more tasks are leased (an attempt could store nothing) and the run does
+// not fail. Restarted without the limit (the quota raised), the server is
+// SERVING, the run completes, and nothing that was acknowledged is lost or
+// duplicated.
+TEST_F(DurabilityTest, DatabaseFullIsNotServingAndLosesNothingOnceThereIsRoom) {
+  const Sweep sweep;  // its samples and checkpoints need ~150 KiB
+  auto reference = ReferenceInBackground(sweep);
+  StartServer({"--db-max-size", "128K", "--drain-timeout", "3"});
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 60))
+      << HealthStatus(address_) << "\n" << server_->err() << w1->err();
+
+  Sweep other;
+  other.seed = 22;
+  std::vector<std::string> args = other.Flags();
+  args.insert(args.begin(), "submit");
+  const ProcessResult refused = Cli(args);
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+  EXPECT_THAT(refused.err, HasSubstr("database or disk is full"));
+  const ProcessResult status = Cli({"status", run});
+  EXPECT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_THAT(status.out, HasSubstr(absl::StrCat(run, ": RUNNING")))
+      << "a full database must not fail the run";
+  EXPECT_THAT(w1->err(), HasSubstr("the server refused a write (RESOURCE_EXHAUSTED: database "));
+  StopServer();
+  EXPECT_THAT(server_->err(), HasSubstr(absl::StrCat("health: NOT_SERVING: database ", db_)));
+  EXPECT_THAT(server_->err(), HasSubstr("database or disk is full"));
+  const int64_t stored = QueryInt(db_, "SELECT COUNT(*) FROM samples");
+  EXPECT_GT(stored, 0);
+  EXPECT_LT(stored, sweep.samples_per_point()) << "the limit came too late";
+
+  StartServer();  // no limit now
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20));
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the full database cost samples";
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+}
+
+// The database's files made unwritable mid-run, even for root (chattr +i:
+// as root, chmod does not stop writes): writes are refused with an error
+// naming the database, health turns NOT_SERVING, nothing is leased and the
+// run waits. Writable again, the server is SERVING within seconds and the
+// run completes, bit-identical, nothing lost or duplicated.
+TEST_F(DurabilityTest, DatabaseThatCannotBeWrittenIsNotServingUntilItCanBe) {
+  const Sweep sweep;
+  auto reference = ReferenceInBackground(sweep);
+  StartServer();
+  ChildProcess* w1 = StartWorker("w1");
+  const std::string run = Submit(sweep);
+  ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
+  // The database and its log; not the shared-memory index, which SQLite maps
+  // into memory (a store to a mapped immutable page is a SIGBUS, not an error).
+  if (!SetImmutable({db_, db_ + "-wal"}, true)) {
+    GTEST_SKIP() << "chattr +i does not work here (it needs root and a file system with the "
+                    "immutable attribute, such as ext4)";
+  }
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 20))
+      << HealthStatus(address_) << "\n" << server_->err() << w1->err();
+  Sweep other;
+  other.seed = 22;
+  std::vector<std::string> args = other.Flags();
+  args.insert(args.begin(), "submit");
+  const ProcessResult refused = Cli(args);
+  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+  const ProcessResult status = Cli({"status", run});
+  EXPECT_THAT(status.out, HasSubstr(absl::StrCat(run, ": RUNNING"))) << status.err;
+
+  ASSERT_TRUE(SetImmutable(immutable_, false));
+  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20))
+      << HealthStatus(address_) << "\n" << server_->err();
+  WatchToTheEnd(run);
+  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the unwritable database cost samples";
+  StopWorkers();
+  StopServer();
+  EXPECT_THAT(server_->err(), HasSubstr(absl::StrCat("health: NOT_SERVING: database ", db_)));
+  EXPECT_THAT(server_->err(), HasSubstr("health: SERVING again"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
 }
 
 }  // namespace

@@ -73,6 +73,14 @@ class ServiceTest : public ::testing::Test {
     db_ = dir_ + "/lab.db";
   }
 
+  // Every process stopped (by pid), then the directory removed unless the
+  // test failed.
+  void TearDown() override {
+    workers_.clear();
+    server_.reset();
+    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
+  }
+
   void StartServer(std::vector<std::string> extra = {}) {
     const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
     std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",

@@ -79,10 +79,11 @@ void CheckRestingBed(const GranularDynamicsModel& m, const char* when) {
   EXPECT_GT(geometric.arches, 0);
   EXPECT_GE(geometric.mean_arch_size, 2);
   EXPECT_LT(geometric.mean_arch_size, 3.5);
-  std::printf("%s: phi %.4f, A %.4f, stable %d of %d, max overlap %.2g; arches %g (mean %.3f) "
-              "by history, %d (mean %.3f) geometric\n",
-              when, o.phi, o.expansion, stable, kDisks, max_overlap, o.arches, o.mean_arch_size,
-              geometric.arches, geometric.mean_arch_size);
+  std::printf(
+      "%s: phi %.4f, A %.4f, stable %d of %d, max overlap %.2g; arches %g (mean %.3f) "
+      "by history, %d (mean %.3f) geometric\n",
+      when, o.phi, o.expansion, stable, kDisks, max_overlap, o.arches, o.mean_arch_size,
+      geometric.arches, geometric.mean_arch_size);
 }
 
 TEST(ModelDPhysicsTest, TapsExpandTheBedMoreAtLargerGammaAndItReturnsToRestWithArches) {

@@ -20,6 +20,24 @@ ProcessResult RunProcess(const std::vector<std::string>& argv, int timeout_secon
 // A fresh empty directory under the test's temporary directory.
 std::string MakeTempDir(const std::string& name);
 
+// A fresh directory (MakeTempDir(name)), removed with all it holds when the
+// object goes, unless the running test has failed by then: a failed test's
+// files (logs, databases) are kept, and their path is printed.
+class ScopedTempDir {
+ public:
+  explicit ScopedTempDir(const std::string& name) : path_(MakeTempDir(name)) {}
+  ScopedTempDir(const ScopedTempDir&) = delete;
+  ScopedTempDir& operator=(const ScopedTempDir&) = delete;
+  ~ScopedTempDir() { RemoveUnlessFailed(path_); }
+  const std::string& path() const { return path_; }
+
+  // What the destructor does, for fixtures that hold the path themselves.
+  static void RemoveUnlessFailed(const std::string& path);
+
+ private:
+  std::string path_;
+};
+
 std::string ReadFileOrEmpty(const std::string& path);
 
 }  // namespace tapsim::testing

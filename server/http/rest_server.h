@@ -1,0 +1,89 @@
+// The REST/JSON face of the TapSim API (cpp-httplib), over the same calls as
+// the gRPC service (server/api.h). Bodies are protobuf's JSON mapping of the
+// messages of tapsim.proto; errors are
+//   {"error": {"code": 400, "status": "INVALID_ARGUMENT", "message": "...", "field": "..."}}
+// with the HTTP status from status_mapping (the one mapping place).
+//
+//   POST /v1/runs                       SubmitSweepRequest -> SubmitSweepResponse
+//   GET  /v1/runs                       ?filter=&pageSize=&pageToken= -> ListRunsResponse
+//   GET  /v1/runs/{id}                  -> Run
+//   POST /v1/runs/{id}:cancel           -> Run
+//   POST /v1/runs/{id}:retry            -> Run
+//   GET  /v1/runs/{id}/points           ?format=json|csv -> {run, summaries} or the summary CSV
+//   GET  /v1/runs/{id}/samples          ?point=&pageSize=&pageToken=&format=json|csv
+//   GET  /v1/runs/{id}/packings/{point} -> the extended XYZ text
+//   GET  /v1/runs/{id}/plot.svg|png     -> phi (and arches) against epsilon
+//   GET  /v1/runs/{id}:watch            ?afterSeq=&includeSamples= -> server-sent events
+//   GET  /healthz, GET /metrics, GET / and /static/... (the dashboard)
+//
+// The caller's name is the X-Tapsim-Owner header ("anonymous" without one).
+#ifndef TAPSIM_SERVER_HTTP_REST_SERVER_H_
+#define TAPSIM_SERVER_HTTP_REST_SERVER_H_
+
+#include <atomic>
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "server/metrics.h"
+#include "server/service_core.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace tapsim::server {
+
+// A static file of the dashboard, served at `path` ("/" for index.html).
+struct StaticFile {
+  std::string path, content_type;
+  absl::string_view data;  // not owned; lives as long as the server
+};
+
+struct RestOptions {
+  // HOST:PORT; port 0: the OS picks (see RestServer::port()).
+  std::string listen = "127.0.0.1:0";
+  // Request bodies larger than this get 413.
+  size_t max_body_bytes = 1 << 20;
+  // A watch stream checks for events (and for the server stopping) this often.
+  absl::Duration watch_poll = absl::Milliseconds(250);
+  // Gauges sampled at each scrape of /metrics (may be empty).
+  std::function<std::vector<GaugeFamily>()> gauges;
+  Metrics* metrics = nullptr;  // request counts and latencies; may be null
+  std::vector<StaticFile> files;
+};
+
+class RestServer {
+ public:
+  // Binds and starts serving on a thread of its own. UNAVAILABLE when the
+  // address cannot be bound.
+  static absl::StatusOr<std::unique_ptr<RestServer>> Start(ServiceCore* core, RestOptions options);
+  RestServer(const RestServer&) = delete;
+  RestServer& operator=(const RestServer&) = delete;
+  ~RestServer();  // Stop()
+
+  int port() const { return port_; }
+  // Ends open watch streams, stops accepting and joins. Idempotent.
+  void Stop();
+
+ private:
+  RestServer(ServiceCore* core, RestOptions options);
+  void Routes();
+
+  ServiceCore* const core_;
+  const RestOptions options_;
+  std::unique_ptr<httplib::Server> http_;
+  std::thread thread_;
+  int port_ = 0;
+  std::atomic<bool> stopping_{false};
+};
+
+}  // namespace tapsim::server
+
+#endif  // TAPSIM_SERVER_HTTP_REST_SERVER_H_

@@ -1,0 +1,455 @@
+// The REST/JSON face end to end: a real tapsim-server (--http on 127.0.0.1,
+// OS-chosen ports, a temporary database) driven with an HTTP client, every
+// endpoint: submit, get, list with filters and paging, cancel, retry,
+// points and samples as JSON and CSV, packings, plots, the server-sent-event
+// watch until completion, health, metrics, and the error mapping.
+#include <signal.h>
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+#include "client/output/results_format.h"
+#include "gmock/gmock.h"
+#include "google/protobuf/struct.pb.h"
+#include "google/protobuf/util/json_util.h"
+#include "gtest/gtest.h"
+#include "tests/testing/child_process.h"
+#include "tests/testing/subprocess.h"
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace tapsim {
+namespace {
+
+using ::tapsim::testing::ChildProcess;
+using ::tapsim::testing::MakeTempDir;
+using ::tapsim::testing::WaitForFile;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// A small model-C sweep (3 points, 6 samples each): a few seconds of work.
+std::string SpecJson(int seed, const std::string& label = "", int particles = 40,
+                     int average = 12) {
+  return absl::StrCat(
+      R"({"model":"C","dim":2,"particles":)", particles,
+      R"(,"width":6,"boundary":"WALLS","intensityKind":"EPSILON","intensities":[0.5,1,2],)",
+      R"("equilibrate":4,"average":)", average, R"(,"every":2,"seed":")", seed,
+      R"(","protocol":"INDEPENDENT","label":")", label, R"("})");
+}
+
+google::protobuf::Struct ParseJson(const std::string& text) {
+  google::protobuf::Struct s;
+  EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(text, &s).ok()) << text;
+  return s;
+}
+
+const google::protobuf::Value& Field(const google::protobuf::Struct& s, const std::string& name) {
+  static const google::protobuf::Value* const kNull = new google::protobuf::Value();
+  auto it = s.fields().find(name);
+  return it == s.fields().end() ? *kNull : it->second;
+}
+
+std::string Str(const google::protobuf::Struct& s, const std::string& name) {
+  return Field(s, name).string_value();
+}
+
+// One server-sent event.
+struct Event {
+  int64_t id = 0;
+  std::string name;
+  google::protobuf::Struct data;
+};
+
+class RestTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+
+  void TearDown() override {
+    if (server_ != nullptr) {
+      server_->Signal(SIGTERM);
+      EXPECT_EQ(server_->Wait(30), 0) << server_->err();
+    }
+    server_.reset();
+    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
+  }
+
+  void StartServer(int workers) {
+    server_ = ChildProcess::Start(
+        {TAPSIM_SERVER_BINARY, "--db", dir_ + "/lab.db", "--listen", "127.0.0.1:0", "--port-file",
+         dir_ + "/port", "--http", "127.0.0.1:0", "--http-port-file", dir_ + "/http-port",
+         "--embedded-workers", std::to_string(workers)},
+        dir_ + "/server");
+    ASSERT_NE(server_, nullptr);
+    const std::string port = WaitForFile(dir_ + "/http-port", 30);
+    ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
+    ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &http_port_));
+    ASSERT_GT(http_port_, 0);
+    grpc_port_ = std::string(absl::StripAsciiWhitespace(WaitForFile(dir_ + "/port", 30)));
+  }
+
+  std::unique_ptr<httplib::Client> Client() {
+    auto c = std::make_unique<httplib::Client>("127.0.0.1", http_port_);
+    c->set_read_timeout(60, 0);
+    return c;
+  }
+
+  // (status, body) of a request.
+  std::pair<int, std::string> Get(const std::string& path) {
+    auto res = Client()->Get(path.c_str());
+    if (!res) return {-1, httplib::to_string(res.error())};
+    return {res->status, res->body};
+  }
+  std::pair<int, std::string> Post(const std::string& path, const std::string& body,
+                                   httplib::Headers headers = {}) {
+    auto res = Client()->Post(path.c_str(), headers, body, "application/json");
+    if (!res) return {-1, httplib::to_string(res.error())};
+    return {res->status, res->body};
+  }
+
+  // Submits and returns the run's name ("runs/N").
+  std::string Submit(const std::string& spec_json, httplib::Headers headers = {}) {
+    const auto [status, body] =
+        Post("/v1/runs", absl::StrCat(R"({"spec":)", spec_json, "}"), std::move(headers));
+    EXPECT_EQ(status, 200) << body;
+    return Str(Field(ParseJson(body), "run").struct_value(), "name");
+  }
+
+  // The watch stream of `run` until it ends (or `max_events`), optionally
+  // resuming after `last_event_id`.
+  std::vector<Event> Watch(const std::string& run, int64_t last_event_id = 0,
+                           size_t max_events = 100000) {
+    httplib::Headers headers;
+    if (last_event_id > 0) headers.emplace("Last-Event-ID", std::to_string(last_event_id));
+    std::vector<Event> events;
+    std::string buffer;
+    auto client = Client();
+    auto res = client->Get(absl::StrCat("/v1/", run, ":watch").c_str(), headers,
+                           [&](const char* data, size_t n) {
+                             buffer.append(data, n);
+                             size_t end;
+                             while ((end = buffer.find("\n\n")) != std::string::npos) {
+                               const std::string frame = buffer.substr(0, end);
+                               buffer.erase(0, end + 2);
+                               if (absl::StartsWith(frame, ":")) continue;  // keepalive
+                               Event e;
+                               for (absl::string_view line : absl::StrSplit(frame, '\n')) {
+                                 if (absl::ConsumePrefix(&line, "id: ")) {
+                                   EXPECT_TRUE(absl::SimpleAtoi(line, &e.id)) << line;
+                                 } else if (absl::ConsumePrefix(&line, "event: ")) {
+                                   e.name = std::string(line);
+                                 } else if (absl::ConsumePrefix(&line, "data: ")) {
+                                   e.data = ParseJson(std::string(line));
+                                 }
+                               }
+                               events.push_back(std::move(e));
+                               if (events.size() >= max_events) return false;
+                             }
+                             return true;
+                           });
+    if (events.size() < max_events) {
+      EXPECT_TRUE(res) << httplib::to_string(res.error());
+      if (res) {
+        EXPECT_EQ(res->status, 200);
+        EXPECT_THAT(res->get_header_value("Content-Type"), StartsWith("text/event-stream"));
+      }
+    }
+    return events;
+  }
+
+  // Waits (by watching) until the run is final; its final state.
+  std::string WaitFinal(const std::string& run) {
+    const std::vector<Event> events = Watch(run);
+    EXPECT_FALSE(events.empty());
+    if (events.empty()) return "";
+    EXPECT_EQ(events.back().name, "run");
+    return Str(Field(events.back().data, "run").struct_value(), "state");
+  }
+
+  void ExpectError(const std::pair<int, std::string>& reply, int http, const std::string& status,
+                   const std::string& field, const std::string& message_part = "") {
+    SCOPED_TRACE(reply.second);
+    EXPECT_EQ(reply.first, http);
+    const google::protobuf::Struct error = Field(ParseJson(reply.second), "error").struct_value();
+    EXPECT_EQ(Field(error, "code").number_value(), http);
+    EXPECT_EQ(Str(error, "status"), status);
+    EXPECT_EQ(Str(error, "field"), field);
+    EXPECT_THAT(Str(error, "message"), HasSubstr(message_part));
+  }
+
+  std::string dir_;
+  std::unique_ptr<ChildProcess> server_;
+  int http_port_ = 0;
+  std::string grpc_port_;
+};
+
+TEST_F(RestTest, SubmitWatchUntilDoneAndFetchEverything) {
+  StartServer(/*workers=*/2);
+  const std::string run = Submit(SpecJson(5, "rest e2e"), {{"X-Tapsim-Owner", "alice@lab"}});
+  ASSERT_THAT(run, StartsWith("runs/"));
+
+  // The same spec again is the stored run.
+  const auto again = Post("/v1/runs", absl::StrCat(R"({"spec":)", SpecJson(5, "rest e2e"), "}"));
+  ASSERT_EQ(again.first, 200);
+  EXPECT_TRUE(Field(ParseJson(again.second), "existing").bool_value());
+
+  // The watch: a snapshot first, ids increasing, one summary per point, then
+  // the final run.
+  const std::vector<Event> events = Watch(run);
+  ASSERT_GE(events.size(), 5u);
+  EXPECT_EQ(events.front().name, "snapshot");
+  std::set<int> summarized;
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(events[i].id, events[i - 1].id);
+    }
+    EXPECT_EQ(static_cast<int64_t>(std::stoll(Str(events[i].data, "seq"))), events[i].id);
+    if (events[i].name == "summary") {
+      summarized.insert(static_cast<int>(
+          Field(Field(events[i].data, "summary").struct_value(), "point").number_value()));
+    }
+    EXPECT_TRUE(events[i].name == "snapshot" || events[i].name == "progress" ||
+                events[i].name == "summary" || events[i].name == "run")
+        << events[i].name;
+  }
+  EXPECT_EQ(summarized, (std::set<int>{0, 1, 2}));
+  ASSERT_EQ(events.back().name, "run");
+  EXPECT_EQ(Str(Field(events.back().data, "run").struct_value(), "state"), "SUCCEEDED");
+
+  // The run, by id.
+  const auto got = Get(absl::StrCat("/v1/", run));
+  ASSERT_EQ(got.first, 200) << got.second;
+  const google::protobuf::Struct r = ParseJson(got.second);
+  EXPECT_EQ(Str(r, "name"), run);
+  EXPECT_EQ(Str(r, "state"), "SUCCEEDED");
+  EXPECT_EQ(Str(r, "owner"), "alice@lab");
+  EXPECT_EQ(Str(r, "label"), "rest e2e");
+  EXPECT_EQ(Str(r, "tapsDone"), Str(r, "tapsTotal"));
+
+  // Points: JSON and the contract CSV.
+  const auto points = Get(absl::StrCat("/v1/", run, "/points"));
+  ASSERT_EQ(points.first, 200);
+  EXPECT_EQ(Field(ParseJson(points.second), "summaries").list_value().values_size(), 3);
+  const auto csv = Get(absl::StrCat("/v1/", run, "/points?format=csv"));
+  ASSERT_EQ(csv.first, 200);
+  std::vector<std::string> rows = absl::StrSplit(csv.second, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0], client::kSummaryCsvHeader);
+
+  // Samples, paged: 3 points x 6 samples, each (point, tap) once.
+  std::set<std::pair<int, std::string>> seen;
+  std::string token;
+  int pages = 0;
+  do {
+    const auto page = Get(absl::StrCat("/v1/", run, "/samples?pageSize=5&pageToken=", token));
+    ASSERT_EQ(page.first, 200) << page.second;
+    const google::protobuf::Struct p = ParseJson(page.second);
+    EXPECT_FALSE(p.fields().contains("summaries") &&
+                 Field(p, "summaries").list_value().values_size() > 0);
+    const auto& samples = Field(p, "samples").list_value();
+    EXPECT_LE(samples.values_size(), 5);
+    for (const auto& s : samples.values()) {
+      const auto& f = s.struct_value();
+      EXPECT_TRUE(
+          seen.insert({static_cast<int>(Field(f, "point").number_value()), Str(f, "tap")}).second);
+    }
+    token = Str(p, "nextPageToken");
+    ++pages;
+  } while (!token.empty() && pages < 100);
+  EXPECT_EQ(seen.size(), 18u);
+  EXPECT_EQ(pages, 4);
+  const auto one_point = Get(absl::StrCat("/v1/", run, "/samples?point=2"));
+  ASSERT_EQ(one_point.first, 200);
+  EXPECT_EQ(Field(ParseJson(one_point.second), "samples").list_value().values_size(), 6);
+  const auto samples_csv = Get(absl::StrCat("/v1/", run, "/samples?format=csv"));
+  ASSERT_EQ(samples_csv.first, 200);
+  rows = absl::StrSplit(samples_csv.second, '\n', absl::SkipEmpty());
+  ASSERT_EQ(rows.size(), 19u);
+  EXPECT_EQ(rows[0], client::kSamplesCsvHeader);
+
+  // A final packing, as extended XYZ: the particle count, then the header.
+  const auto xyz = Get(absl::StrCat("/v1/", run, "/packings/1"));
+  ASSERT_EQ(xyz.first, 200) << xyz.second;
+  EXPECT_THAT(xyz.second, StartsWith("40\n"));
+  EXPECT_THAT(xyz.second, HasSubstr("point=1"));
+  ExpectError(Get(absl::StrCat("/v1/", run, "/packings/7")), 400, "INVALID_ARGUMENT", "point");
+
+  // Plots.
+  const auto svg = Get(absl::StrCat("/v1/", run, "/plot.svg"));
+  ASSERT_EQ(svg.first, 200);
+  EXPECT_THAT(svg.second, HasSubstr("<svg"));
+  const auto png = Get(absl::StrCat("/v1/", run, "/plot.png"));
+  ASSERT_EQ(png.first, 200);
+  EXPECT_THAT(png.second, StartsWith("\x89PNG"));
+
+  // Metrics: this face's requests, the queue, the samples stored.
+  const auto metrics = Get("/metrics");
+  ASSERT_EQ(metrics.first, 200);
+  EXPECT_THAT(
+      metrics.second,
+      HasSubstr(R"(tapsim_requests_total{face="http",method="POST /v1/runs",code="200"} 2)"));
+  EXPECT_THAT(
+      metrics.second,
+      HasSubstr(
+          R"(tapsim_request_duration_seconds_count{face="http",method="GET /v1/runs/{id}/samples",code="200"})"));
+  EXPECT_THAT(metrics.second, HasSubstr(R"(tapsim_tasks{state="SUCCEEDED"} 3)"));
+  EXPECT_THAT(metrics.second, HasSubstr("tapsim_samples_stored_total 18"));
+  EXPECT_THAT(metrics.second, HasSubstr("tapsim_serving 1"));
+  EXPECT_THAT(metrics.second, HasSubstr("# TYPE tapsim_worker_heartbeat_age_seconds gauge"));
+}
+
+TEST_F(RestTest, ListFiltersPagesCancelsAndRetries) {
+  StartServer(/*workers=*/0);  // nothing runs: states stay as set here
+  const std::string a = Submit(SpecJson(1, "alpha"));
+  const std::string b = Submit(SpecJson(2, "beta"));
+  const std::string c = Submit(SpecJson(3, "alpha"));
+
+  // Paging, newest first, every run once.
+  std::vector<std::string> names;
+  std::string token;
+  int pages = 0;
+  do {
+    const auto page = Get(absl::StrCat("/v1/runs?pageSize=2&pageToken=", token));
+    ASSERT_EQ(page.first, 200) << page.second;
+    const google::protobuf::Struct p = ParseJson(page.second);
+    for (const auto& r : Field(p, "runs").list_value().values()) {
+      names.push_back(Str(r.struct_value(), "name"));
+    }
+    token = Str(p, "nextPageToken");
+    ++pages;
+  } while (!token.empty() && pages < 10);
+  EXPECT_EQ(pages, 2);
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()), (std::set<std::string>{a, b, c}));
+  EXPECT_EQ(names.size(), 3u);
+
+  // Filters in the gRPC language, URL-encoded.
+  auto filtered = [&](const std::string& filter) {
+    const auto page =
+        Get(absl::StrCat("/v1/runs?filter=", httplib::detail::encode_query_param(filter)));
+    EXPECT_EQ(page.first, 200) << page.second;
+    std::set<std::string> out;
+    const google::protobuf::Struct reply = ParseJson(page.second);
+    for (const auto& r : Field(reply, "runs").list_value().values()) {
+      out.insert(Str(r.struct_value(), "name"));
+    }
+    return out;
+  };
+  EXPECT_EQ(filtered(R"(label="alpha")"), (std::set<std::string>{a, c}));
+  EXPECT_EQ(filtered("state=QUEUED model=C"), (std::set<std::string>{a, b, c}));
+  EXPECT_TRUE(filtered("model=B").empty());
+
+  // Cancel, then retry, as actions on the run.
+  const auto cancelled = Post(absl::StrCat("/v1/", b, ":cancel"), "");
+  ASSERT_EQ(cancelled.first, 200) << cancelled.second;
+  EXPECT_EQ(Str(ParseJson(cancelled.second), "state"), "CANCELLED");
+  EXPECT_EQ(filtered("state=CANCELLED"), (std::set<std::string>{b}));
+  const auto retried = Post(absl::StrCat("/v1/", b, ":retry"), "{}");
+  ASSERT_EQ(retried.first, 200) << retried.second;
+  EXPECT_EQ(Str(ParseJson(retried.second), "state"), "QUEUED");
+  ExpectError(Post(absl::StrCat("/v1/", a, ":retry"), ""), 400, "FAILED_PRECONDITION", "");
+
+  // A packing not made yet, a bad filter.
+  ExpectError(Get(absl::StrCat("/v1/", a, "/packings/0")), 404, "NOT_FOUND", "");
+  const auto bad_filter = Get("/v1/runs?filter=colour%3Dred");
+  EXPECT_EQ(bad_filter.first, 400) << bad_filter.second;
+}
+
+TEST_F(RestTest, ErrorsAreJsonWithCodeStatusMessageAndField) {
+  StartServer(/*workers=*/0);
+  // Malformed JSON, an unknown field, a wrong type, a value out of range.
+  ExpectError(Post("/v1/runs", R"({"spec":)"), 400, "INVALID_ARGUMENT", "", "body JSON");
+  ExpectError(Post("/v1/runs", R"({"spec":{"particlez":3}})"), 400, "INVALID_ARGUMENT",
+              "spec.particlez");
+  ExpectError(Post("/v1/runs", R"({"spec":{"particles":"many"}})"), 400, "INVALID_ARGUMENT",
+              "spec.particles");
+  ExpectError(Post("/v1/runs", R"({"sepc":{}})"), 400, "INVALID_ARGUMENT", "sepc");
+  std::string bad = SpecJson(1);
+  bad.replace(bad.find("\"particles\":40"), 14, "\"particles\":0");
+  ExpectError(Post("/v1/runs", absl::StrCat(R"({"spec":)", bad, "}")), 400, "INVALID_ARGUMENT",
+              "particles", "must be between 1");
+  ExpectError(Post("/v1/runs", ""), 400, "INVALID_ARGUMENT", "body");
+  // Nothing was stored by any of them.
+  const auto none = Get("/v1/runs");
+  ASSERT_EQ(none.first, 200);
+  EXPECT_EQ(Field(ParseJson(none.second), "runs").list_value().values_size(), 0);
+
+  // Unknown resources and runs, bad parameters.
+  ExpectError(Get("/v1/runs/99"), 404, "NOT_FOUND", "");
+  ExpectError(Get("/v1/nothing"), 404, "NOT_FOUND", "", "no such resource: GET /v1/nothing");
+  ExpectError(Get("/v1/runs?pageSize=lots"), 400, "INVALID_ARGUMENT", "pageSize");
+  ExpectError(Get("/v1/runs?pageSize=5000"), 400, "INVALID_ARGUMENT", "page_size");
+  ExpectError(Get("/v1/runs?colour=red"), 400, "INVALID_ARGUMENT", "colour");
+  ExpectError(Get("/v1/runs/99/points?format=xml"), 400, "INVALID_ARGUMENT", "format");
+  ExpectError(Get("/v1/runs/99:watch"), 404, "NOT_FOUND", "");
+  ExpectError(Post("/v1/runs/99:cancel", ""), 404, "NOT_FOUND", "");
+  ExpectError(Post("/v1/runs/99:cancel", "[1]"), 400, "INVALID_ARGUMENT", "", "body JSON");
+
+  // A body over the limit (1 MiB) is refused before it is parsed.
+  const auto huge = Post("/v1/runs", std::string(2 << 20, ' '));
+  EXPECT_EQ(huge.first, 413) << huge.second.substr(0, 200);
+
+  // Health.
+  const auto health = Get("/healthz");
+  EXPECT_EQ(health.first, 200);
+  EXPECT_EQ(Str(ParseJson(health.second), "status"), "SERVING");
+}
+
+TEST_F(RestTest, WatchResumesAfterLastEventId) {
+  StartServer(/*workers=*/1);
+  const std::string run = Submit(SpecJson(9));
+  // Read the first two events, hang up, then come back after the second.
+  const std::vector<Event> first = Watch(run, 0, 2);
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_EQ(first[0].name, "snapshot");
+  const std::vector<Event> rest = Watch(run, first[1].id);
+  ASSERT_FALSE(rest.empty());
+  EXPECT_NE(rest.front().name, "snapshot");  // a resumed watch gets no snapshot
+  EXPECT_GT(rest.front().id, first[1].id);
+  EXPECT_EQ(rest.back().name, "run");
+  EXPECT_EQ(Str(Field(rest.back().data, "run").struct_value(), "state"), "SUCCEEDED");
+  // A watch of a finished run: its snapshot, then the final run at once.
+  const std::vector<Event> done = Watch(run);
+  ASSERT_GE(done.size(), 1u);
+  EXPECT_EQ(done.front().name, "snapshot");
+}
+
+// examples/rest_sweep.py, the Python (standard library) client of the README.
+TEST_F(RestTest, PythonExampleSubmitsWatchesAndFetchesASweep) {
+  if (::tapsim::testing::RunProcess({"/usr/bin/env", "python3", "--version"}, 30).exit_code != 0) {
+    GTEST_SKIP() << "python3 is not installed";
+  }
+  StartServer(/*workers=*/2);
+  const std::string out = dir_ + "/example";
+  const ::tapsim::testing::ProcessResult r = ::tapsim::testing::RunProcess(
+      {"/usr/bin/env", "python3", TAPSIM_SOURCE_DIR "/examples/rest_sweep.py", "--url",
+       absl::StrCat("http://127.0.0.1:", http_port_), "--particles", "40", "--eps", "0.5,2",
+       "--equilibrate", "2", "--average", "6", "--out", out, "--owner", "example"},
+      300);
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_THAT(r.err, HasSubstr("runs/1: SUCCEEDED"));
+  EXPECT_THAT(r.out, HasSubstr("epsilon"));
+  for (const char* file : {"points.csv", "samples.csv", "run.json", "point-0.xyz", "point-1.xyz"}) {
+    const std::string text = ::tapsim::testing::ReadFileOrEmpty(absl::StrCat(out, "/", file));
+    EXPECT_FALSE(text.empty()) << file;
+  }
+  std::vector<std::string> samples = absl::StrSplit(
+      ::tapsim::testing::ReadFileOrEmpty(out + "/samples.csv"), '\n', absl::SkipEmpty());
+  EXPECT_EQ(samples.size(), 13u);  // the header and 2 x 6 taps
+  const google::protobuf::Struct run =
+      ParseJson(::tapsim::testing::ReadFileOrEmpty(out + "/run.json"));
+  EXPECT_EQ(Str(run, "owner"), "example");
+  EXPECT_EQ(Str(run, "state"), "SUCCEEDED");
+}
+
+}  // namespace
+}  // namespace tapsim
