@@ -140,4 +140,24 @@ absl::StatusOr<Bed> ByteReader::ReadBed() {
   return bed;
 }
 
+void ByteWriter::WriteSupports(const Supports& supports) {
+  for (const auto& slots : supports.of) {
+    for (int k = 0; k < supports.slots(); ++k) U32(static_cast<uint32_t>(slots[k]));
+  }
+}
+
+absl::StatusOr<Supports> ByteReader::ReadSupports(int particles, int dim) {
+  Supports s = Supports::Unsupported(particles, dim);
+  for (auto& slots : s.of) {
+    for (int k = 0; k < s.slots(); ++k) {
+      TAPSIM_ASSIGN_OR_RETURN(uint32_t v, U32());
+      slots[k] = static_cast<int>(v);
+    }
+  }
+  if (absl::Status st = ValidateSupports(s); !st.ok()) {
+    return absl::DataLossError(absl::StrCat("checkpoint: bad supports: ", st.message()));
+  }
+  return s;
+}
+
 }  // namespace tapsim::sim

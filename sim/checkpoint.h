@@ -14,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "sim/analysis/supports.h"
 #include "sim/bed.h"
 #include "sim/rng/philox.h"
 
@@ -34,6 +35,8 @@ class ByteWriter {
   }
   void Rng(const RandomStream::State& s);
   void WriteBed(const Bed& bed);
+  // The dim slots of each particle (a 2D record is two words a disk).
+  void WriteSupports(const Supports& supports);
 
   const std::string& bytes() const { return out_; }
   std::string Release() { return std::move(out_); }
@@ -59,6 +62,9 @@ class ByteReader {
   absl::StatusOr<uint32_t> Header(uint32_t tag, uint32_t max_version);
   absl::StatusOr<RandomStream::State> Rng();
   absl::StatusOr<Bed> ReadBed();
+  // What WriteSupports wrote for `particles` particles in `dim` dimensions;
+  // DATA_LOSS as well when they break ValidateSupports.
+  absl::StatusOr<Supports> ReadSupports(int particles, int dim);
 
   bool done() const { return pos_ == in_.size(); }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "absl/strings/str_cat.h"
 #include "sim/checkpoint.h"
 #include "sim/models/initial_column.h"
 #include "sim/rng/stream_ids.h"
@@ -94,9 +93,7 @@ std::string HybridModel::SaveState() const {
   ByteWriter w;
   w.Header(kStateTag, kStateVersion);
   w.WriteBed(bed_);
-  for (const auto& s : supports_.of) {
-    for (int k = 0; k < 3; ++k) w.U32(static_cast<uint32_t>(s[k]));
-  }
+  w.WriteSupports(supports_);
   w.F64(last_expansion_);
   w.I64(last_.moves);
   w.I64(last_.falls);
@@ -116,16 +113,7 @@ absl::Status HybridModel::RestoreState(absl::string_view bytes) {
   if (bed.size() != particles_ || bed.container.dim != 3) {
     return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
   }
-  Supports s = Supports::Unsupported(particles_, 3);
-  for (auto& slots : s.of) {
-    for (int k = 0; k < 3; ++k) {
-      TAPSIM_ASSIGN_OR_RETURN(uint32_t v, r.U32());
-      slots[k] = static_cast<int>(v);
-    }
-  }
-  if (absl::Status st = ValidateSupports(s); !st.ok()) {
-    return absl::DataLossError(absl::StrCat("checkpoint: bad supports: ", st.message()));
-  }
+  TAPSIM_ASSIGN_OR_RETURN(Supports s, r.ReadSupports(particles_, 3));
   drop_and_roll::DrStats last;
   drop_and_roll::CompactionStats mc;
   TAPSIM_ASSIGN_OR_RETURN(const double expansion, r.F64());

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "absl/strings/str_cat.h"
 #include "sim/checkpoint.h"
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
@@ -67,10 +66,7 @@ std::string PseudodynamicsModel::SaveState() const {
   ByteWriter w;
   w.Header(kStateTag, kStateVersion);
   w.WriteBed(bed_);
-  for (const auto& s : supports_.of) {
-    w.U32(static_cast<uint32_t>(s[0]));
-    w.U32(static_cast<uint32_t>(s[1]));
-  }
+  w.WriteSupports(supports_);
   w.F64(last_expansion_);
   w.I64(last_displacements_);
   w.I64(last_.moves);
@@ -88,16 +84,7 @@ absl::Status PseudodynamicsModel::RestoreState(absl::string_view bytes) {
   if (bed.size() != particles_ || bed.container.dim != 2) {
     return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
   }
-  Supports s = Supports::Unsupported(particles_, 2);
-  for (auto& slots : s.of) {
-    for (int k = 0; k < 2; ++k) {
-      TAPSIM_ASSIGN_OR_RETURN(uint32_t v, r.U32());
-      slots[k] = static_cast<int>(v);
-    }
-  }
-  if (absl::Status st = ValidateSupports(s); !st.ok()) {
-    return absl::DataLossError(absl::StrCat("checkpoint: bad supports: ", st.message()));
-  }
+  TAPSIM_ASSIGN_OR_RETURN(Supports s, r.ReadSupports(particles_, 2));
   TAPSIM_ASSIGN_OR_RETURN(last_expansion_, r.F64());
   TAPSIM_ASSIGN_OR_RETURN(last_displacements_, r.I64());
   TAPSIM_ASSIGN_OR_RETURN(last_.moves, r.I64());
