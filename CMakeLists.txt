@@ -39,26 +39,30 @@ if(TAPSIM_BUILD_BENCH)
   find_package(benchmark CONFIG REQUIRED)
 endif()
 
-# Dependencies only point down: client -> server/worker -> proto, sim -> util.
-# One exception: client/output (result formats and plots: tapsim_output,
-# which needs only sim and the proto conversions) also serves the server's
-# REST face.
+# The folders and the arrows between them (docs/architecture.md has the map;
+# scripts/check-layering holds the code to it, from scripts/layering.rules):
+#   util <- sim <- wire (with proto) <- report
+#   wire <- server/store, server core <- server/grpc, server/http <- server/host
+#   wire <- worker <- server/host (embedded workers)
+#   wire, report <- client; the client's `tapsim run` alone links server/host.
+# web/ (the dashboard's embedded files) is linked by server/host only.
+# CMake dependencies are PRIVATE unless a public header needs them, so a
+# target never inherits a dependency it did not ask for.
 add_subdirectory(util)
 add_subdirectory(sim)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
-  add_subdirectory(proto)
-endif()
-# tapsim_web_assets: the dashboard's files embedded (needs scripts/vendor-web).
+add_subdirectory(proto)
+add_subdirectory(wire)
+add_subdirectory(report)
 add_subdirectory(web)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
-  add_subdirectory(server)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/worker/CMakeLists.txt)
-  add_subdirectory(worker)
-endif()
+add_subdirectory(worker)
+add_subdirectory(server)
 add_subdirectory(client)
 if(TAPSIM_BUILD_TESTS)
   add_subdirectory(tests)
+  # `cmake --build B --target unit_tests`: only the unit-test binaries (the
+  # sanitizer tree of .ci/run builds just these).
+  get_property(tapsim_unit_tests GLOBAL PROPERTY TAPSIM_UNIT_TESTS)
+  add_custom_target(unit_tests DEPENDS ${tapsim_unit_tests})
 endif()
 if(TAPSIM_BUILD_BENCH)
   add_subdirectory(bench)

@@ -25,12 +25,10 @@ target_link_libraries(tapsim_bench_rng PRIVATE tapsim_sim benchmark::benchmark b
 tapsim_apply_flags(tapsim_bench_rng)
 
 add_executable(tapsim_bench_store store_bench.cc)
-target_link_libraries(tapsim_bench_store PRIVATE tapsim_store benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(tapsim_bench_store PRIVATE tapsim_store tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_store)
 
-if(TARGET tapsim_host)
   add_executable(tapsim_bench_service service_bench.cc)
   target_link_libraries(tapsim_bench_service PRIVATE tapsim_host benchmark::benchmark
-    benchmark::benchmark_main)
+    tapsim_wire benchmark::benchmark_main)
   tapsim_apply_flags(tapsim_bench_service)
-endif()

@@ -19,8 +19,9 @@
 #include "grpcpp/grpcpp.h"
 #include "proto/tapsim/v1/tapsim.grpc.pb.h"
 #include "proto/tapsim/v1/worker_queue.grpc.pb.h"
-#include "server/proto_convert.h"
-#include "server/server.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
+#include "server/host/server.h"
 #include "sim/sweep/task_run.h"
 #include "worker/worker.h"
 
@@ -85,7 +86,7 @@ void BM_SweepThroughService(benchmark::State& state) {
   uint64_t seed = 1;
   for (auto _ : state) {
     pb::SubmitSweepRequest req;
-    *req.mutable_spec() = server::ToProto(SweepSpec(seed++));
+    *req.mutable_spec() = wire::ToProto(SweepSpec(seed++));
     req.set_force(true);
     pb::SubmitSweepResponse resp;
     grpc::ClientContext ctx;
@@ -115,7 +116,7 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
   spec.average = 100000000;
   {
     pb::SubmitSweepRequest req;
-    *req.mutable_spec() = server::ToProto(spec);
+    *req.mutable_spec() = wire::ToProto(spec);
     pb::SubmitSweepResponse resp;
     grpc::ClientContext ctx;
     if (!pb::TapSim::NewStub(channel)->SubmitSweep(&ctx, req, &resp).ok()) std::abort();
@@ -141,7 +142,7 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
       sim::Sample s;
       s.tap = ++tap;
       s.phi = 0.78 + 1e-9 * tap;
-      *req.mutable_samples()->add_samples() = server::ToProto(s);
+      *req.mutable_samples()->add_samples() = wire::ToProto(s);
     }
     pb::TaskStreamResponse resp;
     if (!stream->Write(req) || !stream->Read(&resp)) std::abort();
@@ -161,7 +162,7 @@ void BM_Submit(benchmark::State& state) {
     pb::SubmitSweepRequest req;
     sim::SweepSpec spec = SweepSpec(seed++);
     spec.intensities = {0.1, 0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5};  // 10 tasks
-    *req.mutable_spec() = server::ToProto(spec);
+    *req.mutable_spec() = wire::ToProto(spec);
     pb::SubmitSweepResponse resp;
     grpc::ClientContext ctx;
     if (!stub->SubmitSweep(&ctx, req, &resp).ok()) std::abort();

@@ -1,14 +1,7 @@
-# tapsim_output: result formats (CSV, JSON, tables) and pictures (plots,
-# packings), for the CLI and the server's REST face alike.
-tapsim_cc_library(NAME tapsim_output
-  SRCS
-    output/packing_picture.cc
-    output/cairo_file.cc
-    output/plot.cc
-    output/results_format.cc
-    output/text_file.cc
-  DEPS tapsim_sim tapsim_server tapsim_util absl::strings absl::str_format PkgConfig::CAIRO)
-
+# tapsim_client: the CLI's commands over gRPC and its terminal views
+# (output/). Results leave through report/; only `tapsim run`
+# (commands/run.cc, compiled into the binary) links server/host for its
+# embedded server, so the client's tests never link the server.
 tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
@@ -21,25 +14,25 @@ tapsim_cc_library(NAME tapsim_client
     commands/plot.cc
     commands/results.cc
     commands/retry.cc
-    commands/run.cc
     commands/status.cc
     commands/submit.cc
     commands/watch.cc
     output/progress.cc
     output/run_format.cc
     output/watch_view.cc
-  DEPS tapsim_output tapsim_sim tapsim_server tapsim_host tapsim_util absl::strings absl::str_format absl::synchronization
-       absl::time PkgConfig::CAIRO)
+  DEPS tapsim_proto tapsim_wire tapsim_sim gRPC::grpc++ absl::status absl::statusor absl::time
+  PRIVATE_DEPS tapsim_report tapsim_util absl::strings absl::str_format absl::synchronization
+    PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.
-add_executable(tapsim main.cc cli.cc)
-target_link_libraries(tapsim PRIVATE tapsim_client CLI11::CLI11)
+add_executable(tapsim main.cc cli.cc commands/run.cc)
+target_link_libraries(tapsim PRIVATE tapsim_client tapsim_host tapsim_report tapsim_wire tapsim_util
+  CLI11::CLI11 absl::strings absl::str_format absl::synchronization absl::time)
 tapsim_apply_flags(tapsim)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_client_test
-    SRCS spec_options_test.cc output/results_format_test.cc output/plot_test.cc
-         packing_file_test.cc commands/arches_test.cc
+    SRCS spec_options_test.cc packing_file_test.cc commands/arches_test.cc
     DEPS tapsim_client PkgConfig::FONTCONFIG)
   # The commands over gRPC, against a fake TapSim server on 127.0.0.1.
   tapsim_cc_test(NAME tapsim_client_rpc_test
@@ -50,5 +43,5 @@ if(TAPSIM_BUILD_TESTS)
       output/run_format_test.cc
       output/watch_view_test.cc
       testing/fake_tapsim.cc
-    DEPS tapsim_client)
+    DEPS tapsim_client tapsim_wire tapsim_report)
 endif()

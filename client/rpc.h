@@ -10,7 +10,7 @@
 //   auto stub = tapsim::v1::TapSim::NewStub(MakeChannel(call.server));
 //   std::unique_ptr<grpc::ClientContext> ctx = NewCallContext(call);
 //   grpc::Status st = stub->GetRun(ctx.get(), request, &run);
-//   if (!st.ok()) return ReportError("status", server::FromGrpcStatus(st), call);
+//   if (!st.ok()) return ReportError("status", wire::FromGrpcStatus(st), call);
 #ifndef TAPSIM_CLIENT_RPC_H_
 #define TAPSIM_CLIENT_RPC_H_
 

@@ -12,7 +12,8 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/json.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
 #include "util/format.h"
@@ -175,14 +176,14 @@ absl::StatusOr<tapsim::v1::SweepSpec> ReadSpecFileProto(const std::string& path)
   if (!in) return Bad("spec", absl::StrCat("cannot read ", path));
   std::stringstream text;
   text << in.rdbuf();
-  auto proto = server::SpecFromJson(text.str());
+  auto proto = wire::SpecFromJson(text.str());
   if (!proto.ok()) return Bad("spec", absl::StrCat(path, ": ", proto.status().message()));
   return *proto;
 }
 
 absl::StatusOr<sim::SweepSpec> ReadSpecFile(const std::string& path) {
   TAPSIM_ASSIGN_OR_RETURN(tapsim::v1::SweepSpec proto, ReadSpecFileProto(path));
-  auto spec = server::FromProto(proto);
+  auto spec = wire::FromProto(proto);
   if (!spec.ok()) return Bad("spec", absl::StrCat(path, ": ", spec.status().message()));
   return *spec;
 }
@@ -237,7 +238,7 @@ absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& f) {
 
 absl::StatusOr<tapsim::v1::SweepSpec> BuildSpecProto(const SpecFlags& f) {
   TAPSIM_ASSIGN_OR_RETURN(sim::SweepSpec spec, BuildSpec(f));
-  tapsim::v1::SweepSpec proto = server::ToProto(spec);
+  tapsim::v1::SweepSpec proto = wire::ToProto(spec);
   if (!f.spec_file.empty() && (f.label.empty() || f.tags.empty())) {
     TAPSIM_ASSIGN_OR_RETURN(tapsim::v1::SweepSpec file, ReadSpecFileProto(f.spec_file));
     proto.set_label(file.label());
@@ -249,7 +250,7 @@ absl::StatusOr<tapsim::v1::SweepSpec> BuildSpecProto(const SpecFlags& f) {
     for (const std::string& tag : f.tags) proto.add_tags(tag);
   }
   // The limits on label and tags, with the options' names.
-  if (auto submitted = server::SubmittedFromProto(proto); !submitted.ok()) {
+  if (auto submitted = wire::SubmittedFromProto(proto); !submitted.ok()) {
     absl::string_view msg = submitted.status().message();
     if (absl::ConsumePrefix(&msg, "tags: ")) return Bad("tag", msg);
     if (absl::ConsumePrefix(&msg, "label: ")) return Bad("label", msg);

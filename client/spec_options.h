@@ -37,10 +37,10 @@ struct SpecFlags {
 // Label and tags are not part of sim::SweepSpec and are ignored here.
 absl::StatusOr<sim::SweepSpec> BuildSpec(const SpecFlags& flags);
 
-// The spec as a server takes it: BuildSpec's spec (server::ToProto) with the
+// The spec as a server takes it: BuildSpec's spec (wire::ToProto) with the
 // label and tags: --label and --tag when given, else those of the --spec file.
-// They are checked against the server's limits (server::kMaxLabelLength,
-// kMaxTags, kMaxTagLength); errors name the option ("--tag: ...").
+// They are checked against the server's limits (wire::kMaxLabelLength,
+// wire::kMaxTags, wire::kMaxTagLength); errors name the option ("--tag: ...").
 absl::StatusOr<tapsim::v1::SweepSpec> BuildSpecProto(const SpecFlags& flags);
 
 // "0.1,0.5,2" or "START:STOP:STEP" (STOP included when the step lands on it

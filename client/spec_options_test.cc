@@ -4,7 +4,8 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/json.h"
 #include "sim/sweep/presets.h"
 
 namespace tapsim::client {
@@ -105,7 +106,7 @@ TEST(BuildSpecTest, SpecFileThenOverrides) {
   base.particles = 50;
   base.seed = 99;
   SpecFlags f;
-  f.spec_file = WriteFile("spec.json", server::SpecToJson(server::ToProto(base)));
+  f.spec_file = WriteFile("spec.json", wire::SpecToJson(wire::ToProto(base)));
   f.average = "10";
   auto spec = BuildSpec(f);
   ASSERT_TRUE(spec.ok()) << spec.status();
@@ -129,7 +130,7 @@ TEST(BuildSpecTest, BadSpecFilesNameTheFileAndTheField) {
   sim::SweepSpec zero = *sim::Preset("paper-C2");
   zero.particles = 0;
   SpecFlags invalid;
-  invalid.spec_file = WriteFile("zero.json", server::SpecToJson(server::ToProto(zero)));
+  invalid.spec_file = WriteFile("zero.json", wire::SpecToJson(wire::ToProto(zero)));
   EXPECT_THAT(std::string(BuildSpec(invalid).status().message()),
               HasSubstr("zero.json: particles: must be between 1"));
 
@@ -152,11 +153,11 @@ TEST(BuildSpecProtoTest, CarriesLabelAndTags) {
 }
 
 TEST(BuildSpecProtoTest, SpecFileLabelAndTagsUnlessFlagsGiveThem) {
-  tapsim::v1::SweepSpec file = server::ToProto(*sim::Preset("paper-C2"));
+  tapsim::v1::SweepSpec file = wire::ToProto(*sim::Preset("paper-C2"));
   file.set_label("from the file");
   file.add_tags("filetag");
   SpecFlags f;
-  f.spec_file = WriteFile("labelled.json", server::SpecToJson(file));
+  f.spec_file = WriteFile("labelled.json", wire::SpecToJson(file));
   auto proto = BuildSpecProto(f);
   ASSERT_TRUE(proto.ok()) << proto.status();
   EXPECT_EQ(proto->label(), "from the file");
@@ -173,7 +174,7 @@ TEST(BuildSpecProtoTest, LimitsNameTheOptions) {
   f.tags = {"two words"};
   EXPECT_THAT(std::string(BuildSpecProto(f).status().message()), HasSubstr("--tag: "));
   f.tags.clear();
-  f.label = std::string(server::kMaxLabelLength + 1, 'x');
+  f.label = std::string(wire::kMaxLabelLength + 1, 'x');
   EXPECT_THAT(std::string(BuildSpecProto(f).status().message()), HasSubstr("--label: "));
   f.label.clear();
   f.particles = "0";

@@ -1,13 +1,13 @@
 # tapsim_embed_files(OUTPUT FILE.cc HEADER INCLUDE NAMESPACE NS FILES NAME PATH [NAME PATH ...])
 #
 # Generates, at build time, FILE.cc defining the functions of INCLUDE (see
-# server/http/web_assets.h): NS::Files() lists each PATH's bytes under NAME
+# web/web_assets.h): NS::Files() lists each PATH's bytes under NAME
 # with a content type from its extension, and NS::FindFile(NAME) looks one
 # up. The .cc is regenerated whenever one of the files (or this module)
 # changes. Add FILE.cc to a library's sources.
 #
 #   tapsim_embed_files(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
-#     HEADER server/http/web_assets.h NAMESPACE tapsim::web
+#     HEADER web/web_assets.h NAMESPACE tapsim::web
 #     FILES index.html ${CMAKE_CURRENT_SOURCE_DIR}/index.html)
 #
 # The same file run as a script (cmake -P, with EMBED_MANIFEST and

@@ -1,6 +1,13 @@
-# tapsim_cc_library(NAME SRCS ... HDRS ... DEPS ...)
+# tapsim_cc_library(NAME SRCS ... HDRS ... DEPS ... PRIVATE_DEPS ...)
+#   DEPS are what the library's public headers need (PUBLIC); PRIVATE_DEPS
+#   only its sources, so that no target gets a dependency it did not ask for.
+# tapsim_cc_header_library(NAME HDRS ... DEPS ...)
+#   a header-only (INTERFACE) library.
 # tapsim_cc_test(NAME SRCS ... DEPS ... [LABEL unit|integration|physics])
-#   (registered with CTest through gtest_discover_tests; label defaults to unit)
+#   registered with CTest through gtest_discover_tests (PRE_TEST: the test
+#   binaries are listed when ctest runs, not at build time); label defaults
+#   to unit. Unit-test targets are collected in the global property
+#   TAPSIM_UNIT_TESTS (the `unit_tests` target builds just them).
 # Every target gets the project's warning flags and, with TAPSIM_SANITIZE, ASan + UBSan.
 
 set(TAPSIM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
@@ -15,11 +22,18 @@ function(tapsim_apply_flags target)
 endfunction()
 
 function(tapsim_cc_library)
-  cmake_parse_arguments(T "" "NAME" "SRCS;HDRS;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SRCS;HDRS;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${T_NAME} STATIC ${T_SRCS} ${T_HDRS})
   target_include_directories(${T_NAME} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${T_NAME} PUBLIC ${T_DEPS})
+  target_link_libraries(${T_NAME} PUBLIC ${T_DEPS} PRIVATE ${T_PRIVATE_DEPS})
   tapsim_apply_flags(${T_NAME})
+endfunction()
+
+function(tapsim_cc_header_library)
+  cmake_parse_arguments(T "" "NAME" "HDRS;DEPS" ${ARGN})
+  add_library(${T_NAME} INTERFACE ${T_HDRS})
+  target_include_directories(${T_NAME} INTERFACE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${T_NAME} INTERFACE ${T_DEPS})
 endfunction()
 
 function(tapsim_cc_test)
@@ -30,5 +44,9 @@ function(tapsim_cc_test)
   add_executable(${T_NAME} ${T_SRCS})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gmock GTest::gtest_main)
   tapsim_apply_flags(${T_NAME})
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  gtest_discover_tests(${T_NAME} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${T_LABEL})
+  if(T_LABEL STREQUAL "unit")
+    set_property(GLOBAL APPEND PROPERTY TAPSIM_UNIT_TESTS ${T_NAME})
+  endif()
 endfunction()

@@ -34,7 +34,7 @@ absl::StatusOr<pb::SubmitSweepResponse> SubmitSweep(ServiceCore& core,
                                                     const pb::SubmitSweepRequest& req,
                                                     absl::string_view owner) {
   SubmitRequest request;
-  TAPSIM_ASSIGN_OR_RETURN(request.submitted, SubmittedFromProto(req.spec()));
+  TAPSIM_ASSIGN_OR_RETURN(request.submitted, wire::SubmittedFromProto(req.spec()));
   request.owner = std::string(owner);
   request.request_id = req.request_id();
   request.force = req.force();
@@ -79,7 +79,7 @@ absl::StatusOr<pb::GetResultsResponse> GetResults(ServiceCore& core,
   TAPSIM_ASSIGN_OR_RETURN(*resp.mutable_run(), RunToProto(core, run));
   TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> summaries, core.GetSummaries(id));
   for (const sim::PointSummary& s : summaries) {
-    if (!req.has_point() || s.point == req.point()) *resp.add_summaries() = ToProto(s);
+    if (!req.has_point() || s.point == req.point()) *resp.add_summaries() = wire::ToProto(s);
   }
   if (!req.include_samples()) return resp;
   store::PageRequest page{req.page_size() == 0 ? kDefaultSamplePage : req.page_size(),
@@ -87,7 +87,7 @@ absl::StatusOr<pb::GetResultsResponse> GetResults(ServiceCore& core,
   std::optional<int> point;
   if (req.has_point()) point = req.point();
   TAPSIM_ASSIGN_OR_RETURN(store::SamplePage samples, core.GetSamples(id, point, page));
-  for (const sim::Sample& s : samples.samples) *resp.add_samples() = ToProto(s);
+  for (const sim::Sample& s : samples.samples) *resp.add_samples() = wire::ToProto(s);
   resp.set_next_page_token(samples.next_page_token);
   return resp;
 }

@@ -8,15 +8,15 @@ namespace pb = ::tapsim::v1;
 absl::StatusOr<pb::Run> RunToProto(ServiceCore& core, const store::RunRecord& run) {
   pb::Run out;
   out.set_name(RunName(run.id));
-  TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec spec, core.SpecOf(run));
-  *out.mutable_spec() = ToProto(spec);
+  TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core.SpecOf(run));
+  *out.mutable_spec() = wire::ToProto(spec);
   out.set_spec_hash(run.spec_hash);
   out.set_owner(run.owner);
   out.set_label(run.label);
   for (const std::string& tag : run.tags) out.add_tags(tag);
-  *out.mutable_create_time() = ToProtoTime(run.created);
-  if (run.started) *out.mutable_start_time() = ToProtoTime(*run.started);
-  if (run.finished) *out.mutable_finish_time() = ToProtoTime(*run.finished);
+  *out.mutable_create_time() = wire::ToProtoTime(run.created);
+  if (run.started) *out.mutable_start_time() = wire::ToProtoTime(*run.started);
+  if (run.finished) *out.mutable_finish_time() = wire::ToProtoTime(*run.finished);
   out.set_state(static_cast<pb::Run::State>(run.state));  // numbers match records.h
   out.set_code_version(run.code_version);
   out.set_taps_done(run.taps_done);
@@ -36,7 +36,7 @@ pb::TaskProgress TaskProgressToProto(int64_t run_id, const TaskProgressInfo& inf
   out.set_taps_per_second(info.taps_per_second);
   out.set_worker(info.task.lease_owner);
   if (info.task.last_heartbeat && info.task.state == store::TaskState::kLeased) {
-    *out.mutable_last_heartbeat_time() = ToProtoTime(*info.task.last_heartbeat);
+    *out.mutable_last_heartbeat_time() = wire::ToProtoTime(*info.task.last_heartbeat);
   }
   out.set_attempt(info.task.attempt);
   out.set_error(info.task.error);
@@ -49,7 +49,7 @@ absl::StatusOr<pb::WatchRunEvent> WatchUpdateToProto(ServiceCore& core, int64_t 
                                                      const WatchUpdate& u) {
   pb::WatchRunEvent out;
   out.set_seq(u.seq);
-  *out.mutable_time() = ToProtoTime(u.time);
+  *out.mutable_time() = wire::ToProtoTime(u.time);
   switch (u.kind) {
     case WatchUpdate::Kind::kSnapshot: {
       pb::RunSnapshot* snap = out.mutable_snapshot();
@@ -57,17 +57,17 @@ absl::StatusOr<pb::WatchRunEvent> WatchUpdateToProto(ServiceCore& core, int64_t 
       for (const TaskProgressInfo& t : u.snapshot.tasks) {
         *snap->add_tasks() = TaskProgressToProto(run_id, t);
       }
-      for (const sim::PointSummary& s : u.snapshot.summaries) *snap->add_summaries() = ToProto(s);
+      for (const sim::PointSummary& s : u.snapshot.summaries) *snap->add_summaries() = wire::ToProto(s);
       break;
     }
     case WatchUpdate::Kind::kProgress:
       *out.mutable_progress() = TaskProgressToProto(run_id, u.progress);
       break;
     case WatchUpdate::Kind::kSamples:
-      for (const sim::Sample& s : u.samples) *out.mutable_samples()->add_samples() = ToProto(s);
+      for (const sim::Sample& s : u.samples) *out.mutable_samples()->add_samples() = wire::ToProto(s);
       break;
     case WatchUpdate::Kind::kSummary:
-      *out.mutable_summary() = ToProto(u.summary);
+      *out.mutable_summary() = wire::ToProto(u.summary);
       break;
     case WatchUpdate::Kind::kRun: {
       TAPSIM_ASSIGN_OR_RETURN(*out.mutable_run(), RunToProto(core, u.run));
@@ -84,10 +84,10 @@ pb::Lease LeaseToProto(const LeaseGrant& grant) {
   out.set_run(RunName(t.run_id));
   out.set_index(t.task_index);
   out.set_attempt(t.attempt);
-  *out.mutable_spec() = ToProto(grant.spec);
+  *out.mutable_spec() = wire::ToProto(grant.spec);
   for (int p : grant.points) out.add_points(p);
-  *out.mutable_expire_time() = ToProtoTime(grant.lease.expires);
-  *out.mutable_heartbeat_interval() = ToProtoDuration(grant.heartbeat_interval);
+  *out.mutable_expire_time() = wire::ToProtoTime(grant.lease.expires);
+  *out.mutable_heartbeat_interval() = wire::ToProtoDuration(grant.heartbeat_interval);
   if (!grant.lease.checkpoint.empty()) {
     pb::Checkpoint* c = out.mutable_checkpoint();
     c->set_task(out.task());

@@ -13,6 +13,7 @@
 #include "sim/models/model_params.h"
 #include "sim/sweep/spec_hash.h"
 #include "util/status_macros.h"
+#include "wire/json.h"
 
 namespace tapsim::server {
 
@@ -112,7 +113,7 @@ absl::StatusOr<SubmitResult> ServiceCore::Submit(const SubmitRequest& request) {
   // until the health check finds it writable again.
   TAPSIM_RETURN_IF_ERROR(store_->WriteError());
   store::NewRun run;
-  run.spec = SpecToJson(ToProto(request.submitted));
+  run.spec = wire::SpecToJson(wire::ToProto(request.submitted));
   run.spec_hash = sim::SpecHash(spec);
   run.model = std::string(sim::ModelName(spec.model));
   run.owner = request.owner.empty() ? "anonymous" : request.owner;
@@ -149,7 +150,7 @@ absl::StatusOr<store::RunRecord> ServiceCore::CancelRun(int64_t run_id) {
 absl::StatusOr<store::RunRecord> ServiceCore::RetryRun(int64_t run_id) {
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(run_id));
   if (run.state == store::RunState::kFailed || run.state == store::RunState::kCancelled) {
-    TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SpecOf(run));
+    TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec submitted, SpecOf(run));
     if (!sim::ModelAvailable(submitted.spec.model)) {
       return absl::FailedPreconditionError(
           absl::StrCat(RunName(run_id), ": model ", sim::ModelName(submitted.spec.model),
@@ -162,13 +163,13 @@ absl::StatusOr<store::RunRecord> ServiceCore::RetryRun(int64_t run_id) {
   return store_->GetRun(run_id);
 }
 
-absl::StatusOr<SubmittedSpec> ServiceCore::SpecOf(const store::RunRecord& run) {
-  auto proto = SpecFromJson(run.spec);
+absl::StatusOr<wire::SubmittedSpec> ServiceCore::SpecOf(const store::RunRecord& run) {
+  auto proto = wire::SpecFromJson(run.spec);
   if (!proto.ok()) {
     return absl::DataLossError(
         absl::StrCat("run ", run.id, ": stored spec unreadable: ", proto.status().message()));
   }
-  auto submitted = SubmittedFromProto(*proto);
+  auto submitted = wire::SubmittedFromProto(*proto);
   if (!submitted.ok()) {
     return absl::FailedPreconditionError(absl::StrCat(
         "run ", run.id, ": its spec is not valid for this build: ", submitted.status().message()));
@@ -176,20 +177,20 @@ absl::StatusOr<SubmittedSpec> ServiceCore::SpecOf(const store::RunRecord& run) {
   return submitted;
 }
 
-absl::StatusOr<SubmittedSpec> ServiceCore::SubmittedOf(int64_t run_id) {
+absl::StatusOr<wire::SubmittedSpec> ServiceCore::SubmittedOf(int64_t run_id) {
   {
     absl::MutexLock lock(&mu_);
     if (auto it = specs_.find(run_id); it != specs_.end()) return it->second;
   }
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, store_->GetRun(run_id));
-  TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SpecOf(run));
+  TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec submitted, SpecOf(run));
   absl::MutexLock lock(&mu_);
   specs_[run_id] = submitted;
   return submitted;
 }
 
 absl::StatusOr<sim::SweepSpec> ServiceCore::PhysicsOf(int64_t run_id) {
-  TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SubmittedOf(run_id));
+  TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec submitted, SubmittedOf(run_id));
   return std::move(submitted.spec);
 }
 

@@ -35,7 +35,8 @@
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
 #include "server/store/records.h"
 #include "server/store/run_store.h"
 
@@ -58,7 +59,7 @@ struct ServiceOptions {
 };
 
 struct SubmitRequest {
-  SubmittedSpec submitted;  // already validated by SubmittedFromProto
+  wire::SubmittedSpec submitted;  // already validated by wire::SubmittedFromProto
   std::string owner;
   std::string request_id;  // empty: none
   bool force = false;
@@ -130,7 +131,7 @@ class RunWatch {
 // What a worker gets with a lease.
 struct LeaseGrant {
   store::Lease lease;
-  SubmittedSpec spec;
+  wire::SubmittedSpec spec;
   std::vector<int> points;
   absl::Duration heartbeat_interval;
 };
@@ -200,7 +201,7 @@ class ServiceCore {
   absl::StatusOr<std::unique_ptr<RunWatch>> Watch(int64_t run_id, int64_t after_seq,
                                                   bool include_samples);
   // The submitted spec of a stored run.
-  absl::StatusOr<SubmittedSpec> SpecOf(const store::RunRecord& run);
+  absl::StatusOr<wire::SubmittedSpec> SpecOf(const store::RunRecord& run);
 
   // --- Workers ---------------------------------------------------------------
   // Waits up to `wait` (capped by max_lease_wait) for a queued task.
@@ -249,7 +250,7 @@ class ServiceCore {
   void SweepLoop();
 
   // A run's submitted spec, parsed once and cached; PhysicsOf is its physics.
-  absl::StatusOr<SubmittedSpec> SubmittedOf(int64_t run_id);
+  absl::StatusOr<wire::SubmittedSpec> SubmittedOf(int64_t run_id);
   absl::StatusOr<sim::SweepSpec> PhysicsOf(int64_t run_id);
   absl::StatusOr<TaskPlan> PlanOf(const store::LeaseToken& token);
   absl::StatusOr<std::vector<TaskProgressInfo>> Tasks(int64_t run_id);
@@ -268,7 +269,7 @@ class ServiceCore {
 
   absl::Mutex mu_;
   absl::flat_hash_map<TaskKey, Live> live_ ABSL_GUARDED_BY(mu_);
-  absl::flat_hash_map<int64_t, SubmittedSpec> specs_ ABSL_GUARDED_BY(mu_);  // parsed, by run
+  absl::flat_hash_map<int64_t, wire::SubmittedSpec> specs_ ABSL_GUARDED_BY(mu_);  // parsed, by run
 
   std::thread sweeper_;
 };

@@ -12,15 +12,15 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "server/store/sqlite_store.h"
-#include "server/store/store_test_util.h"
+#include "server/store/testing/store_test_util.h"
 
 namespace tapsim::server {
 namespace {
 
 using ::testing::HasSubstr;
 
-SubmittedSpec SmallSpec(int points = 2) {
-  SubmittedSpec s;
+wire::SubmittedSpec SmallSpec(int points = 2) {
+  wire::SubmittedSpec s;
   s.spec.model = sim::ModelKind::kC;
   s.spec.container.dim = 2;
   s.spec.container.width = 5;
@@ -54,7 +54,7 @@ class ServiceCoreTest : public ::testing::Test {
     core_->Start();
   }
 
-  int64_t Submit(const SubmittedSpec& spec, bool force = false) {
+  int64_t Submit(const wire::SubmittedSpec& spec, bool force = false) {
     auto r = core_->Submit({spec, "alice@lab", "", force});
     EXPECT_TRUE(r.ok()) << r.status();
     return r.ok() ? r->run.id : 0;
@@ -85,7 +85,7 @@ TEST_F(ServiceCoreTest, SubmitStoresTheSpecAsSubmitted) {
 }
 
 TEST_F(ServiceCoreTest, UnavailableModelIsRefusedAndNothingStored) {
-  SubmittedSpec s = SmallSpec();
+  wire::SubmittedSpec s = SmallSpec();
   s.spec.model = static_cast<sim::ModelKind>(7);  // no model of this build (A-D all are)
   auto r = core_->Submit({s, "alice", "", false});
   ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
@@ -100,7 +100,7 @@ TEST_F(ServiceCoreTest, IdenticalSpecAndRepeatedRequestIdReturnTheExistingRun) {
   EXPECT_TRUE(again->existing);
   EXPECT_EQ(again->run.id, id);
   EXPECT_NE(Submit(SmallSpec(), /*force=*/true), id);
-  SubmittedSpec other = SmallSpec();
+  wire::SubmittedSpec other = SmallSpec();
   other.spec.seed = 8;
   auto first = core_->Submit({other, "alice@lab", "req-1", false});
   auto retry = core_->Submit({other, "alice@lab", "req-1", false});

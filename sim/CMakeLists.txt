@@ -1,3 +1,8 @@
+# The records a sweep emits (samples, point summaries, estimates): header-only,
+# so the store keeps and serves them without linking the physics.
+tapsim_cc_header_library(NAME tapsim_sim_records
+  HDRS sweep/sample.h sweep/estimate.h)
+
 tapsim_cc_library(NAME tapsim_sim
   SRCS
     bed.cc
@@ -31,7 +36,8 @@ tapsim_cc_library(NAME tapsim_sim
     sweep/sweep_spec.cc
     sweep/task_run.cc
     sweep/spec_hash.cc
-  DEPS tapsim_util Eigen3::Eigen absl::status absl::statusor absl::strings absl::flat_hash_map)
+  DEPS tapsim_sim_records Eigen3::Eigen absl::status absl::statusor
+  PRIVATE_DEPS tapsim_util absl::strings absl::flat_hash_map)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_sim_test

@@ -1,4 +1,4 @@
-# web/: the dashboard, embedded into tapsim-server (server/http/web_assets.h).
+# web/: the dashboard, embedded into tapsim-server (web/web_assets.h).
 # uPlot comes from web/node_modules, which scripts/vendor-web fills (npm ci,
 # pinned by web/package-lock.json); the build itself downloads nothing.
 include(EmbedFiles)
@@ -14,7 +14,7 @@ endif()
 
 tapsim_embed_files(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
-  HEADER server/http/web_assets.h
+  HEADER web/web_assets.h
   NAMESPACE tapsim::web
   FILES
     index.html ${CMAKE_CURRENT_SOURCE_DIR}/index.html
@@ -29,10 +29,10 @@ tapsim_embed_files(
     uPlot.min.css ${TAPSIM_UPLOT_DIR}/dist/uPlot.min.css
     uPlot.LICENSE.txt ${TAPSIM_UPLOT_DIR}/LICENSE)
 
-tapsim_cc_library(NAME tapsim_web_assets
+tapsim_cc_library(NAME tapsim_web
   SRCS ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc
-  HDRS ${PROJECT_SOURCE_DIR}/server/http/web_assets.h)
+  HDRS web_assets.h)
 
 if(TAPSIM_BUILD_TESTS)
-  tapsim_cc_test(NAME tapsim_web_assets_test SRCS web_assets_test.cc DEPS tapsim_web_assets)
+  tapsim_cc_test(NAME tapsim_web_test SRCS web_assets_test.cc DEPS tapsim_web)
 endif()

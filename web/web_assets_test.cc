@@ -1,4 +1,4 @@
-#include "server/http/web_assets.h"
+#include "web/web_assets.h"
 
 #include <regex>
 #include <string>

@@ -1,11 +1,12 @@
 # worker/: the worker library (the server's embedded mode and `tapsim run`
-# reuse it) and the tapsim-worker binary.
+# reuse it) and the tapsim-worker binary. It speaks the wire only: never the
+# server's code.
 tapsim_cc_library(NAME tapsim_worker
   SRCS worker.cc task_runner.cc
   HDRS worker.h task_runner.h
-  DEPS tapsim_proto tapsim_server tapsim_sim gRPC::grpc++
-    absl::status absl::statusor absl::strings absl::str_format absl::synchronization absl::time
-    absl::random_random)
+  DEPS tapsim_proto tapsim_sim gRPC::grpc++ absl::status absl::statusor absl::synchronization
+    absl::time
+  PRIVATE_DEPS tapsim_wire tapsim_util absl::strings absl::str_format absl::random_random)
 target_compile_definitions(tapsim_worker PRIVATE TAPSIM_VERSION="${PROJECT_VERSION}")
 
 # CLI11 is slow to compile: it lives in worker_main.cc alone.
@@ -15,7 +16,6 @@ tapsim_apply_flags(tapsim-worker)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_worker_test
-    SRCS fake_worker_queue.cc worker_test.cc worker_fault_test.cc
-    DEPS tapsim_worker
-    LABEL unit)
+    SRCS testing/fake_worker_queue.cc worker_test.cc worker_fault_test.cc
+    DEPS tapsim_worker tapsim_wire)
 endif()

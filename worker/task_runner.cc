@@ -7,8 +7,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "server/proto_convert.h"
-#include "server/status_mapping.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
+#include "wire/queue_convert.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::worker {
 namespace {
@@ -29,7 +31,7 @@ Kind KindOf(const absl::Status& status) {
 }
 
 std::string Describe(const grpc::Status& status) {
-  return server::FromGrpcStatus(status).ToString();
+  return wire::FromGrpcStatus(status).ToString();
 }
 
 }  // namespace
@@ -43,12 +45,12 @@ TaskRunner::TaskRunner(v1::WorkerQueue::StubInterface* stub, v1::Lease lease, st
       name_(absl::StrCat(lease_.task(), " attempt ", lease_.attempt())),
       heartbeat_interval_(
           std::max(absl::Milliseconds(10), lease_.has_heartbeat_interval()
-                                               ? server::FromProtoDuration(lease_.heartbeat_interval())
+                                               ? wire::FromProtoDuration(lease_.heartbeat_interval())
                                                : absl::Seconds(1))) {
   absl::MutexLock lock(&mu_);
   taps_done_ = taps_at_start_ = lease_.has_checkpoint() ? lease_.checkpoint().taps_done() : 0;
   current_point_ = lease_.points_size() > 0 ? lease_.points(0) : 0;
-  lease_expire_ = server::FromProtoTime(lease_.expire_time());
+  lease_expire_ = wire::FromProtoTime(lease_.expire_time());
 }
 
 TaskRunner::~TaskRunner() { TearDown(); }
@@ -69,7 +71,7 @@ int64_t TaskRunner::samples_acked() const {
 
 TaskRunner::Outcome TaskRunner::Run() {
   Log(absl::StrCat("leased by ", worker_, ", points ", absl::StrJoin(lease_.points(), ",")));
-  absl::StatusOr<sim::SweepSpec> spec = server::FromProto(lease_.spec());
+  absl::StatusOr<sim::SweepSpec> spec = wire::FromProto(lease_.spec());
   if (!spec.ok()) {
     return Fail(v1::FailTaskRequest::PERMANENT,
                 absl::StrCat("bad spec: ", spec.status().message()));
@@ -169,10 +171,10 @@ absl::Status TaskRunner::StepLoop(sim::TaskRun& run, Stop& stop) {
       [this](const sim::Sample& s) {
         absl::MutexLock lock(&mu_);
         if (pending_.empty()) pending_since_ = absl::Now();
-        pending_.push_back(server::ToProto(s));
+        pending_.push_back(wire::ToProto(s));
       },
       [this](const sim::PointSummary& p) {
-        summaries_.push_back(server::ToProto(p));
+        summaries_.push_back(wire::ToProto(p));
         QueuePointFinished(p);
       }};
   {
@@ -226,7 +228,7 @@ void TaskRunner::QueuePointFinished(const sim::PointSummary& summary) {
   v1::TaskStreamRequest request;
   request.set_task(lease_.task());
   request.set_attempt(lease_.attempt());
-  *request.mutable_point_finished() = server::PointFinishedToProto(summary);
+  *request.mutable_point_finished() = wire::PointFinishedToProto(summary);
   const int64_t bytes = static_cast<int64_t>(summary.final_packing.size());
   if (bytes > options_.max_packing_bytes) {
     request.mutable_point_finished()->clear_final_packing_xyz();
@@ -512,7 +514,7 @@ void TaskRunner::ReaderLoop() {
         samples_acked_ += it->second;
         unacked_.erase(it);
       }
-      if (ack.has_lease_expire_time()) lease_expire_ = server::FromProtoTime(ack.lease_expire_time());
+      if (ack.has_lease_expire_time()) lease_expire_ = wire::FromProtoTime(ack.lease_expire_time());
     } else if (response.has_cancel()) {
       cancel_ = true;
       cancel_reason_ = response.cancel().reason();

@@ -12,8 +12,8 @@
 #include "absl/strings/str_format.h"
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
-#include "server/proto_convert.h"
-#include "server/status_mapping.h"
+#include "wire/result_convert.h"
+#include "wire/status_mapping.h"
 #include "sim/models/model_params.h"
 #include "worker/task_runner.h"
 
@@ -125,7 +125,7 @@ void Worker::SlotLoop(int slot) {
   Backoff backoff(options_.min_backoff, options_.max_backoff);
   v1::LeaseTaskRequest request;
   request.set_worker(worker);
-  *request.mutable_wait() = server::ToProtoDuration(options_.lease_wait);
+  *request.mutable_wait() = wire::ToProtoDuration(options_.lease_wait);
   request.set_code_version(WorkerCodeVersion());
   while (true) {
     grpc::ClientContext context;
@@ -156,7 +156,7 @@ void Worker::SlotLoop(int slot) {
               IsUnreachable(status.error_code()) && !database ? "server unreachable"
                                                               : "LeaseTask failed",
               " (",
-              server::FromGrpcStatus(status).ToString(), "), retrying in ",
+              wire::FromGrpcStatus(status).ToString(), "), retrying in ",
               absl::FormatDuration(retry_in), " (", worker, ")");
         }
       } else if (outage_) {

@@ -7,8 +7,8 @@
 #include "absl/time/clock.h"
 #include "gtest/gtest.h"
 #include "sim/sweep/task_run.h"
-#include "worker/fake_worker_queue.h"
-#include "worker/test_util.h"
+#include "worker/testing/fake_worker_queue.h"
+#include "worker/testing/test_util.h"
 #include "worker/worker.h"
 
 namespace tapsim::worker {

@@ -5,10 +5,12 @@
 
 #include "absl/strings/match.h"
 #include "gtest/gtest.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
+#include "wire/queue_convert.h"
 #include "sim/sweep/task_run.h"
-#include "worker/fake_worker_queue.h"
-#include "worker/test_util.h"
+#include "worker/testing/fake_worker_queue.h"
+#include "worker/testing/test_util.h"
 
 namespace tapsim::worker {
 namespace {

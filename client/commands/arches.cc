@@ -11,7 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/commands/results.h"
-#include "client/output/packing_picture.h"
+#include "report/packing_picture.h"
 #include "client/rpc.h"
 #include "sim/analysis/arches.h"
 #include "util/format.h"
@@ -227,7 +227,7 @@ int ArchesCommand(const ArchesOptions& o, std::FILE* out) {
   std::fflush(out);
   if (!o.picture.empty()) {
     const Analysis& shown = analyses.front();  // with both: the recorded supports
-    if (absl::Status st = WritePackingPicture(*bed, shown.supports, shown.arches,
+    if (absl::Status st = report::WritePackingPicture(*bed, shown.supports, shown.arches,
                                               PictureTitle(o.packing, *bed, shown), o.picture);
         !st.ok()) {
       absl::FPrintF(stderr, "tapsim arches: %s\n", st.message());

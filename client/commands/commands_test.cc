@@ -11,11 +11,11 @@
 #include "client/commands/retry.h"
 #include "client/commands/status.h"
 #include "client/commands/submit.h"
-#include "client/output/results_format.h"
+#include "report/results_format.h"
 #include "client/testing/fake_tapsim.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "server/proto_convert.h"
+#include "wire/result_convert.h"
 
 namespace tapsim::client {
 namespace {
@@ -113,15 +113,15 @@ TEST_F(CommandsTest, FetchResultsReadsEveryPageAndKeepsTheCsvBytes) {
   ASSERT_EQ(fetched->samples.size(), 10u);
   EXPECT_EQ(fetched->spec.particles, 40);
   std::vector<sim::Sample> direct;
-  for (const auto& s : samples) direct.push_back(server::FromProto(s));
+  for (const auto& s : samples) direct.push_back(wire::FromProto(s));
   ResultsOutput csv;
   csv.format = "csv";
   csv.samples = true;
-  EXPECT_EQ(FormatResults(*fetched, csv), SamplesCsv(direct));
-  std::vector<sim::PointSummary> points = {server::FromProto(MakeSummary(0)),
-                                           server::FromProto(MakeSummary(1))};
+  EXPECT_EQ(FormatResults(*fetched, csv), report::SamplesCsv(direct));
+  std::vector<sim::PointSummary> points = {wire::FromProto(MakeSummary(0)),
+                                           wire::FromProto(MakeSummary(1))};
   csv.samples = false;
-  EXPECT_EQ(FormatResults(*fetched, csv), SummaryCsv(points));
+  EXPECT_EQ(FormatResults(*fetched, csv), report::SummaryCsv(points));
   ResultsOutput json;
   json.format = "json";
   EXPECT_THAT(FormatResults(*fetched, json),
@@ -154,7 +154,7 @@ TEST_F(CommandsTest, ResultsCommandWritesTheCsvFile) {
   char buf[4096] = {};
   buf[std::fread(buf, 1, sizeof(buf) - 1, f)] = '\0';
   std::fclose(f);
-  EXPECT_EQ(std::string(buf), SummaryCsv({server::FromProto(MakeSummary(0))}));
+  EXPECT_EQ(std::string(buf), report::SummaryCsv({wire::FromProto(MakeSummary(0))}));
   o.point = -1;
   ::testing::internal::CaptureStderr();
   EXPECT_EQ(ResultsCommand(o, *stub_), 2);

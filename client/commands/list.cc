@@ -10,7 +10,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/time/time.h"
 #include "client/output/run_format.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 namespace {
@@ -103,7 +103,7 @@ absl::StatusOr<ListedRuns> ListAllRuns(v1::TapSim::StubInterface& stub, const st
     v1::ListRunsResponse response;
     auto context = NewCallContext(call);
     const grpc::Status st = stub.ListRuns(context.get(), request, &response);
-    if (!st.ok()) return server::FromGrpcStatus(st);
+    if (!st.ok()) return wire::FromGrpcStatus(st);
     if (!response.next_page_token().empty() &&
         response.next_page_token() == listed.next_page_token) {
       return absl::InternalError("the server returned the same page token twice");

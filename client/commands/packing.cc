@@ -8,8 +8,8 @@
 #include "absl/strings/str_join.h"
 #include "client/commands/status.h"
 #include "client/output/run_format.h"
-#include "client/output/text_file.h"
-#include "server/status_mapping.h"
+#include "report/text_file.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 namespace {
@@ -33,7 +33,7 @@ absl::StatusOr<v1::Packing> FetchPacking(v1::TapSim::StubInterface& stub, const 
   v1::Packing packing;
   auto context = NewCallContext(call);
   const grpc::Status st = stub.GetPacking(context.get(), request, &packing);
-  if (!st.ok()) return server::FromGrpcStatus(st);
+  if (!st.ok()) return wire::FromGrpcStatus(st);
   return packing;
 }
 
@@ -64,7 +64,7 @@ absl::StatusOr<WrittenPackings> WritePackings(v1::TapSim::StubInterface& stub,
     }
     if (!packing.ok()) return packing.status();
     const std::string path = PackingPath(dir, point);
-    if (absl::Status st = WriteTextFile(path, packing->data()); !st.ok()) return st;
+    if (absl::Status st = report::WriteTextFile(path, packing->data()); !st.ok()) return st;
     out.paths.push_back(path);
   }
   return out;
@@ -97,7 +97,7 @@ int PackingCommand(const PackingOptions& o, v1::TapSim::StubInterface& stub, std
       std::fflush(out);
       return 0;
     }
-    if (absl::Status st = WriteTextFile(o.out, packing->data()); !st.ok()) {
+    if (absl::Status st = report::WriteTextFile(o.out, packing->data()); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: -o: %s\n", kCommand, st.message());
       return 1;
     }

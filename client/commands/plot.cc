@@ -5,8 +5,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/commands/results.h"
-#include "client/output/plot.h"
-#include "client/output/results_format.h"
+#include "report/plot.h"
+#include "report/results_format.h"
 #include "client/output/run_format.h"
 
 namespace tapsim::client {
@@ -31,12 +31,12 @@ int PlotCommand(const PlotOptions& o, v1::TapSim::StubInterface& stub) {
                   StateName(results->run.state()));
     return 1;
   }
-  Figure figure = ResultsFigure(results->spec, results->points);
+  report::Figure figure = report::ResultsFigure(results->spec, results->points);
   const v1::Run& run = results->run;
   figure.title =
       absl::StrCat(run.name(), run.label().empty() ? "" : absl::StrCat(" \"", run.label(), "\""),
                    ": ", figure.title);
-  if (absl::Status st = WriteFigure(figure, o.out); !st.ok()) {
+  if (absl::Status st = report::WriteFigure(figure, o.out); !st.ok()) {
     absl::FPrintF(stderr, "tapsim plot: %s\n", st.message());
     return 1;
   }

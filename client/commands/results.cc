@@ -7,12 +7,14 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/output/plot.h"
-#include "client/output/results_format.h"
+#include "report/plot.h"
+#include "report/results_format.h"
 #include "client/output/run_format.h"
-#include "client/output/text_file.h"
-#include "server/proto_convert.h"
-#include "server/status_mapping.h"
+#include "report/text_file.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
+#include "wire/json.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 namespace {
@@ -23,15 +25,15 @@ namespace v1 = ::tapsim::v1;
 absl::Status TakePage(v1::GetResultsResponse& page, bool first, FetchedResults& out) {
   if (first) {
     out.run = page.run();
-    auto spec = server::FromProto(out.run.spec());
+    auto spec = wire::FromProto(out.run.spec());
     if (!spec.ok()) {
       return absl::UnknownError(absl::StrCat(
           out.run.name(), " has a spec this client cannot read (", spec.status().message(), ")"));
     }
     out.spec = *std::move(spec);
-    for (const v1::PointSummary& p : page.summaries()) out.points.push_back(server::FromProto(p));
+    for (const v1::PointSummary& p : page.summaries()) out.points.push_back(wire::FromProto(p));
   }
-  for (const v1::Sample& s : page.samples()) out.samples.push_back(server::FromProto(s));
+  for (const v1::Sample& s : page.samples()) out.samples.push_back(wire::FromProto(s));
   return absl::OkStatus();
 }
 
@@ -54,7 +56,7 @@ absl::StatusOr<FetchedResults> FetchResults(v1::TapSim::StubInterface& stub,
     v1::GetResultsResponse page;
     auto context = NewCallContext(call);
     const grpc::Status st = stub.GetResults(context.get(), request, &page);
-    if (!st.ok()) return server::FromGrpcStatus(st);
+    if (!st.ok()) return wire::FromGrpcStatus(st);
     if (absl::Status taken = TakePage(page, first, results); !taken.ok()) return taken;
     if (!page.next_page_token().empty() && page.next_page_token() == token) {
       return absl::UnknownError("the server returned the same page token twice");
@@ -74,12 +76,12 @@ absl::StatusOr<FetchedResults> FetchResults(v1::TapSim::StubInterface& stub,
 }
 
 std::string FormatResults(const FetchedResults& r, const ResultsOutput& o) {
-  if (o.format == "csv") return o.samples ? SamplesCsv(r.samples) : SummaryCsv(r.points);
+  if (o.format == "csv") return o.samples ? report::SamplesCsv(r.samples) : report::SummaryCsv(r.points);
   if (o.format == "json") {
-    const v1::SweepSpec spec = r.run.has_spec() ? r.run.spec() : server::ToProto(r.spec);
-    return ResultsJson(spec, r.points, o.samples ? &r.samples : nullptr);
+    const v1::SweepSpec spec = r.run.has_spec() ? r.run.spec() : wire::ToProto(r.spec);
+    return report::ResultsJson(spec, r.points, o.samples ? &r.samples : nullptr);
   }
-  return o.samples ? SamplesCsv(r.samples) : SummaryTable(r.spec, r.points);
+  return o.samples ? report::SamplesCsv(r.samples) : report::SummaryTable(r.spec, r.points);
 }
 
 absl::Status CheckFigurePath(const std::string& path, absl::string_view option) {
@@ -94,15 +96,15 @@ int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_v
   if (o.out.empty()) {
     std::fputs(formatted.c_str(), stdout);
   } else {
-    if (absl::Status st = WriteTextFile(o.out, formatted); !st.ok()) {
+    if (absl::Status st = report::WriteTextFile(o.out, formatted); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: --out: %s\n", command, st.message());
       return 1;
     }
-    std::fputs(SummaryTable(r.spec, r.points).c_str(), stdout);
+    std::fputs(report::SummaryTable(r.spec, r.points).c_str(), stdout);
     if (!o.quiet) absl::FPrintF(stderr, "tapsim %s: wrote %s\n", command, o.out);
   }
   if (!o.plot.empty()) {
-    if (absl::Status st = WriteFigure(ResultsFigure(r.spec, r.points), o.plot); !st.ok()) {
+    if (absl::Status st = report::WriteFigure(report::ResultsFigure(r.spec, r.points), o.plot); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: --plot: %s\n", command, st.message());
       return 1;
     }

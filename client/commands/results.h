@@ -25,7 +25,7 @@ namespace tapsim::client {
 
 struct FetchedResults {
   tapsim::v1::Run run;                    // as of the first page
-  sim::SweepSpec spec;                    // server::FromProto(run.spec())
+  sim::SweepSpec spec;                    // wire::FromProto(run.spec())
   std::vector<sim::PointSummary> points;  // finished points, by point
   std::vector<sim::Sample> samples;       // by (point, tap); empty unless asked for
 };

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "client/output/run_format.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 
@@ -16,7 +16,7 @@ absl::StatusOr<v1::Run> RetryRun(v1::TapSim::StubInterface& stub, const std::str
   v1::Run run;
   auto context = NewCallContext(call);
   const grpc::Status st = stub.RetryRun(context.get(), request, &run);
-  if (!st.ok()) return server::FromGrpcStatus(st);
+  if (!st.ok()) return wire::FromGrpcStatus(st);
   return run;
 }
 

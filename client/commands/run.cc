@@ -16,8 +16,8 @@
 #include "client/commands/submit.h"
 #include "client/commands/watch.h"
 #include "client/rpc.h"
-#include "server/proto_convert.h"
-#include "server/server.h"
+#include "wire/spec_convert.h"
+#include "server/host/server.h"
 #include "sim/models/model_params.h"
 
 namespace tapsim::client {
@@ -93,7 +93,7 @@ int RunCommand(const RunOptions& o) {
   if (absl::Status st = CheckOptions(o); !st.ok()) return BadInput(st.message());
   auto proto = BuildSpecProto(o.spec);
   if (!proto.ok()) return BadInput(proto.status().message());
-  auto submitted = server::SubmittedFromProto(*proto);
+  auto submitted = wire::SubmittedFromProto(*proto);
   if (!submitted.ok()) return BadInput(submitted.status().message());
   const sim::SweepSpec& spec = submitted->spec;
   if (!sim::ModelAvailable(spec.model)) {

@@ -5,7 +5,7 @@
 
 #include "absl/time/clock.h"
 #include "client/output/run_format.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 
@@ -18,7 +18,7 @@ absl::StatusOr<v1::Run> GetRun(v1::TapSim::StubInterface& stub, const std::strin
   v1::Run run;
   auto context = NewCallContext(call);
   const grpc::Status st = stub.GetRun(context.get(), request, &run);
-  if (!st.ok()) return server::FromGrpcStatus(st);
+  if (!st.ok()) return wire::FromGrpcStatus(st);
   return run;
 }
 
@@ -34,7 +34,7 @@ absl::StatusOr<v1::RunSnapshot> GetSnapshot(v1::TapSim::StubInterface& stub,
   if (got) context->TryCancel();  // one event is all we want
   const grpc::Status st = reader->Finish();
   if (!got) {
-    if (!st.ok()) return server::FromGrpcStatus(st);
+    if (!st.ok()) return wire::FromGrpcStatus(st);
     return absl::UnknownError("the watch stream ended without a snapshot");
   }
   if (!event.has_snapshot()) {

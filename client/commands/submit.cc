@@ -6,7 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/output/run_format.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 
@@ -23,7 +23,7 @@ absl::StatusOr<v1::SubmitSweepResponse> SubmitSpec(v1::TapSim::StubInterface& st
   v1::SubmitSweepResponse response;
   auto context = NewCallContext(call);
   const grpc::Status st = stub.SubmitSweep(context.get(), request, &response);
-  if (!st.ok()) return server::FromGrpcStatus(st);
+  if (!st.ok()) return wire::FromGrpcStatus(st);
   return response;
 }
 

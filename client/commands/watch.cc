@@ -16,7 +16,7 @@
 #include "client/output/progress.h"
 #include "client/output/run_format.h"
 #include "client/output/watch_view.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::client {
 namespace {
@@ -105,7 +105,7 @@ class Watcher {
       }
       const absl::Status status =
           st.ok() ? absl::UnavailableError("the watch stream ended before the run did")
-                  : server::FromGrpcStatus(st);
+                  : wire::FromGrpcStatus(st);
       // Only a server we have heard from is worth waiting for.
       if (!Retryable(status.code()) || !ever) return status;
       if (absl::Now() - last_event > o_.give_up_after) return status;

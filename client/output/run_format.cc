@@ -7,7 +7,8 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "client/output/progress.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/json.h"
 #include "util/format.h"
 
 namespace tapsim::client {
@@ -134,7 +135,7 @@ double ProgressPercent(int64_t done, int64_t total) {
 }
 
 std::string ProtoJson(const google::protobuf::Message& message) {
-  std::string json = server::MessageToJson(message);
+  std::string json = wire::MessageToJson(message);
   if (json.empty() || json.back() != '\n') json += '\n';
   return json;
 }

@@ -8,9 +8,10 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "client/output/progress.h"
-#include "client/output/results_format.h"
+#include "report/results_format.h"
 #include "client/output/run_format.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
 #include "util/format.h"
 
 namespace tapsim::client {
@@ -254,9 +255,9 @@ std::vector<std::string> WatchView::TaskLines(absl::Time now, int max_lines) con
 std::vector<std::string> WatchView::PointLines(int max_lines) const {
   if (summaries_.empty() || max_lines < 3) return {};
   std::vector<sim::PointSummary> points;
-  for (const auto& [point, p] : summaries_) points.push_back(server::FromProto(p));
+  for (const auto& [point, p] : summaries_) points.push_back(wire::FromProto(p));
   std::vector<std::string> table =
-      absl::StrSplit(SummaryTable(sim::SweepSpec{}, points), '\n', absl::SkipEmpty());
+      absl::StrSplit(report::SummaryTable(sim::SweepSpec{}, points), '\n', absl::SkipEmpty());
   std::vector<std::string> lines = {absl::StrFormat("%d of %d points finished:", summaries_.size(),
                                                     run_.spec().intensities_size())};
   const size_t room = static_cast<size_t>(max_lines) - 1;

@@ -5,7 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "server/api.h"
 #include "server/record_convert.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 #include "util/status_macros.h"
 
 namespace tapsim::server {
@@ -17,7 +17,7 @@ template <typename Message>
 grpc::Status Reply(Metrics::Timer& timer, absl::StatusOr<Message> result, Message* resp) {
   if (result.ok()) *resp = *std::move(result);
   timer.Done(absl::StatusCodeToString(result.status().code()));
-  return ToGrpcStatus(result.status());
+  return wire::ToGrpcStatus(result.status());
 }
 
 absl::Status DoWatch(ServiceCore& core, grpc::ServerContext& ctx, const pb::WatchRunRequest& req,
@@ -74,7 +74,7 @@ grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::Wat
   Metrics::Timer timer(metrics_, "grpc", "WatchRun");
   const absl::Status st = DoWatch(*core_, *context, *req, *writer);
   timer.Done(absl::StatusCodeToString(st.code()));
-  return ToGrpcStatus(st);
+  return wire::ToGrpcStatus(st);
 }
 
 grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunRequest* req,

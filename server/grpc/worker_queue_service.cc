@@ -4,7 +4,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/record_convert.h"
-#include "server/status_mapping.h"
+#include "wire/queue_convert.h"
+#include "wire/status_mapping.h"
 #include "util/status_macros.h"
 
 namespace tapsim::server {
@@ -27,7 +28,7 @@ absl::StatusOr<bool> HandleOne(ServiceCore& core, const store::LeaseToken& token
     case pb::TaskStreamRequest::kSamples: {
       std::vector<sim::Sample> samples;
       samples.reserve(req.samples().samples_size());
-      for (const pb::Sample& s : req.samples().samples()) samples.push_back(FromProto(s));
+      for (const pb::Sample& s : req.samples().samples()) samples.push_back(wire::FromProto(s));
       TAPSIM_ASSIGN_OR_RETURN(store::AppendResult r, core.AppendSamples(token, samples));
       ack->set_samples_stored(static_cast<int32_t>(r.inserted));
       ack->set_samples_duplicate(static_cast<int32_t>(r.duplicates));
@@ -52,11 +53,11 @@ absl::StatusOr<bool> HandleOne(ServiceCore& core, const store::LeaseToken& token
         resp.mutable_cancel()->set_reason("the run was cancelled");
         return true;
       }
-      *ack->mutable_lease_expire_time() = ToProtoTime(reply.expires);
+      *ack->mutable_lease_expire_time() = wire::ToProtoTime(reply.expires);
       return false;
     }
     case pb::TaskStreamRequest::kPointFinished:
-      TAPSIM_RETURN_IF_ERROR(core.FinishPoint(token, FromProto(req.point_finished())));
+      TAPSIM_RETURN_IF_ERROR(core.FinishPoint(token, wire::FromProto(req.point_finished())));
       return false;
     case pb::TaskStreamRequest::PAYLOAD_NOT_SET:
       break;
@@ -100,14 +101,14 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
                                            const pb::LeaseTaskRequest* req,
                                            pb::LeaseTaskResponse* resp) {
   absl::Duration wait = absl::Seconds(30);
-  if (req->has_wait()) wait = FromProtoDuration(req->wait());
+  if (req->has_wait()) wait = wire::FromProtoDuration(req->wait());
   const absl::Time deadline = absl::Now() + std::min(wait, absl::Seconds(30));
   // Short polls, so that a worker that hangs up (shutting down) frees its
   // handler thread within a second.
   while (true) {
     const absl::Duration slice = std::min(absl::Seconds(1), deadline - absl::Now());
     auto grant = core_->LeaseTask(req->worker(), std::max(slice, absl::Milliseconds(1)));
-    if (!grant.ok()) return ToGrpcStatus(grant.status());
+    if (!grant.ok()) return wire::ToGrpcStatus(grant.status());
     if (grant->has_value()) {
       if (context->IsCancelled()) {
         // Nobody will run it: give it straight back.
@@ -125,23 +126,23 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
 grpc::Status WorkerQueueService::TaskStream(
     grpc::ServerContext*,
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
-  return ToGrpcStatus(DoStream(*core_, *stream));
+  return wire::ToGrpcStatus(DoStream(*core_, *stream));
 }
 
 grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext*,
                                               const pb::CompleteTaskRequest* req,
                                               pb::CompleteTaskResponse*) {
   auto token = TokenOf(req->task(), req->attempt());
-  if (!token.ok()) return ToGrpcStatus(token.status());
+  if (!token.ok()) return wire::ToGrpcStatus(token.status());
   std::vector<sim::PointSummary> summaries;
-  for (const pb::PointSummary& s : req->summaries()) summaries.push_back(FromProto(s));
-  return ToGrpcStatus(core_->CompleteTask(*token, summaries, req->taps_done()));
+  for (const pb::PointSummary& s : req->summaries()) summaries.push_back(wire::FromProto(s));
+  return wire::ToGrpcStatus(core_->CompleteTask(*token, summaries, req->taps_done()));
 }
 
 grpc::Status WorkerQueueService::FailTask(grpc::ServerContext*, const pb::FailTaskRequest* req,
                                           pb::FailTaskResponse* resp) {
   auto token = TokenOf(req->task(), req->attempt());
-  if (!token.ok()) return ToGrpcStatus(token.status());
+  if (!token.ok()) return wire::ToGrpcStatus(token.status());
   FailKind kind;
   switch (req->kind()) {
     case pb::FailTaskRequest::PERMANENT:
@@ -154,11 +155,11 @@ grpc::Status WorkerQueueService::FailTask(grpc::ServerContext*, const pb::FailTa
       kind = FailKind::kReleased;
       break;
     default:
-      return ToGrpcStatus(
+      return wire::ToGrpcStatus(
           absl::InvalidArgumentError("kind: must be PERMANENT, TRANSIENT or RELEASED"));
   }
   auto requeued = core_->FailTask(*token, kind, req->error());
-  if (!requeued.ok()) return ToGrpcStatus(requeued.status());
+  if (!requeued.ok()) return wire::ToGrpcStatus(requeued.status());
   resp->set_requeued(*requeued);
   return grpc::Status::OK;
 }

@@ -17,14 +17,16 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/synchronization/mutex.h"
-#include "client/output/plot.h"
-#include "client/output/results_format.h"
+#include "report/plot.h"
+#include "report/results_format.h"
 #include "google/protobuf/empty.pb.h"
 #include "google/protobuf/struct.pb.h"
 #include "server/api.h"
-#include "server/proto_convert.h"
+#include "wire/spec_convert.h"
+#include "wire/result_convert.h"
+#include "wire/json.h"
 #include "server/record_convert.h"
-#include "server/status_mapping.h"
+#include "wire/status_mapping.h"
 #include "util/format.h"
 #include "util/status_macros.h"
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
@@ -57,7 +59,7 @@ std::string ErrorField(absl::string_view message) {
 }
 
 std::string ErrorJson(const absl::Status& status) {
-  std::string out = absl::StrCat("{\"error\":{\"code\":", HttpStatusCode(status.code()),
+  std::string out = absl::StrCat("{\"error\":{\"code\":", wire::HttpStatusCode(status.code()),
                                  ",\"status\":", JsonQuote(absl::StatusCodeToString(status.code())),
                                  ",\"message\":", JsonQuote(status.message()));
   const std::string field = ErrorField(status.message());
@@ -66,13 +68,13 @@ std::string ErrorJson(const absl::Status& status) {
 }
 
 void SendError(httplib::Response& res, const absl::Status& status) {
-  res.status = HttpStatusCode(status.code());
+  res.status = wire::HttpStatusCode(status.code());
   res.set_content(ErrorJson(status), kJson);
 }
 
 void SendJson(httplib::Response& res, const google::protobuf::Message& message) {
   res.status = 200;
-  res.set_content(MessageToJson(message, /*indent=*/false), kJson);
+  res.set_content(wire::MessageToJson(message, /*indent=*/false), kJson);
 }
 
 std::string Owner(const httplib::Request& req) {
@@ -207,7 +209,7 @@ std::string RunPath(const httplib::Request& req) {
 absl::Status EmptyBody(const httplib::Request& req) {
   if (req.body.empty()) return absl::OkStatus();
   google::protobuf::Empty empty;
-  return MessageFromJson(req.body, "body", &empty);
+  return wire::MessageFromJson(req.body, "body", &empty);
 }
 
 const char* EventName(const pb::WatchRunEvent& e) {
@@ -296,7 +298,7 @@ void RestServer::Routes() {
                     "body: a SubmitSweepRequest in JSON ({\"spec\": {...}}) is required");
               }
               pb::SubmitSweepRequest request;
-              TAPSIM_RETURN_IF_ERROR(MessageFromJson(req.body, "body", &request));
+              TAPSIM_RETURN_IF_ERROR(wire::MessageFromJson(req.body, "body", &request));
               TAPSIM_ASSIGN_OR_RETURN(pb::SubmitSweepResponse resp,
                                       api::SubmitSweep(*core_, request, Owner(req)));
               SendJson(res, resp);
@@ -357,8 +359,8 @@ void RestServer::Routes() {
                return absl::OkStatus();
              }
              std::vector<sim::PointSummary> points;
-             for (const pb::PointSummary& p : resp.summaries()) points.push_back(FromProto(p));
-             res.set_content(client::SummaryCsv(points), "text/csv; charset=utf-8");
+             for (const pb::PointSummary& p : resp.summaries()) points.push_back(wire::FromProto(p));
+             res.set_content(report::SummaryCsv(points), "text/csv; charset=utf-8");
              return absl::OkStatus();
            }));
 
@@ -393,10 +395,10 @@ void RestServer::Routes() {
         std::vector<sim::Sample> samples;
         do {
           TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
-          for (const pb::Sample& s : resp.samples()) samples.push_back(FromProto(s));
+          for (const pb::Sample& s : resp.samples()) samples.push_back(wire::FromProto(s));
           request.set_page_token(resp.next_page_token());
         } while (!request.page_token().empty());
-        res.set_content(client::SamplesCsv(samples), "text/csv; charset=utf-8");
+        res.set_content(report::SamplesCsv(samples), "text/csv; charset=utf-8");
         return absl::OkStatus();
       }));
 
@@ -424,13 +426,13 @@ void RestServer::Routes() {
              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
              TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
              TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(id));
-             TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec spec, core_->SpecOf(run));
+             TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core_->SpecOf(run));
              TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> points,
                                      core_->GetSummaries(id));
              const std::string format = req.matches[2].str();
              TAPSIM_ASSIGN_OR_RETURN(
                  std::string bytes,
-                 client::RenderFigure(client::ResultsFigure(spec.spec, points), format));
+                 report::RenderFigure(report::ResultsFigure(spec.spec, points), format));
              res.set_content(bytes, format == "svg" ? "image/svg+xml" : "image/png");
              return absl::OkStatus();
            }));
@@ -495,7 +497,7 @@ void RestServer::Routes() {
                 return true;
               }
               if (!send(absl::StrCat("id: ", event->seq(), "\nevent: ", EventName(*event),
-                                     "\ndata: ", MessageToJson(*event, false), "\n\n"))) {
+                                     "\ndata: ", wire::MessageToJson(*event, false), "\n\n"))) {
                 return false;  // the client went away
               }
             }
@@ -521,7 +523,7 @@ void RestServer::Routes() {
              f["status"].set_string_value(health.ok() ? "SERVING" : "NOT_SERVING");
              if (!health.ok()) f["message"].set_string_value(std::string(health.message()));
              res.status = health.ok() ? 200 : 503;
-             res.set_content(MessageToJson(body, false), kJson);
+             res.set_content(wire::MessageToJson(body, false), kJson);
              return absl::OkStatus();
            }));
 

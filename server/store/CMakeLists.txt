@@ -18,10 +18,9 @@ tapsim_cc_library(NAME tapsim_store
     schema.h
     sqlite_db.h
     sqlite_store.h
-  DEPS
-    tapsim_sim tapsim_util SQLite::SQLite3
-    absl::status absl::statusor absl::strings absl::str_format absl::time absl::span
-    absl::synchronization absl::flat_hash_map)
+  DEPS tapsim_sim_records absl::status absl::statusor absl::time absl::span
+  PRIVATE_DEPS tapsim_util SQLite::SQLite3 absl::strings absl::str_format absl::synchronization
+    absl::flat_hash_map)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_store_test
@@ -30,5 +29,5 @@ if(TAPSIM_BUILD_TESTS)
       sqlite_queue_test.cc
       schema_test.cc
       sqlite_db_test.cc
-    DEPS tapsim_store)
+    DEPS tapsim_store tapsim_sim SQLite::SQLite3 absl::strings absl::str_format)
 endif()

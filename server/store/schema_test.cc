@@ -13,7 +13,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "server/store/sqlite_store.h"
-#include "server/store/store_test_util.h"
+#include "server/store/testing/store_test_util.h"
 
 namespace tapsim::store {
 namespace {

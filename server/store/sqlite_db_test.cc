@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "server/store/store_test_util.h"
+#include "server/store/testing/store_test_util.h"
 
 namespace tapsim::store::internal {
 namespace {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "server/store/sqlite_store.h"
-#include "server/store/store_test_util.h"
+#include "server/store/testing/store_test_util.h"
 
 namespace tapsim::store {
 namespace {

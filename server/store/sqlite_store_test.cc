@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "server/store/store_test_util.h"
+#include "server/store/testing/store_test_util.h"
 
 namespace tapsim::store {
 namespace {

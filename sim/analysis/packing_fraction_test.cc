@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
-#include "tests/testing/uniform.h"
+#include "sim/testing/uniform.h"
 
 namespace tapsim::sim {
 namespace {

@@ -13,7 +13,7 @@
 
 #include "gtest/gtest.h"
 #include "sim/analysis/arches.h"
-#include "tests/testing/uniform.h"
+#include "sim/testing/uniform.h"
 
 namespace tapsim::sim {
 namespace {

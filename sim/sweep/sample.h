@@ -7,7 +7,7 @@
 #include <map>
 #include <string>
 
-#include "sim/sweep/statistics.h"
+#include "sim/sweep/estimate.h"
 
 namespace tapsim::sim {
 

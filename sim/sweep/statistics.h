@@ -5,13 +5,9 @@
 
 #include <vector>
 
-namespace tapsim::sim {
+#include "sim/sweep/estimate.h"
 
-struct Estimate {
-  double mean = 0;
-  double err = 0;  // standard error of the mean
-  int n = 0;
-};
+namespace tapsim::sim {
 
 // Mean and standard error by blocking (Flyvbjerg & Petersen, J. Chem. Phys.
 // 91, 461 (1989)): the series is averaged in pairs again and again; at each

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "sim/analysis/packing_xyz.h"
 #include "sim/checkpoint.h"
+#include "sim/sweep/statistics.h"
 #include "util/format.h"
 #include "util/sha256.h"
 #include "util/status_macros.h"

@@ -1,44 +1,38 @@
 tapsim_cc_test(NAME tapsim_integration_test LABEL integration
-  SRCS cli_test.cc
-  DEPS tapsim_testing absl::strings)
+SRCS cli_test.cc
+DEPS tapsim_testing absl::strings)
 target_compile_definitions(tapsim_integration_test PRIVATE TAPSIM_BINARY="$<TARGET_FILE:tapsim>")
 add_dependencies(tapsim_integration_test tapsim)
 
 # The service end to end: tapsim-server, tapsim-worker and the CLI as
 # separate processes on 127.0.0.1.
-if(TARGET tapsim-server AND TARGET tapsim-worker)
-  tapsim_cc_test(NAME tapsim_service_e2e_test LABEL integration
-    SRCS service_test.cc
-    DEPS tapsim_testing tapsim_client tapsim_sim SQLite::SQLite3 protobuf::libprotobuf
-      absl::strings absl::time)
-  target_compile_definitions(tapsim_service_e2e_test PRIVATE
-    TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
-    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-    TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
-  add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
-endif()
+tapsim_cc_test(NAME tapsim_service_e2e_test LABEL integration
+  SRCS service_test.cc
+  DEPS tapsim_testing tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3 protobuf::libprotobuf
+    absl::strings absl::time)
+target_compile_definitions(tapsim_service_e2e_test PRIVATE
+  TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
+  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+  TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
+add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
 
 # Faults injected into that service: workers and the server killed or
 # stopped mid-task, a corrupted checkpoint (issue 7).
-if(TARGET tapsim-server AND TARGET tapsim-worker)
-  tapsim_cc_test(NAME tapsim_durability_test LABEL integration
-    SRCS durability_test.cc
-    DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_sim SQLite::SQLite3
-      absl::strings absl::time)
-  target_compile_definitions(tapsim_durability_test PRIVATE
-    TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
-    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-    TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
-  add_dependencies(tapsim_durability_test tapsim tapsim-server tapsim-worker)
-endif()
+tapsim_cc_test(NAME tapsim_durability_test LABEL integration
+  SRCS durability_test.cc
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3
+    absl::strings absl::time)
+target_compile_definitions(tapsim_durability_test PRIVATE
+  TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
+  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+  TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
+add_dependencies(tapsim_durability_test tapsim tapsim-server tapsim-worker)
 
 # The REST/JSON face of tapsim-server (issue 8) against a real server.
-if(TARGET tapsim-server)
-  tapsim_cc_test(NAME tapsim_rest_test LABEL integration
-    SRCS rest_test.cc
-    DEPS tapsim_testing tapsim_output PkgConfig::HTTPLIB protobuf::libprotobuf absl::strings)
-  target_compile_definitions(tapsim_rest_test PRIVATE
-    TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-    TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(tapsim_rest_test tapsim-server)
-endif()
+tapsim_cc_test(NAME tapsim_rest_test LABEL integration
+  SRCS rest_test.cc
+  DEPS tapsim_testing tapsim_report PkgConfig::HTTPLIB protobuf::libprotobuf absl::strings)
+target_compile_definitions(tapsim_rest_test PRIVATE
+  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
+  TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(tapsim_rest_test tapsim-server)

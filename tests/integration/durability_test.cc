@@ -28,7 +28,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
-#include "client/output/results_format.h"
+#include "report/results_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/sweep/task_run.h"
@@ -103,7 +103,7 @@ std::string ReferenceSamplesCsv(const sim::SweepSpec& spec) {
     EXPECT_TRUE(
         sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
   }
-  return client::SamplesCsv(samples);
+  return report::SamplesCsv(samples);
 }
 
 // Computed on another thread while the service runs the same sweep.

@@ -17,7 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "client/output/results_format.h"
+#include "report/results_format.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
@@ -244,7 +244,7 @@ TEST_F(RestTest, SubmitWatchUntilDoneAndFetchEverything) {
   ASSERT_EQ(csv.first, 200);
   std::vector<std::string> rows = absl::StrSplit(csv.second, '\n', absl::SkipEmpty());
   ASSERT_EQ(rows.size(), 4u);
-  EXPECT_EQ(rows[0], client::kSummaryCsvHeader);
+  EXPECT_EQ(rows[0], report::kSummaryCsvHeader);
 
   // Samples, paged: 3 points x 6 samples, each (point, tap) once.
   std::set<std::pair<int, std::string>> seen;
@@ -275,7 +275,7 @@ TEST_F(RestTest, SubmitWatchUntilDoneAndFetchEverything) {
   ASSERT_EQ(samples_csv.first, 200);
   rows = absl::StrSplit(samples_csv.second, '\n', absl::SkipEmpty());
   ASSERT_EQ(rows.size(), 19u);
-  EXPECT_EQ(rows[0], client::kSamplesCsvHeader);
+  EXPECT_EQ(rows[0], report::kSamplesCsvHeader);
 
   // A final packing, as extended XYZ: the particle count, then the header.
   const auto xyz = Get(absl::StrCat("/v1/", run, "/packings/1"));

@@ -17,7 +17,7 @@
 #include "absl/time/clock.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "client/output/results_format.h"
+#include "report/results_format.h"
 #include "client/packing_file.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
@@ -160,7 +160,7 @@ std::string DirectSamplesCsv() {
   for (int t = 0; t < sim::TaskCount(spec); ++t) {
     EXPECT_TRUE(sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
   }
-  return client::SamplesCsv(samples);
+  return report::SamplesCsv(samples);
 }
 
 TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
@@ -178,7 +178,7 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
   ASSERT_EQ(summary.exit_code, 0) << summary.err;
   std::vector<std::string> rows = absl::StrSplit(summary.out, '\n', absl::SkipEmpty());
   ASSERT_EQ(rows.size(), 5u) << summary.out;
-  EXPECT_TRUE(absl::StartsWith(rows[0], client::kSummaryCsvHeader)) << rows[0];
+  EXPECT_TRUE(absl::StartsWith(rows[0], report::kSummaryCsvHeader)) << rows[0];
   for (int p = 0; p < 4; ++p) {
     std::vector<std::string> cols = absl::StrSplit(rows[p + 1], ',');
     EXPECT_EQ(cols[0], std::to_string(p));

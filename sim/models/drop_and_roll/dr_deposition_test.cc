@@ -15,7 +15,7 @@
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
 #include "sim/rng/stream_ids.h"
-#include "sim/sweep/resume_testing.h"
+#include "sim/testing/resume_testing.h"
 #include "sim/sweep/task_run.h"
 
 namespace tapsim::sim::drop_and_roll {

@@ -12,7 +12,7 @@
 #include "sim/models/pseudodynamics/deposit_check.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
 #include "sim/rng/stream_ids.h"
-#include "sim/sweep/resume_testing.h"
+#include "sim/testing/resume_testing.h"
 #include "sim/sweep/task_run.h"
 
 namespace tapsim::sim::pseudodynamics {

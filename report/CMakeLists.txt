@@ -1,0 +1,23 @@
+# tapsim_report: what a result looks like outside the program. The contract
+# CSV/JSON writers, figures (plots), packing pictures and the cairo file
+# writer, used by the CLI and the REST face alike; it knows neither.
+tapsim_cc_library(NAME tapsim_report
+  SRCS
+    packing_picture.cc
+    cairo_file.cc
+    plot.cc
+    results_format.cc
+    text_file.cc
+  HDRS
+    packing_picture.h
+    cairo_file.h
+    plot.h
+    results_format.h
+    text_file.h
+  DEPS tapsim_sim tapsim_proto absl::status absl::statusor
+  PRIVATE_DEPS tapsim_wire tapsim_util absl::strings absl::str_format PkgConfig::CAIRO)
+
+if(TAPSIM_BUILD_TESTS)
+  tapsim_cc_test(NAME tapsim_report_test SRCS results_format_test.cc plot_test.cc
+    DEPS tapsim_report tapsim_wire PkgConfig::CAIRO PkgConfig::FONTCONFIG)
+endif()

@@ -1,0 +1,49 @@
+// Plots of sweep results, drawn with cairo: PNG or SVG, chosen by the file
+// extension. A figure is a column of panels sharing one x axis (e.g. phi,
+// number of arches and mean arch size against epsilon); each panel holds
+// one or more series of points with optional symmetric error bars.
+#ifndef TAPSIM_REPORT_PLOT_H_
+#define TAPSIM_REPORT_PLOT_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace tapsim::report {
+
+struct PlotSeries {
+  std::string label;  // legend text; empty = no legend entry
+  std::vector<double> x;
+  std::vector<double> y;
+  std::vector<double> y_err;  // empty, or one non-negative half-width per point
+  bool connect = true;        // draw a line through the points (in x order given)
+};
+
+struct PlotPanel {
+  std::string y_label;
+  std::vector<PlotSeries> series;
+};
+
+struct Figure {
+  std::string title;
+  std::string x_label;
+  std::vector<PlotPanel> panels;  // drawn top to bottom
+  int width_px = 800;             // size of the whole figure
+  int panel_height_px = 420;
+};
+
+// Writes `figure` to `path`: ".png" or ".svg" (case-insensitive). Points whose
+// x or y is not finite are skipped. Axis ranges are chosen from the data
+// (including error bars) with tidy tick values.
+// Errors: INVALID_ARGUMENT for another extension, an empty figure or
+// mismatched series lengths; UNKNOWN if cairo cannot write the file.
+absl::Status WriteFigure(const Figure& figure, const std::string& path);
+// The same figure as the bytes of a PNG or SVG file (`format` "png" or "svg").
+absl::StatusOr<std::string> RenderFigure(const Figure& figure, absl::string_view format);
+
+}  // namespace tapsim::report
+
+#endif  // TAPSIM_REPORT_PLOT_H_

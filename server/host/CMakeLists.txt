@@ -1,0 +1,13 @@
+# tapsim_host: the composition root. A running server process (store, core,
+# gRPC, health, reflection, the REST face, embedded workers), and the
+# tapsim-server binary; `tapsim run` links it for its embedded server. The
+# only server code that links worker/.
+tapsim_cc_library(NAME tapsim_host
+  SRCS server.cc
+  HDRS server.h
+  DEPS tapsim_server tapsim_http tapsim_worker gRPC::grpc++
+  PRIVATE_DEPS tapsim_grpc tapsim_store tapsim_wire gRPC::grpc++_reflection)
+
+add_executable(tapsim-server server_main.cc)
+target_link_libraries(tapsim-server PRIVATE tapsim_host tapsim_web tapsim_util CLI11::CLI11)
+tapsim_apply_flags(tapsim-server)

@@ -1,0 +1,200 @@
+#include "server/host/server.h"
+
+#include "absl/strings/str_cat.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "server/grpc/tapsim_service.h"
+#include "server/grpc/worker_queue_service.h"
+#include "server/store/sqlite_store.h"
+
+namespace tapsim::server {
+namespace {
+
+constexpr absl::Duration kHealthInterval = absl::Seconds(2);
+constexpr const char* kServices[] = {"", "tapsim.v1.TapSim", "tapsim.v1.WorkerQueue"};
+
+// The gauges of /metrics, sampled from the core at each scrape.
+std::vector<GaugeFamily> ServiceGauges(ServiceCore& core) {
+  std::vector<GaugeFamily> out;
+  const absl::Status health = core.CheckHealth();
+  out.push_back({"tapsim_serving", "1 while the server takes work (database writable, not draining).",
+                 "gauge", {{{}, health.ok() ? 1.0 : 0.0}}});
+  absl::StatusOr<ServiceStats> stats = core.Stats();
+  if (!stats.ok()) return out;
+  GaugeFamily tasks{"tapsim_tasks", "Tasks by state, over every run in the database.", "gauge", {}};
+  for (store::TaskState state : {store::TaskState::kQueued, store::TaskState::kLeased,
+                                 store::TaskState::kSucceeded, store::TaskState::kFailed,
+                                 store::TaskState::kCancelled}) {
+    const auto it = stats->queue.tasks.find(state);
+    tasks.samples.push_back({{{"state", std::string(store::TaskStateName(state))}},
+                             it == stats->queue.tasks.end() ? 0.0 : static_cast<double>(it->second)});
+  }
+  out.push_back(std::move(tasks));
+  out.push_back({"tapsim_workers", "Workers holding a lease now.", "gauge",
+                 {{{}, static_cast<double>(stats->queue.workers.size())}}});
+  GaugeFamily age{"tapsim_worker_heartbeat_age_seconds",
+                  "Seconds since each worker holding a lease last heartbeat.", "gauge", {}};
+  const absl::Time now = absl::Now();
+  for (const auto& [worker, last] : stats->queue.workers) {
+    age.samples.push_back({{{"worker", worker}}, absl::ToDoubleSeconds(now - last)});
+  }
+  out.push_back(std::move(age));
+  out.push_back({"tapsim_taps_per_second",
+                 "Taps per second over the leased tasks, as their workers measure them.", "gauge",
+                 {{{}, stats->taps_per_second}}});
+  out.push_back({"tapsim_samples_stored_total", "Samples stored since the server started.",
+                 "counter", {{{}, static_cast<double>(stats->samples_stored)}}});
+  out.push_back({"tapsim_samples_duplicate_total",
+                 "Retried samples acknowledged without storing them again, since the server started.",
+                 "counter", {{{}, static_cast<double>(stats->samples_duplicate)}}});
+  return out;
+}
+
+}  // namespace
+
+
+absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions options) {
+  store::SqliteStore::Options store_options;
+  store_options.max_attempts = options.max_attempts;
+  store_options.max_lease_losses = options.max_lease_losses;
+  store_options.max_bytes = options.db_max_bytes;
+  auto store = store::SqliteStore::Open(options.db_path, store_options);
+  if (!store.ok()) {
+    return absl::Status(store.status().code(), absl::StrCat("--db ", options.db_path, ": ",
+                                                            store.status().message()));
+  }
+  std::unique_ptr<TapsimServer> s(new TapsimServer());
+  // The string workers report too, so a run and its workers compare equal.
+  if (options.service.code_version.empty()) {
+    options.service.code_version = worker::WorkerCodeVersion();
+  }
+  s->options_ = std::move(options);
+  s->core_ = std::make_unique<ServiceCore>(std::move(*store), s->options_.service);
+  s->core_->Start();
+  s->tapsim_service_ = std::make_unique<TapSimService>(s->core_.get(), &s->metrics_);
+  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get());
+
+  grpc::EnableDefaultHealthCheckService(true);
+  // --as-needed drops the reflection library unless something calls into it.
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  if (!s->options_.listen.empty()) {
+    builder.AddListeningPort(s->options_.listen, grpc::InsecureServerCredentials(), &s->port_);
+  }
+  // Workers ping idle channels (keepalive); allow it.
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 5000);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 0);
+  builder.SetMaxReceiveMessageSize(64 << 20);  // checkpoints of big beds
+  builder.RegisterService(s->tapsim_service_.get());
+  builder.RegisterService(s->worker_service_.get());
+  s->server_ = builder.BuildAndStart();
+  if (s->server_ == nullptr || (!s->options_.listen.empty() && s->port_ == 0)) {
+    s->core_->Shutdown();
+    return absl::UnavailableError(absl::StrCat(
+        "--listen ", s->options_.listen,
+        ": cannot listen there (address in use, or not an address of this host?)"));
+  }
+  if (!s->options_.http_listen.empty()) {
+    RestOptions rest;
+    rest.listen = s->options_.http_listen;
+    rest.metrics = &s->metrics_;
+    rest.files = s->options_.web_files;
+    rest.gauges = [core = s->core_.get()] { return ServiceGauges(*core); };
+    absl::StatusOr<std::unique_ptr<RestServer>> started =
+        RestServer::Start(s->core_.get(), std::move(rest));
+    if (!started.ok()) {
+      s->server_->Shutdown();
+      s->core_->Shutdown();
+      return started.status();
+    }
+    s->rest_ = std::move(*started);
+  }
+  s->SetServing(s->core_->CheckHealth().ok());
+  s->health_ = std::thread([p = s.get()] { p->HealthLoop(); });
+  if (s->options_.embedded_workers > 0) {
+    worker::WorkerOptions wo = s->options_.worker;
+    wo.slots = s->options_.embedded_workers;
+    if (wo.worker_id.empty()) wo.worker_id = "embedded";
+    s->workers_ = std::make_unique<worker::Worker>(
+        s->server_->InProcessChannel(worker::WorkerChannelArguments()), wo);
+    s->workers_->Start();
+  }
+  s->Log(absl::StrCat("tapsim-server ", s->options_.service.code_version, ": database ",
+                      s->options_.db_path, s->port_ > 0 ? absl::StrCat(", listening on port ", s->port_) : "",
+                      s->rest_ ? absl::StrCat(", REST and dashboard on http port ", s->rest_->port())
+                               : "",
+                      s->options_.embedded_workers > 0
+                          ? absl::StrCat(", ", s->options_.embedded_workers, " embedded workers")
+                          : ""));
+  return s;
+}
+
+TapsimServer::~TapsimServer() { Shutdown(); }
+
+std::shared_ptr<grpc::Channel> TapsimServer::InProcessChannel() {
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(64 << 20);
+  return server_->InProcessChannel(args);
+}
+
+void TapsimServer::SetServing(bool serving) {
+  serving_ = serving;
+  grpc::HealthCheckServiceInterface* health = server_->GetHealthCheckService();
+  if (health == nullptr) return;
+  for (const char* name : kServices) health->SetServingStatus(name, serving);
+}
+
+void TapsimServer::HealthLoop() {
+  while (!stop_health_.WaitForNotificationWithTimeout(kHealthInterval)) {
+    const absl::Status st = core_->CheckHealth();
+    if (st.ok() != serving_) {
+      Log(st.ok() ? std::string("health: SERVING again")
+                  : absl::StrCat("health: NOT_SERVING: ", st.message()));
+      SetServing(st.ok());
+    }
+  }
+}
+
+void TapsimServer::Shutdown(absl::Duration grace) {
+  {
+    absl::MutexLock lock(&mu_);
+    if (shut_down_) return;
+    shut_down_ = true;
+  }
+  Log("shutting down: no more leases; workers release their tasks");
+  stop_health_.Notify();
+  if (health_.joinable()) health_.join();
+  SetServing(false);
+  core_->Drain();
+  if (workers_) {
+    workers_->Shutdown();
+    workers_->Wait();
+  }
+  // Remote workers hear of the drain at their next heartbeat and give their
+  // tasks back (FailTask RELEASED) while the server still takes their calls.
+  // (In-process only, there are none: the embedded ones have released theirs.)
+  const absl::Time until = absl::Now() + options_.drain_timeout;
+  bool logged = false;
+  while (!options_.listen.empty()) {
+    const absl::StatusOr<int> leased = core_->LeasedTasks();
+    if (!leased.ok() || *leased == 0) break;
+    if (absl::Now() >= until) {
+      Log(absl::StrCat(*leased, " tasks still leased after ",
+                       absl::FormatDuration(options_.drain_timeout),
+                       "; they are requeued when their leases expire"));
+      break;
+    }
+    if (!logged) {
+      Log(absl::StrCat("waiting for ", *leased, " leased tasks to be checkpointed and released"));
+      logged = true;
+    }
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+  server_->Shutdown(std::chrono::system_clock::now() + absl::ToChronoMilliseconds(grace));
+  if (rest_) rest_->Stop();
+  core_->Shutdown();
+  Log("stopped");
+}
+
+}  // namespace tapsim::server

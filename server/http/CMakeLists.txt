@@ -1,0 +1,6 @@
+# tapsim_http: the REST/JSON + SSE face (cpp-httplib) over the same API calls.
+tapsim_cc_library(NAME tapsim_http
+  SRCS rest_server.cc
+  HDRS rest_server.h
+  DEPS tapsim_server PkgConfig::HTTPLIB
+  PRIVATE_DEPS tapsim_report tapsim_wire tapsim_util)
