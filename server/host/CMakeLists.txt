@@ -11,3 +11,5 @@ tapsim_cc_library(NAME tapsim_host
 add_executable(tapsim-server server_main.cc)
 target_link_libraries(tapsim-server PRIVATE tapsim_host tapsim_web tapsim_util CLI11::CLI11)
 tapsim_apply_flags(tapsim-server)
+# Where the README, scripts and users' job files have always found it.
+set_target_properties(tapsim-server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/server)
