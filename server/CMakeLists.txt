@@ -6,6 +6,7 @@ add_subdirectory(store)
 tapsim_cc_library(NAME tapsim_server
   SRCS
     api.cc
+    auth.cc
     metrics.cc
     run_filter.cc
     service_core.cc
@@ -13,6 +14,7 @@ tapsim_cc_library(NAME tapsim_server
     record_convert.cc
   HDRS
     api.h
+    auth.h
     metrics.h
     run_filter.h
     service_core.h
@@ -26,6 +28,6 @@ add_subdirectory(host)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_server_test
-    SRCS run_filter_test.cc service_core_test.cc
+    SRCS auth_test.cc run_filter_test.cc service_core_test.cc
     DEPS tapsim_server)
 endif()

@@ -10,6 +10,7 @@ tapsim_cc_library(NAME tapsim_store
     sqlite_queue.cc
     sqlite_results.cc
     sqlite_store.cc
+    sqlite_tokens.cc
   HDRS
     arch_sizes_column.h
     page_token.h
@@ -18,6 +19,7 @@ tapsim_cc_library(NAME tapsim_store
     schema.h
     sqlite_db.h
     sqlite_store.h
+    token_store.h
   DEPS tapsim_sim_records absl::status absl::statusor absl::time absl::span
   PRIVATE_DEPS tapsim_util SQLite::SQLite3 absl::strings absl::str_format absl::synchronization
     absl::flat_hash_map)

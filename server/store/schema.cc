@@ -142,11 +142,24 @@ constexpr char kSchemaV4[] = R"sql(
 ALTER TABLE tasks ADD COLUMN lease_losses INTEGER NOT NULL DEFAULT 0;
 )sql";
 
+// Access tokens (server/auth.h): the secret is kept only as its SHA-256.
+constexpr char kSchemaV5[] = R"sql(
+CREATE TABLE tokens (
+  id           INTEGER PRIMARY KEY AUTOINCREMENT,
+  user         TEXT NOT NULL,
+  role         INTEGER NOT NULL,
+  secret_hash  TEXT NOT NULL,
+  created_us   INTEGER NOT NULL,
+  revoked_us   INTEGER
+);
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
     {3, "packings", kSchemaV3},
     {4, "tasks.lease_losses", kSchemaV4},
+    {5, "tokens", kSchemaV5},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

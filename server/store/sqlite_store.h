@@ -35,11 +35,12 @@
 #include "server/store/run_store.h"
 #include "server/store/schema.h"
 #include "server/store/sqlite_db.h"
+#include "server/store/token_store.h"
 #include "util/status_macros.h"
 
 namespace tapsim::store {
 
-class SqliteStore final : public RunStore {
+class SqliteStore final : public RunStore, public TokenStore {
  public:
   struct Options {
     // A task whose worker reported a failure (FailTask TRANSIENT) this many
@@ -126,6 +127,13 @@ class SqliteStore final : public RunStore {
       ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<Event>> EventsAfter(int64_t run_id, int64_t after_seq,
                                                  int limit) override ABSL_LOCKS_EXCLUDED(mu_);
+
+  absl::StatusOr<int64_t> CreateToken(absl::string_view user, int role,
+                                      absl::string_view secret_hash, absl::Time now) override
+      ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<std::vector<TokenRecord>> ListTokens() override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<TokenRecord> GetToken(int64_t id) override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::Status RevokeToken(int64_t id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
 
  private:
   // The columns of a task that lease checks and state changes need.
