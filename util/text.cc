@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 
 namespace tapsim {
 namespace {
@@ -70,8 +71,7 @@ absl::Status CheckText(absl::string_view field, absl::string_view text, size_t m
     }
     if (IsControl(cp) && !AllowedControl(cp, kind == TextKind::kMultiline)) {
       return absl::InvalidArgumentError(
-          absl::StrCat(field, ": control character U+", absl::Hex(cp, absl::kZeroPad4),
-                       " at byte ", i, " is not allowed"));
+          absl::StrFormat("%s: control character U+%04X at byte %d is not allowed", field, cp, i));
     }
     i += n;
   }
