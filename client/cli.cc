@@ -22,6 +22,7 @@
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
 #include "util/format.h"
+#include "wire/credentials.h"
 
 namespace tapsim::client {
 namespace {
@@ -133,6 +134,22 @@ void AddServerOptions(CLI::App& cmd, CallOptions& call) {
                  "deadline of each call to the server, in seconds (default 30)")
       ->type_name("SECONDS")
       ->group(g);
+  cmd.add_option("--token-file", call.token_file,
+                 "a file whose first line is your access token (`tapsim-server token create` "
+                 "makes one); default: the token in $TAPSIM_TOKEN")
+      ->type_name("FILE")
+      ->group(g);
+  cmd.add_option("--tls-ca", call.tls_ca,
+                 "PEM certificate(s) of the CA that signed the server's TLS certificate: "
+                 "connect over TLS (default $TAPSIM_TLS_CA; none: plaintext)")
+      ->type_name("FILE")
+      ->group(g);
+  cmd.parse_complete_callback([&call] {
+    absl::StatusOr<wire::ClientCredentials> creds =
+        wire::LoadClientCredentials(call.token_file, call.tls_ca);
+    if (!creds.ok()) throw CLI::ValidationError(std::string(creds.status().message()));
+    call.creds = *std::move(creds);
+  });
 }
 
 void AddFormat(CLI::App& cmd, std::string& format, const std::string& json_is) {

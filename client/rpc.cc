@@ -16,6 +16,7 @@
 #include "grpcpp/security/credentials.h"
 #include "grpcpp/support/channel_arguments.h"
 #include "util/format.h"
+#include "util/text.h"
 
 namespace tapsim::client {
 namespace {
@@ -37,6 +38,7 @@ std::string HostName() {
 
 std::unique_ptr<grpc::ClientContext> NewContext(const CallOptions& call) {
   auto context = std::make_unique<grpc::ClientContext>();
+  wire::AddToken(call.creds, *context);
   context->AddMetadata(kOwnerMetadataKey, call.owner.empty() ? DefaultOwner() : call.owner);
   return context;
 }
@@ -53,10 +55,10 @@ std::string DefaultOwner() {
   return *kOwner;
 }
 
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address) {
+std::shared_ptr<grpc::Channel> MakeChannel(const CallOptions& call) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(kMaxReceiveMessageBytes);
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args);
+  return grpc::CreateCustomChannel(call.server, wire::ChannelCredentialsFor(call.creds), args);
 }
 
 std::unique_ptr<grpc::ClientContext> NewCallContext(const CallOptions& call) {
@@ -94,17 +96,18 @@ std::string ErrorMessage(const absl::Status& status, const CallOptions& call) {
       if (absl::StartsWith(status.message(), "database ")) {
         return absl::StrCat("the server at ", call.server,
                             " cannot write its database now, so nothing was changed: ",
-                            status.message());
+                            TerminalSafe(status.message()));
       }
-      return absl::StrCat("the server at ", call.server, " is not reachable (", status.message(),
+      return absl::StrCat("the server at ", call.server, " is not reachable (",
+                          TerminalSafe(status.message()),
                           "). Start one with `tapsim-server --db FILE`, or point --server "
                           "(or $TAPSIM_SERVER) at a running one.");
     case absl::StatusCode::kDeadlineExceeded:
       return absl::StrCat("the server at ", call.server, " did not answer within ",
                           ShortestDouble(call.timeout_seconds),
-                          " s (--timeout): ", status.message());
+                          " s (--timeout): ", TerminalSafe(status.message()));
     default:
-      return std::string(status.message());
+      return TerminalSafe(status.message(), /*keep_newlines=*/true);
   }
 }
 

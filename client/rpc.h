@@ -22,6 +22,7 @@
 #include "absl/strings/string_view.h"
 #include "grpcpp/channel.h"
 #include "grpcpp/client_context.h"
+#include "wire/credentials.h"
 
 namespace tapsim::client {
 
@@ -37,8 +38,14 @@ struct CallOptions {
   std::string server = kDefaultServer;
   // Deadline of each unary call, in seconds (> 0). Streams have none.
   double timeout_seconds = 30;
-  // Sent as "tapsim-owner" on every call; empty: DefaultOwner().
+  // Sent as "tapsim-owner" on every call; empty: DefaultOwner(). Servers
+  // that check tokens ignore it: a run's owner is the token's user.
   std::string owner;
+  // --token-file and --tls-ca as given (empty: $TAPSIM_TOKEN, and
+  // plaintext), and what they hold once the command line is parsed.
+  std::string token_file;
+  std::string tls_ca = wire::DefaultTlsCa();
+  wire::ClientCredentials creds;
 };
 
 // $TAPSIM_SERVER if set and not empty, else kDefaultServer.
@@ -51,15 +58,15 @@ std::string DefaultOwner();
 // of a large bed is bigger). The server takes up to 64 MiB from workers.
 inline constexpr int kMaxReceiveMessageBytes = 64 << 20;
 
-// An insecure channel to `address` (HOST:PORT) that accepts responses of up
-// to kMaxReceiveMessageBytes. Never fails: connection errors surface as
-// UNAVAILABLE on the first call.
-std::shared_ptr<grpc::Channel> MakeChannel(const std::string& address);
+// A channel to `call.server` (HOST:PORT), TLS when call.creds has a CA,
+// that accepts responses of up to kMaxReceiveMessageBytes. Never fails:
+// connection errors surface as UNAVAILABLE on the first call.
+std::shared_ptr<grpc::Channel> MakeChannel(const CallOptions& call);
 
-// A context for one unary call: its deadline `timeout_seconds` from now, and
-// the owner metadata.
+// A context for one unary call: its deadline `timeout_seconds` from now, the
+// token (if any) and the owner metadata.
 std::unique_ptr<grpc::ClientContext> NewCallContext(const CallOptions& call);
-// A context for a server stream (WatchRun): owner metadata, no deadline.
+// A context for a server stream (WatchRun): token and owner, no deadline.
 std::unique_ptr<grpc::ClientContext> NewStreamContext(const CallOptions& call);
 
 // "runs/7" or "7" -> "runs/7". INVALID_ARGUMENT for an empty id or one with

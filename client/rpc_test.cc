@@ -107,9 +107,9 @@ TEST(CallContextTest, StreamContextHasOwnerButNoDeadline) {
 }
 
 TEST(CallContextTest, NothingListeningIsUnavailableQuickly) {
-  auto stub = v1::TapSim::NewStub(MakeChannel("127.0.0.1:1"));
   CallOptions call;
   call.server = "127.0.0.1:1";
+  auto stub = v1::TapSim::NewStub(MakeChannel(call));
   call.timeout_seconds = 5;
   const absl::Time start = absl::Now();
   const auto run = GetRun(*stub, "runs/5", call);

@@ -9,12 +9,14 @@ tapsim_cc_library(NAME tapsim_wire
     queue_convert.cc
     json.cc
     status_mapping.cc
+    credentials.cc
   HDRS
     spec_convert.h
     result_convert.h
     queue_convert.h
     json.h
     status_mapping.h
+    credentials.h
   DEPS tapsim_proto tapsim_sim gRPC::grpc++ absl::status absl::statusor absl::time
   PRIVATE_DEPS tapsim_util absl::strings)
 

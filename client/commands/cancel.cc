@@ -33,7 +33,7 @@ int CancelCommand(const CancelOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int CancelCommand(const CancelOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return CancelCommand(o, *stub);
 }
 

@@ -146,7 +146,7 @@ int ListCommand(const ListOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int ListCommand(const ListOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return ListCommand(o, *stub);
 }
 

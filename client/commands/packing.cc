@@ -135,7 +135,7 @@ int PackingCommand(const PackingOptions& o, v1::TapSim::StubInterface& stub, std
 }
 
 int PackingCommand(const PackingOptions& o, std::FILE* out) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return PackingCommand(o, *stub, out);
 }
 

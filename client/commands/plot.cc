@@ -50,7 +50,7 @@ int PlotCommand(const PlotOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int PlotCommand(const PlotOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return PlotCommand(o, *stub);
 }
 

@@ -15,6 +15,7 @@
 #include "wire/result_convert.h"
 #include "wire/json.h"
 #include "wire/status_mapping.h"
+#include "util/text.h"
 
 namespace tapsim::client {
 namespace {
@@ -114,7 +115,7 @@ int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_v
   if (r.run.state() != v1::Run::SUCCEEDED && !r.run.name().empty()) {
     absl::FPrintF(stderr, "tapsim %s: %s is %s%s: partial results (%d finished points)\n", command,
                   r.run.name(), StateName(r.run.state()),
-                  r.run.error().empty() ? "" : absl::StrCat(" (", r.run.error(), ")"),
+                  r.run.error().empty() ? "" : absl::StrCat(" (", TerminalSafe(r.run.error()), ")"),
                   r.points.size());
   }
   int capped = 0;
@@ -147,7 +148,7 @@ int ResultsCommand(const ResultsOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int ResultsCommand(const ResultsOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return ResultsCommand(o, *stub);
 }
 

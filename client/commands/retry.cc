@@ -33,7 +33,7 @@ int RetryCommand(const RetryOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int RetryCommand(const RetryOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return RetryCommand(o, *stub);
 }
 

@@ -116,6 +116,11 @@ int RunCommand(const RunOptions& o) {
   auto stub = v1::TapSim::NewStub((*server)->InProcessChannel());
   CallOptions call;
   call.server = absl::StrCat("the embedded server on ", o.db);
+  // In-process: the CLI is the server's own user, with a token that lives
+  // only as long as this process.
+  absl::StatusOr<std::string> token = (*server)->LocalUserToken(DefaultOwner());
+  if (!token.ok()) return ReportError("run", token.status(), call);
+  call.creds.token = *token;
 
   auto response = SubmitSpec(*stub, *proto, call, o.force, "");
   if (!response.ok()) return ReportError("run", response.status(), call);

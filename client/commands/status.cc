@@ -70,7 +70,7 @@ int StatusCommand(const StatusOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int StatusCommand(const StatusOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return StatusCommand(o, *stub);
 }
 

@@ -64,7 +64,7 @@ int SubmitCommand(const SubmitOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int SubmitCommand(const SubmitOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return SubmitCommand(o, *stub);
 }
 

@@ -281,7 +281,7 @@ int WatchCommand(const WatchOptions& o, v1::TapSim::StubInterface& stub) {
 }
 
 int WatchCommand(const WatchOptions& o) {
-  auto stub = v1::TapSim::NewStub(MakeChannel(o.call.server));
+  auto stub = v1::TapSim::NewStub(MakeChannel(o.call));
   return WatchCommand(o, *stub);
 }
 

@@ -10,6 +10,7 @@
 #include "wire/spec_convert.h"
 #include "wire/json.h"
 #include "util/format.h"
+#include "util/text.h"
 
 namespace tapsim::client {
 namespace {
@@ -80,10 +81,10 @@ std::string TaskLines(const v1::RunSnapshot& snapshot, absl::Time now) {
                   " ago")
             : "-";
     absl::StrAppendFormat(&out, "  %-6s  %-10s  %-9s  %7d  %-21s  %10s  %-24s  %s\n", task, pts,
-                          TaskStateName(t.state()), t.attempt(), taps, rate, OrDash(t.worker()),
+                          TaskStateName(t.state()), t.attempt(), taps, rate, OrDash(TerminalSafe(t.worker())),
                           beat);
     if (!t.error().empty()) {
-      absl::StrAppend(&out, "          last error: ", OneLine(t.error()), "\n");
+      absl::StrAppend(&out, "          last error: ", OneLine(TerminalSafe(t.error())), "\n");
     }
   }
   return out;
@@ -160,15 +161,15 @@ std::string RunsCsv(const std::vector<v1::Run>& runs) {
         absl::StrCat(r.taps_done()),
         absl::StrCat(r.taps_total()),
         ShortestDouble(ProgressPercent(r.taps_done(), r.taps_total())),
-        CsvField(r.label()),
-        CsvField(absl::StrJoin(r.tags(), ";")),
-        CsvField(r.owner()),
+        CsvField(TerminalSafe(r.label())),
+        CsvField(TerminalSafe(absl::StrJoin(r.tags(), ";"))),
+        CsvField(TerminalSafe(r.owner())),
         FormatTimestamp(r.create_time()),
         FormatTimestamp(r.start_time()),
         FormatTimestamp(r.finish_time()),
         r.spec_hash(),
         CsvField(r.code_version()),
-        CsvField(r.error())};
+        CsvField(TerminalSafe(r.error()))};
     absl::StrAppend(&out, absl::StrJoin(fields, ","), "\n");
   }
   return out;
@@ -179,7 +180,7 @@ std::string RunsTable(const std::vector<v1::Run>& runs) {
   std::string out = absl::StrFormat("%-10s  %-5s  %-9s  %8s  %-*s  %-20s  %s\n", "run", "model",
                                     "state", "progress", kLabelWidth, "label", "created", "owner");
   for (const v1::Run& r : runs) {
-    std::string label = r.label();
+    std::string label = TerminalSafe(r.label());
     for (char& c : label) {
       if (c == '\n' || c == '\t' || c == '\r') c = ' ';
     }
@@ -187,7 +188,7 @@ std::string RunsTable(const std::vector<v1::Run>& runs) {
     absl::StrAppendFormat(
         &out, "%-10s  %-5s  %-9s  %7.1f%%  %-*s  %-20s  %s\n", r.name(), ModelName(r.spec()),
         StateName(r.state()), ProgressPercent(r.taps_done(), r.taps_total()), kLabelWidth,
-        OrDash(label), OrDash(FormatTimestamp(r.create_time())), OrDash(r.owner()));
+        OrDash(label), OrDash(FormatTimestamp(r.create_time())), OrDash(TerminalSafe(r.owner())));
   }
   return out;
 }
@@ -197,10 +198,10 @@ std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl
   absl::StrAppend(&out, "  spec      ", SpecSummary(run.spec()), "\n");
   if (!run.spec().preset().empty())
     absl::StrAppend(&out, "  preset    ", run.spec().preset(), "\n");
-  if (!run.label().empty()) absl::StrAppend(&out, "  label     ", run.label(), "\n");
+  if (!run.label().empty()) absl::StrAppend(&out, "  label     ", TerminalSafe(run.label()), "\n");
   if (!run.tags().empty())
-    absl::StrAppend(&out, "  tags      ", absl::StrJoin(run.tags(), " "), "\n");
-  absl::StrAppend(&out, "  owner     ", OrDash(run.owner()), "\n");
+    absl::StrAppend(&out, "  tags      ", TerminalSafe(absl::StrJoin(run.tags(), " ")), "\n");
+  absl::StrAppend(&out, "  owner     ", OrDash(TerminalSafe(run.owner())), "\n");
   absl::StrAppend(&out, "  created   ", OrDash(FormatTimestamp(run.create_time())),
                   Age(run.create_time(), now), "\n");
   absl::StrAppend(&out, "  started   ", OrDash(FormatTimestamp(run.start_time())),
@@ -211,7 +212,7 @@ std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl
                         run.taps_total(), ProgressPercent(run.taps_done(), run.taps_total()));
   if (!run.code_version().empty()) absl::StrAppend(&out, "  code      ", run.code_version(), "\n");
   absl::StrAppend(&out, "  spec hash ", OrDash(run.spec_hash()), "\n");
-  if (!run.error().empty()) absl::StrAppend(&out, "  error     ", run.error(), "\n");
+  if (!run.error().empty()) absl::StrAppend(&out, "  error     ", TerminalSafe(run.error(), true), "\n");
   if (snapshot != nullptr && snapshot->tasks_size() > 0) {
     absl::StrAppendFormat(&out, "  %d of %d points finished\n", snapshot->summaries_size(),
                           run.spec().intensities_size());
@@ -231,7 +232,7 @@ std::string StatusCsv(const v1::Run& run, const v1::RunSnapshot* snapshot) {
     for (const v1::TaskProgress& t : snapshot->tasks()) {
       attempts.push_back(absl::StrCat(t.attempt()));
       if (!t.error().empty()) {
-        errors.push_back(absl::StrCat("task ", TaskIndexOf(t.task()), ": ", OneLine(t.error())));
+        errors.push_back(absl::StrCat("task ", TaskIndexOf(t.task()), ": ", OneLine(TerminalSafe(t.error()))));
       }
     }
   }

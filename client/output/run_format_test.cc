@@ -65,6 +65,28 @@ TEST(RunFormatTest, DetailsNameEverything) {
   EXPECT_THAT(text, HasSubstr("error     task 0: out of memory"));
 }
 
+// Issue 15: an OSC 52 sequence in a label wrote to the user's clipboard
+// through `tapsim list`; strings from the server reach the terminal without
+// a single control character (C0, DEL, C1) or invalid UTF-8 byte.
+TEST(RunFormatTest, ServerStringsReachTheTerminalWithoutControlCharacters) {
+  v1::Run run = MakeRun(3, v1::Run::FAILED);
+  const std::string osc52 = "a\x1b]52;c;aGVsbG8=\x07b";
+  run.set_label(osc52);
+  run.set_owner("eve\x1b[2J");
+  run.add_tags("t\xC2\x9B" "31m");
+  run.set_error("bad\r\x1b[1Aline\xFF");
+  for (const std::string& text :
+       {RunsTable({run}), RunsCsv({run}), RunDetails(run, nullptr, absl::FromUnixSeconds(0)),
+        RunChange(run, "table"), RunChange(run, "csv")}) {
+    EXPECT_EQ(text.find('\x1b'), std::string::npos) << text;
+    EXPECT_EQ(text.find('\x07'), std::string::npos) << text;
+    EXPECT_EQ(text.find('\r'), std::string::npos) << text;
+    EXPECT_EQ(text.find("\xC2\x9B"), std::string::npos) << text;
+    EXPECT_EQ(text.find('\xFF'), std::string::npos) << text;
+  }
+  EXPECT_THAT(RunDetails(run, nullptr, absl::FromUnixSeconds(0)), HasSubstr("a]52;c;aGVsbG8=b"));
+}
+
 TEST(RunFormatTest, JsonIsTheProtobufMapping) {
   const std::string json = ProtoJson(MakeRun(3, v1::Run::QUEUED));
   EXPECT_THAT(json, HasSubstr("\"name\": \"runs/3\""));

@@ -13,6 +13,7 @@
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
 #include "util/format.h"
+#include "util/text.h"
 
 namespace tapsim::client {
 namespace {
@@ -37,12 +38,8 @@ std::string Age(double seconds) {
 }
 
 // No control characters from the server reach the terminal.
-std::string Printable(std::string text) {
-  for (char& c : text) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
-  }
-  return text;
-}
+// Text from the server, safe for a terminal (no escape sequences).
+std::string Printable(const std::string& text) { return TerminalSafe(text); }
 
 std::string Rate(double rate) { return rate > 0 ? absl::StrFormat("%.3g", rate) : "-"; }
 
