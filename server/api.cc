@@ -20,10 +20,15 @@ absl::Status CheckPageSize(int size, int max, absl::string_view field) {
   return absl::OkStatus();
 }
 
-// GetRun, CancelRun and RetryRun: a run by name, one core call, the run after it.
-absl::StatusOr<pb::Run> OnRun(ServiceCore& core, absl::string_view name,
-                              absl::StatusOr<store::RunRecord> (ServiceCore::*op)(int64_t)) {
+// CancelRun and RetryRun: a run by name that only its owner (or an admin)
+// may change, one core call, the run after it.
+absl::StatusOr<pb::Run> ChangeRun(ServiceCore& core, absl::string_view name, const Principal& who,
+                                  Method method,
+                                  absl::StatusOr<store::RunRecord> (ServiceCore::*op)(int64_t)) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, method));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(name));
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord before, core.GetRun(id));
+  TAPSIM_RETURN_IF_ERROR(AuthorizeOwner(who, before.owner, name));
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, (core.*op)(id));
   return RunToProto(core, run);
 }
@@ -32,10 +37,11 @@ absl::StatusOr<pb::Run> OnRun(ServiceCore& core, absl::string_view name,
 
 absl::StatusOr<pb::SubmitSweepResponse> SubmitSweep(ServiceCore& core,
                                                     const pb::SubmitSweepRequest& req,
-                                                    absl::string_view owner) {
+                                                    const Principal& who) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kSubmitSweep));
   SubmitRequest request;
   TAPSIM_ASSIGN_OR_RETURN(request.submitted, wire::SubmittedFromProto(req.spec()));
-  request.owner = std::string(owner);
+  request.owner = who.user;
   request.request_id = req.request_id();
   request.force = req.force();
   TAPSIM_ASSIGN_OR_RETURN(SubmitResult result, core.Submit(request));
@@ -45,19 +51,25 @@ absl::StatusOr<pb::SubmitSweepResponse> SubmitSweep(ServiceCore& core,
   return resp;
 }
 
-absl::StatusOr<pb::Run> GetRun(ServiceCore& core, absl::string_view name) {
-  return OnRun(core, name, &ServiceCore::GetRun);
+absl::StatusOr<pb::Run> GetRun(ServiceCore& core, absl::string_view name, const Principal& who) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetRun));
+  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(name));
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core.GetRun(id));
+  return RunToProto(core, run);
 }
 
-absl::StatusOr<pb::Run> CancelRun(ServiceCore& core, absl::string_view name) {
-  return OnRun(core, name, &ServiceCore::CancelRun);
+absl::StatusOr<pb::Run> CancelRun(ServiceCore& core, absl::string_view name,
+                                  const Principal& who) {
+  return ChangeRun(core, name, who, Method::kCancelRun, &ServiceCore::CancelRun);
 }
 
-absl::StatusOr<pb::Run> RetryRun(ServiceCore& core, absl::string_view name) {
-  return OnRun(core, name, &ServiceCore::RetryRun);
+absl::StatusOr<pb::Run> RetryRun(ServiceCore& core, absl::string_view name, const Principal& who) {
+  return ChangeRun(core, name, who, Method::kRetryRun, &ServiceCore::RetryRun);
 }
 
-absl::StatusOr<pb::ListRunsResponse> ListRuns(ServiceCore& core, const pb::ListRunsRequest& req) {
+absl::StatusOr<pb::ListRunsResponse> ListRuns(ServiceCore& core, const pb::ListRunsRequest& req,
+                                              const Principal& who) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kListRuns));
   TAPSIM_RETURN_IF_ERROR(CheckPageSize(req.page_size(), store::kMaxRunPageSize, "page_size"));
   store::PageRequest page{req.page_size() == 0 ? kDefaultRunPage : req.page_size(),
                           req.page_token()};
@@ -71,7 +83,9 @@ absl::StatusOr<pb::ListRunsResponse> ListRuns(ServiceCore& core, const pb::ListR
 }
 
 absl::StatusOr<pb::GetResultsResponse> GetResults(ServiceCore& core,
-                                                  const pb::GetResultsRequest& req) {
+                                                  const pb::GetResultsRequest& req,
+                                                  const Principal& who) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetResults));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
   TAPSIM_RETURN_IF_ERROR(CheckPageSize(req.page_size(), store::kMaxSamplePageSize, "page_size"));
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core.GetRun(id));
@@ -92,8 +106,10 @@ absl::StatusOr<pb::GetResultsResponse> GetResults(ServiceCore& core,
   return resp;
 }
 
-// Like GetResults, open to every caller (no owner check).
-absl::StatusOr<pb::Packing> GetPacking(ServiceCore& core, const pb::GetPackingRequest& req) {
+// Like GetResults, open to every reader (no owner check).
+absl::StatusOr<pb::Packing> GetPacking(ServiceCore& core, const pb::GetPackingRequest& req,
+                                       const Principal& who) {
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetPacking));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
   TAPSIM_ASSIGN_OR_RETURN(store::PackingRecord packing, core.GetPacking(id, req.point()));
   return PackingToProto(id, packing);

@@ -2,14 +2,18 @@
 // service (grpc/tapsim_service.cc) and the REST/JSON one (http/rest_server.cc).
 // Each takes the request message and returns the response message of
 // tapsim.proto, or the absl::Status that status_mapping turns into a gRPC or
-// HTTP code. Watching is not here: each face streams in its own way, over
-// ServiceCore::Watch and WatchUpdateToProto.
+// HTTP code. Each takes the authenticated caller (server/auth.h) and checks
+// its role first (and, for cancel and retry, that it owns the run): the one
+// place the policy is applied, whichever face the call came through.
+// Watching is not here: each face streams in its own way, over
+// ServiceCore::Watch and WatchUpdateToProto, after Authorize(kWatchRun).
 #ifndef TAPSIM_SERVER_API_H_
 #define TAPSIM_SERVER_API_H_
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "proto/tapsim/v1/tapsim.pb.h"
+#include "server/auth.h"
 #include "server/service_core.h"
 
 namespace tapsim::server::api {
@@ -18,18 +22,24 @@ namespace tapsim::server::api {
 inline constexpr int kDefaultRunPage = 50;
 inline constexpr int kDefaultSamplePage = 10000;
 
-// `owner` is the caller's name as the face knows it ("anonymous" if none).
+// The run's owner is `who.user`.
 absl::StatusOr<tapsim::v1::SubmitSweepResponse> SubmitSweep(
-    ServiceCore& core, const tapsim::v1::SubmitSweepRequest& req, absl::string_view owner);
-absl::StatusOr<tapsim::v1::Run> GetRun(ServiceCore& core, absl::string_view name);
-absl::StatusOr<tapsim::v1::Run> CancelRun(ServiceCore& core, absl::string_view name);
-absl::StatusOr<tapsim::v1::Run> RetryRun(ServiceCore& core, absl::string_view name);
+    ServiceCore& core, const tapsim::v1::SubmitSweepRequest& req, const Principal& who);
+absl::StatusOr<tapsim::v1::Run> GetRun(ServiceCore& core, absl::string_view name,
+                                       const Principal& who);
+absl::StatusOr<tapsim::v1::Run> CancelRun(ServiceCore& core, absl::string_view name,
+                                          const Principal& who);
+absl::StatusOr<tapsim::v1::Run> RetryRun(ServiceCore& core, absl::string_view name,
+                                         const Principal& who);
 absl::StatusOr<tapsim::v1::ListRunsResponse> ListRuns(ServiceCore& core,
-                                                      const tapsim::v1::ListRunsRequest& req);
+                                                      const tapsim::v1::ListRunsRequest& req,
+                                                      const Principal& who);
 absl::StatusOr<tapsim::v1::GetResultsResponse> GetResults(ServiceCore& core,
-                                                          const tapsim::v1::GetResultsRequest& req);
+                                                          const tapsim::v1::GetResultsRequest& req,
+                                                          const Principal& who);
 absl::StatusOr<tapsim::v1::Packing> GetPacking(ServiceCore& core,
-                                               const tapsim::v1::GetPackingRequest& req);
+                                               const tapsim::v1::GetPackingRequest& req,
+                                               const Principal& who);
 
 }  // namespace tapsim::server::api
 

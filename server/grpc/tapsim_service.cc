@@ -20,8 +20,11 @@ grpc::Status Reply(Metrics::Timer& timer, absl::StatusOr<Message> result, Messag
   return wire::ToGrpcStatus(result.status());
 }
 
-absl::Status DoWatch(ServiceCore& core, grpc::ServerContext& ctx, const pb::WatchRunRequest& req,
+absl::Status DoWatch(ServiceCore& core, const Authenticator* auth, grpc::ServerContext& ctx,
+                     const pb::WatchRunRequest& req,
                      grpc::ServerWriter<pb::WatchRunEvent>& writer) {
+  TAPSIM_ASSIGN_OR_RETURN(Principal who, CallerOf(auth, ctx));
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kWatchRun));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
   TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<RunWatch> watch,
                           core.Watch(id, req.after_seq(), req.include_samples()));
@@ -43,62 +46,75 @@ absl::Status DoWatch(ServiceCore& core, grpc::ServerContext& ctx, const pb::Watc
 
 }  // namespace
 
-std::string OwnerOf(const grpc::ServerContext& context) {
+absl::StatusOr<Principal> CallerOf(const Authenticator* auth, const grpc::ServerContext& context) {
+  if (auth == nullptr) return Principal{"anonymous", Role::kAdmin};
   const auto& md = context.client_metadata();
-  auto it = md.find("tapsim-owner");
-  if (it == md.end() || it->second.empty()) return "anonymous";
-  return std::string(it->second.data(), std::min<size_t>(it->second.size(), 256));
+  auto it = md.find("authorization");
+  if (it == md.end()) return auth->Authenticate("");
+  return auth->Authenticate(absl::string_view(it->second.data(), it->second.size()));
+}
+
+// Authenticates the caller of `context`, then runs `call` (an api:: call) as
+// it; counted and timed.
+template <typename Message, typename Call>
+grpc::Status TapSimService::AsCaller(const char* method, grpc::ServerContext& context,
+                                     Message* resp, Call&& call) {
+  Metrics::Timer timer(metrics_, "grpc", method);
+  absl::StatusOr<Principal> who = CallerOf(auth_, context);
+  if (!who.ok()) return Reply<Message>(timer, who.status(), resp);
+  return Reply<Message>(timer, call(*who), resp);
 }
 
 grpc::Status TapSimService::SubmitSweep(grpc::ServerContext* context,
                                         const pb::SubmitSweepRequest* req,
                                         pb::SubmitSweepResponse* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "SubmitSweep");
-  return Reply(timer, api::SubmitSweep(*core_, *req, OwnerOf(*context)), resp);
+  return AsCaller("SubmitSweep", *context, resp,
+                  [&](const Principal& who) { return api::SubmitSweep(*core_, *req, who); });
 }
 
-grpc::Status TapSimService::GetRun(grpc::ServerContext*, const pb::GetRunRequest* req,
+grpc::Status TapSimService::GetRun(grpc::ServerContext* context, const pb::GetRunRequest* req,
                                    pb::Run* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "GetRun");
-  return Reply(timer, api::GetRun(*core_, req->name()), resp);
+  return AsCaller("GetRun", *context, resp,
+                  [&](const Principal& who) { return api::GetRun(*core_, req->name(), who); });
 }
 
-grpc::Status TapSimService::ListRuns(grpc::ServerContext*, const pb::ListRunsRequest* req,
+grpc::Status TapSimService::ListRuns(grpc::ServerContext* context, const pb::ListRunsRequest* req,
                                      pb::ListRunsResponse* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "ListRuns");
-  return Reply(timer, api::ListRuns(*core_, *req), resp);
+  return AsCaller("ListRuns", *context, resp,
+                  [&](const Principal& who) { return api::ListRuns(*core_, *req, who); });
 }
 
 grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::WatchRunRequest* req,
                                      grpc::ServerWriter<pb::WatchRunEvent>* writer) {
   Metrics::Timer timer(metrics_, "grpc", "WatchRun");
-  const absl::Status st = DoWatch(*core_, *context, *req, *writer);
+  const absl::Status st = DoWatch(*core_, auth_, *context, *req, *writer);
   timer.Done(absl::StatusCodeToString(st.code()));
   return wire::ToGrpcStatus(st);
 }
 
-grpc::Status TapSimService::CancelRun(grpc::ServerContext*, const pb::CancelRunRequest* req,
+grpc::Status TapSimService::CancelRun(grpc::ServerContext* context, const pb::CancelRunRequest* req,
                                       pb::Run* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "CancelRun");
-  return Reply(timer, api::CancelRun(*core_, req->name()), resp);
+  return AsCaller("CancelRun", *context, resp,
+                  [&](const Principal& who) { return api::CancelRun(*core_, req->name(), who); });
 }
 
-grpc::Status TapSimService::RetryRun(grpc::ServerContext*, const pb::RetryRunRequest* req,
+grpc::Status TapSimService::RetryRun(grpc::ServerContext* context, const pb::RetryRunRequest* req,
                                      pb::Run* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "RetryRun");
-  return Reply(timer, api::RetryRun(*core_, req->name()), resp);
+  return AsCaller("RetryRun", *context, resp,
+                  [&](const Principal& who) { return api::RetryRun(*core_, req->name(), who); });
 }
 
-grpc::Status TapSimService::GetResults(grpc::ServerContext*, const pb::GetResultsRequest* req,
+grpc::Status TapSimService::GetResults(grpc::ServerContext* context,
+                                       const pb::GetResultsRequest* req,
                                        pb::GetResultsResponse* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "GetResults");
-  return Reply(timer, api::GetResults(*core_, *req), resp);
+  return AsCaller("GetResults", *context, resp,
+                  [&](const Principal& who) { return api::GetResults(*core_, *req, who); });
 }
 
-grpc::Status TapSimService::GetPacking(grpc::ServerContext*, const pb::GetPackingRequest* req,
-                                       pb::Packing* resp) {
-  Metrics::Timer timer(metrics_, "grpc", "GetPacking");
-  return Reply(timer, api::GetPacking(*core_, *req), resp);
+grpc::Status TapSimService::GetPacking(grpc::ServerContext* context,
+                                       const pb::GetPackingRequest* req, pb::Packing* resp) {
+  return AsCaller("GetPacking", *context, resp,
+                  [&](const Principal& who) { return api::GetPacking(*core_, *req, who); });
 }
 
 }  // namespace tapsim::server

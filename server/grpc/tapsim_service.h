@@ -8,6 +8,7 @@
 #define TAPSIM_SERVER_GRPC_TAPSIM_SERVICE_H_
 
 #include "proto/tapsim/v1/tapsim.grpc.pb.h"
+#include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
 
@@ -15,9 +16,12 @@ namespace tapsim::server {
 
 class TapSimService final : public tapsim::v1::TapSim::Service {
  public:
-  // Neither is owned; `metrics` (may be null) counts and times every call.
-  explicit TapSimService(ServiceCore* core, Metrics* metrics = nullptr)
-      : core_(core), metrics_(metrics) {}
+  // None is owned; `metrics` (may be null) counts and times every call;
+  // `auth` (null: every caller is an anonymous admin, as with --no-auth)
+  // names the caller from its `authorization` metadata.
+  explicit TapSimService(ServiceCore* core, Metrics* metrics = nullptr,
+                         const Authenticator* auth = nullptr)
+      : core_(core), metrics_(metrics), auth_(auth) {}
 
   grpc::Status SubmitSweep(grpc::ServerContext* context, const tapsim::v1::SubmitSweepRequest* req,
                            tapsim::v1::SubmitSweepResponse* resp) override;
@@ -37,12 +41,19 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
                           tapsim::v1::Packing* resp) override;
 
  private:
+  template <typename Message, typename Call>
+  grpc::Status AsCaller(const char* method, grpc::ServerContext& context, Message* resp,
+                        Call&& call);
+
   ServiceCore* const core_;
   Metrics* const metrics_;
+  const Authenticator* const auth_;
 };
 
-// The caller's "tapsim-owner" metadata, or "anonymous".
-std::string OwnerOf(const grpc::ServerContext& context);
+// The caller of a gRPC call, from its `authorization: Bearer <token>`
+// metadata; UNAUTHENTICATED without a valid one. A null `auth` names every
+// caller an anonymous admin.
+absl::StatusOr<Principal> CallerOf(const Authenticator* auth, const grpc::ServerContext& context);
 
 }  // namespace tapsim::server
 

@@ -1,11 +1,15 @@
 #include "server/host/server.h"
 
+#include <fstream>
+#include <sstream>
+
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "server/grpc/tapsim_service.h"
 #include "server/grpc/worker_queue_service.h"
 #include "server/store/sqlite_store.h"
+#include "util/status_macros.h"
 
 namespace tapsim::server {
 namespace {
@@ -50,6 +54,41 @@ std::vector<GaugeFamily> ServiceGauges(ServiceCore& core) {
   return out;
 }
 
+absl::StatusOr<std::string> ReadPem(absl::string_view option, const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  if (in) text << in.rdbuf();
+  if (!in || text.str().find("-----BEGIN") == std::string::npos) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(option, " ", path, ": cannot read a PEM file there"));
+  }
+  return text.str();
+}
+
+// TLS credentials from the options' PEM files, or insecure ones.
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
+    const ServerOptions& o) {
+  if (o.tls_cert_file.empty() && o.tls_key_file.empty()) {
+    if (!o.tls_client_ca_file.empty()) {
+      return absl::InvalidArgumentError("--tls-client-ca: needs --tls-cert and --tls-key");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  if (o.tls_cert_file.empty() || o.tls_key_file.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key: give both, or neither");
+  }
+  grpc::SslServerCredentialsOptions ssl(
+      o.tls_client_ca_file.empty() ? GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE
+                                   : GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY);
+  TAPSIM_ASSIGN_OR_RETURN(std::string cert, ReadPem("--tls-cert", o.tls_cert_file));
+  TAPSIM_ASSIGN_OR_RETURN(std::string key, ReadPem("--tls-key", o.tls_key_file));
+  ssl.pem_key_cert_pairs.push_back({key, cert});
+  if (!o.tls_client_ca_file.empty()) {
+    TAPSIM_ASSIGN_OR_RETURN(ssl.pem_root_certs, ReadPem("--tls-client-ca", o.tls_client_ca_file));
+  }
+  return grpc::SslServerCredentials(ssl);
+}
+
 }  // namespace
 
 
@@ -69,17 +108,26 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     options.service.code_version = worker::WorkerCodeVersion();
   }
   s->options_ = std::move(options);
+  store::TokenStore* tokens = store->get();
+  s->auth_ = std::make_unique<Authenticator>(s->options_.require_tokens ? tokens : nullptr);
   s->core_ = std::make_unique<ServiceCore>(std::move(*store), s->options_.service);
   s->core_->Start();
-  s->tapsim_service_ = std::make_unique<TapSimService>(s->core_.get(), &s->metrics_);
+  s->tapsim_service_ =
+      std::make_unique<TapSimService>(s->core_.get(), &s->metrics_, s->auth_.get());
   s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get());
 
   grpc::EnableDefaultHealthCheckService(true);
   // --as-needed drops the reflection library unless something calls into it.
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  if (s->options_.reflection) grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> creds =
+      ServerCredentialsFor(s->options_);
+  if (!creds.ok()) {
+    s->core_->Shutdown();
+    return creds.status();
+  }
   grpc::ServerBuilder builder;
   if (!s->options_.listen.empty()) {
-    builder.AddListeningPort(s->options_.listen, grpc::InsecureServerCredentials(), &s->port_);
+    builder.AddListeningPort(s->options_.listen, *creds, &s->port_);
   }
   // Workers ping idle channels (keepalive); allow it.
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
@@ -99,6 +147,9 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     RestOptions rest;
     rest.listen = s->options_.http_listen;
     rest.metrics = &s->metrics_;
+    rest.auth = s->auth_.get();
+    rest.tls_cert_file = s->options_.tls_cert_file;
+    rest.tls_key_file = s->options_.tls_key_file;
     rest.files = s->options_.web_files;
     rest.gauges = [core = s->core_.get()] { return ServiceGauges(*core); };
     absl::StatusOr<std::unique_ptr<RestServer>> started =
@@ -131,6 +182,10 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
 }
 
 TapsimServer::~TapsimServer() { Shutdown(); }
+
+absl::StatusOr<std::string> TapsimServer::LocalUserToken(absl::string_view user) {
+  return auth_->AddProcessToken(Principal{std::string(user), Role::kAdmin});
+}
 
 std::shared_ptr<grpc::Channel> TapsimServer::InProcessChannel() {
   grpc::ChannelArguments args;

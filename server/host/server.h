@@ -24,6 +24,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "grpcpp/grpcpp.h"
+#include "server/auth.h"
 #include "server/http/rest_server.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
@@ -52,6 +53,17 @@ struct ServerOptions {
   // the tasks they hold (each is asked at its next heartbeat) before it stops
   // serving; tasks still leased then are requeued when their leases expire.
   absl::Duration drain_timeout = absl::Seconds(30);
+  // Whether every call needs a token (server/auth.h). tapsim-server turns
+  // it off only with --no-auth on loopback; off, every caller is an
+  // anonymous admin. Embedded workers and LocalUserToken's holder get tokens
+  // that live in this process only, so they need nothing either way.
+  bool require_tokens = true;
+  // PEM files: serve gRPC (and the REST face) over TLS with this certificate
+  // and key. With tls_client_ca too, gRPC callers must present a client
+  // certificate signed by that CA. Empty: plaintext.
+  std::string tls_cert_file, tls_key_file, tls_client_ca_file;
+  // Serve gRPC server reflection (grpc.reflection.v1alpha); off by default.
+  bool reflection = false;
   ServiceOptions service;
   worker::WorkerOptions worker;  // for the embedded workers (slots ignored)
   // One line per event (start, health changes, shutdown); may be empty.
@@ -72,6 +84,9 @@ class TapsimServer {
   int http_port() const { return rest_ ? rest_->port() : 0; }
   // A channel to this server that needs no network.
   std::shared_ptr<grpc::Channel> InProcessChannel();
+  // A token for `user`, with the admin role, valid in this process only
+  // (`tapsim run` gives it to its own CLI calls): never stored.
+  absl::StatusOr<std::string> LocalUserToken(absl::string_view user);
   ServiceCore& core() { return *core_; }
   Metrics& metrics() { return metrics_; }
 
@@ -91,6 +106,8 @@ class TapsimServer {
 
   ServerOptions options_;
   std::unique_ptr<ServiceCore> core_;
+  // Tokens are looked up in the core's store (it outlives this).
+  std::unique_ptr<Authenticator> auth_;
   std::unique_ptr<grpc::Service> tapsim_service_, worker_service_;
   std::unique_ptr<grpc::Server> server_;
   Metrics metrics_;

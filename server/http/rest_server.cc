@@ -37,8 +37,8 @@ namespace pb = ::tapsim::v1;
 namespace {
 
 constexpr const char* kJson = "application/json; charset=utf-8";
-constexpr const char* kOwnerHeader = "X-Tapsim-Owner";
-constexpr size_t kMaxOwner = 256;
+// The dashboard keeps its token in this HttpOnly, SameSite=Strict cookie.
+constexpr absl::string_view kTokenCookie = "tapsim_token";
 // A watch stream with nothing to say sends a comment this often, so proxies
 // keep it open and a gone client is noticed.
 constexpr absl::Duration kKeepalive = absl::Seconds(15);
@@ -67,6 +67,17 @@ std::string ErrorJson(const absl::Status& status) {
   return out + "}}";
 }
 
+// The value of cookie `name` in the request's Cookie header, or "".
+std::string CookieValue(const httplib::Request& req, absl::string_view name) {
+  for (absl::string_view part : absl::StrSplit(req.get_header_value("Cookie"), ';')) {
+    part = absl::StripAsciiWhitespace(part);
+    if (absl::ConsumePrefix(&part, name) && absl::ConsumePrefix(&part, "=")) {
+      return std::string(part);
+    }
+  }
+  return "";
+}
+
 void SendError(httplib::Response& res, const absl::Status& status) {
   res.status = wire::HttpStatusCode(status.code());
   res.set_content(ErrorJson(status), kJson);
@@ -77,11 +88,6 @@ void SendJson(httplib::Response& res, const google::protobuf::Message& message) 
   res.set_content(wire::MessageToJson(message, /*indent=*/false), kJson);
 }
 
-std::string Owner(const httplib::Request& req) {
-  std::string owner = req.get_header_value(kOwnerHeader);
-  if (owner.empty()) return "anonymous";
-  return owner.substr(0, kMaxOwner);
-}
 
 // Query parameters: each route names the ones it takes (camelCase as in the
 // JSON mapping; the proto's snake_case names are accepted too).
@@ -232,8 +238,25 @@ const char* EventName(const pb::WatchRunEvent& e) {
 
 }  // namespace
 
+absl::StatusOr<Principal> RestServer::Caller(const httplib::Request& req) const {
+  if (options_.auth == nullptr) return Principal{"anonymous", Role::kAdmin};
+  const std::string header = req.get_header_value("Authorization");
+  if (!header.empty()) return options_.auth->Authenticate(header);
+  // The dashboard's HttpOnly cookie.
+  const std::string cookie = CookieValue(req, kTokenCookie);
+  if (!cookie.empty()) return options_.auth->Authenticate(absl::StrCat("Bearer ", cookie));
+  return options_.auth->Authenticate("");
+}
+
 RestServer::RestServer(ServiceCore* core, RestOptions options)
-    : core_(core), options_(std::move(options)), http_(std::make_unique<httplib::Server>()) {}
+    : core_(core), options_(std::move(options)) {
+  if (options_.tls_cert_file.empty()) {
+    http_ = std::make_unique<httplib::Server>();
+  } else {
+    http_ = std::make_unique<httplib::SSLServer>(options_.tls_cert_file.c_str(),
+                                                 options_.tls_key_file.c_str());
+  }
+}
 
 RestServer::~RestServer() { Stop(); }
 
@@ -247,6 +270,11 @@ absl::StatusOr<std::unique_ptr<RestServer>> RestServer::Start(ServiceCore* core,
       port < 0 || port > 65535) {
     return absl::InvalidArgumentError(
         absl::StrCat("--http: '", listen, "' is not HOST:PORT (e.g. 127.0.0.1:8080)"));
+  }
+  if (!s->http_->is_valid()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--tls-cert ", s->options_.tls_cert_file, " / --tls-key ", s->options_.tls_key_file,
+        ": cannot load the certificate and its key for HTTPS (PEM files, the key unencrypted)"));
   }
   std::string host = listen.substr(0, colon);
   if (host.empty()) host = "127.0.0.1";
@@ -292,6 +320,7 @@ void RestServer::Routes() {
   };
 
   http.Post("/v1/runs", route("POST /v1/runs", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
               TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
               if (req.body.empty()) {
                 return absl::InvalidArgumentError(
@@ -300,12 +329,13 @@ void RestServer::Routes() {
               pb::SubmitSweepRequest request;
               TAPSIM_RETURN_IF_ERROR(wire::MessageFromJson(req.body, "body", &request));
               TAPSIM_ASSIGN_OR_RETURN(pb::SubmitSweepResponse resp,
-                                      api::SubmitSweep(*core_, request, Owner(req)));
+                                      api::SubmitSweep(*core_, request, who));
               SendJson(res, resp);
               return absl::OkStatus();
             }));
 
   http.Get("/v1/runs", route("GET /v1/runs", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
              const Query q(req);
              TAPSIM_RETURN_IF_ERROR(q.Only({"filter", "pageSize", "pageToken"}));
              pb::ListRunsRequest request;
@@ -316,44 +346,48 @@ void RestServer::Routes() {
                TAPSIM_ASSIGN_OR_RETURN(int32_t s, Int32(*size, "pageSize"));
                request.set_page_size(s);
              }
-             TAPSIM_ASSIGN_OR_RETURN(pb::ListRunsResponse resp, api::ListRuns(*core_, request));
+             TAPSIM_ASSIGN_OR_RETURN(pb::ListRunsResponse resp, api::ListRuns(*core_, request, who));
              SendJson(res, resp);
              return absl::OkStatus();
            }));
 
   http.Get(R"(/v1/runs/(\d+))", route("GET /v1/runs/{id}", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::GetRun(*core_, RunPath(req)));
+             TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::GetRun(*core_, RunPath(req), who));
              SendJson(res, run);
              return absl::OkStatus();
            }));
 
   http.Post(R"(/v1/runs/(\d+):cancel)",
             route("POST /v1/runs/{id}:cancel", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
               TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
               TAPSIM_RETURN_IF_ERROR(EmptyBody(req));
-              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::CancelRun(*core_, RunPath(req)));
+              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::CancelRun(*core_, RunPath(req), who));
               SendJson(res, run);
               return absl::OkStatus();
             }));
 
   http.Post(R"(/v1/runs/(\d+):retry)",
             route("POST /v1/runs/{id}:retry", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
               TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
               TAPSIM_RETURN_IF_ERROR(EmptyBody(req));
-              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::RetryRun(*core_, RunPath(req)));
+              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::RetryRun(*core_, RunPath(req), who));
               SendJson(res, run);
               return absl::OkStatus();
             }));
 
   http.Get(R"(/v1/runs/(\d+)/points)",
            route("GET /v1/runs/{id}/points", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
              const Query q(req);
              TAPSIM_RETURN_IF_ERROR(q.Only({"format"}));
              TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
              pb::GetResultsRequest request;
              request.set_name(RunPath(req));
-             TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
+             TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request, who));
              if (!csv) {
                SendJson(res, resp);
                return absl::OkStatus();
@@ -367,6 +401,7 @@ void RestServer::Routes() {
   http.Get(
       R"(/v1/runs/(\d+)/samples)",
       route("GET /v1/runs/{id}/samples", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
         const Query q(req);
         TAPSIM_RETURN_IF_ERROR(q.Only({"point", "pageSize", "pageToken", "format"}));
         TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
@@ -385,7 +420,7 @@ void RestServer::Routes() {
         }
         request.set_page_token(q.Get("pageToken").value_or(""));
         if (!csv) {
-          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
+          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request, who));
           resp.clear_run();
           resp.clear_summaries();
           SendJson(res, resp);
@@ -394,7 +429,7 @@ void RestServer::Routes() {
         // CSV: every sample from the page token on, in one file.
         std::vector<sim::Sample> samples;
         do {
-          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
+          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request, who));
           for (const pb::Sample& s : resp.samples()) samples.push_back(wire::FromProto(s));
           request.set_page_token(resp.next_page_token());
         } while (!request.page_token().empty());
@@ -404,6 +439,7 @@ void RestServer::Routes() {
 
   http.Get(R"(/v1/runs/(\d+)/packings/(\d+))",
            route("GET /v1/runs/{id}/packings/{point}", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
              pb::GetPackingRequest request;
              request.set_name(RunPath(req));
@@ -413,7 +449,7 @@ void RestServer::Routes() {
                    absl::StrCat("point: '", req.matches[2].str(), "' is not a point index"));
              }
              request.set_point(point);
-             TAPSIM_ASSIGN_OR_RETURN(pb::Packing packing, api::GetPacking(*core_, request));
+             TAPSIM_ASSIGN_OR_RETURN(pb::Packing packing, api::GetPacking(*core_, request, who));
              res.set_header("Content-Disposition",
                             absl::StrCat("inline; filename=\"run-", req.matches[1].str(), "-point-",
                                          point, ".xyz\""));
@@ -423,6 +459,7 @@ void RestServer::Routes() {
 
   http.Get(R"(/v1/runs/(\d+)/plot\.(svg|png))",
            route("GET /v1/runs/{id}/plot", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
              TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
              TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(id));
@@ -453,6 +490,8 @@ void RestServer::Routes() {
             absl::StrCat("Last-Event-ID: '", last, "' is not an event id"));
       }
       if (after_seq < 0) return absl::InvalidArgumentError("afterSeq: must be >= 0");
+      TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
+      TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kWatchRun));
       TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
       TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<RunWatch> w, core_->Watch(id, after_seq, samples));
       std::shared_ptr<RunWatch> watch(std::move(w));
@@ -528,6 +567,8 @@ void RestServer::Routes() {
            }));
 
   http.Get("/metrics", route("GET /metrics", [this](const auto& req, auto& res) {
+              TAPSIM_ASSIGN_OR_RETURN(const Principal who, Caller(req));
+              TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kMetrics));
              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
              std::vector<GaugeFamily> gauges;
              if (options_.gauges) gauges = options_.gauges();

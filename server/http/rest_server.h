@@ -31,11 +31,14 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "server/auth.h"
+#include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
 
 namespace httplib {
 class Server;
+struct Request;
 }
 
 namespace tapsim::server {
@@ -56,6 +59,12 @@ struct RestOptions {
   // Gauges sampled at each scrape of /metrics (may be empty).
   std::function<std::vector<GaugeFamily>()> gauges;
   Metrics* metrics = nullptr;  // request counts and latencies; may be null
+  // Names each caller from its `Authorization: Bearer <token>` header (or
+  // the dashboard's tapsim_token cookie); null: every caller is an
+  // anonymous admin (tapsim-server --no-auth). Not owned.
+  const Authenticator* auth = nullptr;
+  // PEM files: serve HTTPS with this certificate and key (both or neither).
+  std::string tls_cert_file, tls_key_file;
   std::vector<StaticFile> files;
 };
 
@@ -73,6 +82,7 @@ class RestServer {
   void Stop();
 
  private:
+  absl::StatusOr<Principal> Caller(const httplib::Request& req) const;
   RestServer(ServiceCore* core, RestOptions options);
   void Routes();
 

@@ -36,3 +36,9 @@ target_compile_definitions(tapsim_rest_test PRIVATE
   TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
   TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(tapsim_rest_test tapsim-server)
+
+# Issue 15: every RPC and route x every kind of caller, in one table.
+tapsim_cc_test(NAME tapsim_auth_matrix_test LABEL integration
+  SRCS auth_matrix_test.cc
+  DEPS tapsim_testing tapsim_host tapsim_store tapsim_wire PkgConfig::HTTPLIB protobuf::libprotobuf
+    absl::strings)

@@ -1,0 +1,353 @@
+// Issue 15: every gRPC method and REST route, called as each kind of caller
+// (no token, a revoked token, viewer, submitter on its own run and on
+// another's, worker, admin), against a real server on 127.0.0.1 (OS-chosen
+// ports, a temporary database), with the code each must get. One table:
+// adding an RPC or a route without its row here fails the completeness test
+// at the bottom.
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "gmock/gmock.h"
+#include "google/protobuf/util/json_util.h"
+#include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
+#include "proto/tapsim/v1/tapsim.grpc.pb.h"
+#include "proto/tapsim/v1/worker_queue.grpc.pb.h"
+#include "server/auth.h"
+#include "server/host/server.h"
+#include "server/store/sqlite_store.h"
+#include "tests/testing/subprocess.h"
+#include "wire/json.h"
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace tapsim {
+namespace {
+
+namespace pb = ::tapsim::v1;
+using server::Role;
+
+enum class Caller { kNone, kRevoked, kViewer, kSubmitterOwn, kSubmitterOther, kWorker, kAdmin };
+constexpr Caller kCallers[] = {Caller::kNone,           Caller::kRevoked, Caller::kViewer,
+                               Caller::kSubmitterOwn,   Caller::kSubmitterOther,
+                               Caller::kWorker,         Caller::kAdmin};
+
+std::string CallerName(Caller c) {
+  switch (c) {
+    case Caller::kNone: return "no token";
+    case Caller::kRevoked: return "revoked token";
+    case Caller::kViewer: return "viewer";
+    case Caller::kSubmitterOwn: return "submitter (own run)";
+    case Caller::kSubmitterOther: return "submitter (another's run)";
+    case Caller::kWorker: return "worker";
+    case Caller::kAdmin: return "admin";
+  }
+  return "?";
+}
+
+// What a call must get: let through (any code but 16 and 7: the call itself
+// may still fail, e.g. NOT_FOUND), refused as unauthenticated, or denied.
+enum class Want { kAllowed, kUnauthenticated, kDenied };
+
+// Who may call what, by the issue's rules.
+enum class Kind { kRead, kChangeRun, kSubmit, kWorkerCall, kOpen };
+Want Expected(Kind kind, Caller c) {
+  if (kind == Kind::kOpen) return Want::kAllowed;
+  if (c == Caller::kNone || c == Caller::kRevoked) return Want::kUnauthenticated;
+  if (c == Caller::kAdmin) return Want::kAllowed;
+  switch (kind) {
+    case Kind::kRead:
+      return c == Caller::kWorker ? Want::kDenied : Want::kAllowed;
+    case Kind::kSubmit:
+      return c == Caller::kSubmitterOwn || c == Caller::kSubmitterOther ? Want::kAllowed
+                                                                        : Want::kDenied;
+    case Kind::kChangeRun:
+      return c == Caller::kSubmitterOwn ? Want::kAllowed : Want::kDenied;
+    case Kind::kWorkerCall:
+      return c == Caller::kWorker ? Want::kAllowed : Want::kDenied;
+    case Kind::kOpen:
+      break;
+  }
+  return Want::kAllowed;
+}
+
+class AuthMatrixTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string dir = testing::MakeTempDir("auth_matrix");
+    const std::string db = dir + "/lab.db";
+    {
+      auto store = store::SqliteStore::Open(db);
+      ASSERT_TRUE(store.ok()) << store.status();
+      auto make = [&](const char* user, Role role) {
+        auto t = server::CreateToken(**store, user, role, absl::Now());
+        EXPECT_TRUE(t.ok()) << t.status();
+        return *t;
+      };
+      tokens_[Caller::kRevoked] = make("gone", Role::kAdmin);
+      ASSERT_TRUE((*store)->RevokeToken(1, absl::Now()).ok());
+      tokens_[Caller::kViewer] = make("vera", Role::kViewer);
+      tokens_[Caller::kSubmitterOwn] = make("sam", Role::kSubmitter);
+      tokens_[Caller::kSubmitterOther] = make("tom", Role::kSubmitter);
+      tokens_[Caller::kWorker] = make("node1", Role::kWorker);
+      tokens_[Caller::kAdmin] = make("ada", Role::kAdmin);
+    }
+    server::ServerOptions opt;
+    opt.db_path = db;
+    opt.listen = "127.0.0.1:0";
+    opt.http_listen = "127.0.0.1:0";
+    auto s = server::TapsimServer::Start(opt);
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = *std::move(s);
+    channel_ = grpc::CreateChannel(absl::StrCat("127.0.0.1:", server_->port()),
+                                   grpc::InsecureChannelCredentials());
+    tapsim_ = pb::TapSim::NewStub(channel_);
+    queue_ = pb::WorkerQueue::NewStub(channel_);
+    http_ = std::make_unique<httplib::Client>("127.0.0.1", server_->http_port());
+  }
+  void TearDown() override {
+    if (server_) server_->Shutdown(absl::Seconds(1));
+  }
+
+  std::unique_ptr<grpc::ClientContext> Context(Caller c) {
+    auto ctx = std::make_unique<grpc::ClientContext>();
+    ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    if (tokens_.count(c)) ctx->AddMetadata("authorization", "Bearer " + tokens_[c]);
+    return ctx;
+  }
+  httplib::Headers Headers(Caller c) {
+    httplib::Headers h;
+    if (tokens_.count(c)) h.emplace("Authorization", "Bearer " + tokens_[c]);
+    return h;
+  }
+
+  // A fresh QUEUED run owned by sam (the submitter whose run "own" means).
+  std::string SamsRun(int seed) {
+    pb::SubmitSweepRequest req;
+    EXPECT_TRUE(google::protobuf::util::JsonStringToMessage(
+                    absl::StrCat(R"({"model":"C","dim":2,"particles":20,"width":5,)",
+                                 R"("boundary":"WALLS","intensityKind":"EPSILON",)",
+                                 R"("intensities":[0.5],"equilibrate":1,"average":2,"every":1,)",
+                                 R"("seed":")", seed, R"(","protocol":"INDEPENDENT"})"),
+                    req.mutable_spec())
+                    .ok());
+    pb::SubmitSweepResponse resp;
+    grpc::Status st = tapsim_->SubmitSweep(Context(Caller::kSubmitterOwn).get(), req, &resp);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return resp.run().name();
+  }
+
+  std::map<Caller, std::string> tokens_;
+  std::unique_ptr<server::TapsimServer> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<pb::TapSim::Stub> tapsim_;
+  std::unique_ptr<pb::WorkerQueue::Stub> queue_;
+  std::unique_ptr<httplib::Client> http_;
+};
+
+struct Row {
+  std::string name;  // "TapSim.GetRun", "GET /v1/runs/{id}"
+  Kind kind;
+};
+
+void Check(const std::string& what, Caller c, Want want, int grpc_code, int http_status) {
+  SCOPED_TRACE(absl::StrCat(what, " as ", CallerName(c)));
+  const bool is_http = http_status >= 0;
+  const int unauth = is_http ? 401 : grpc::StatusCode::UNAUTHENTICATED;
+  const int denied = is_http ? 403 : grpc::StatusCode::PERMISSION_DENIED;
+  const int got = is_http ? http_status : grpc_code;
+  switch (want) {
+    case Want::kAllowed:
+      EXPECT_NE(got, unauth);
+      EXPECT_NE(got, denied);
+      if (is_http) EXPECT_NE(got, -1) << "no HTTP response";
+      break;
+    case Want::kUnauthenticated:
+      EXPECT_EQ(got, unauth);
+      break;
+    case Want::kDenied:
+      EXPECT_EQ(got, denied);
+      break;
+  }
+}
+
+TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
+  std::set<std::string> covered;
+  int seed = 100;
+  for (Caller c : kCallers) {
+    // Each caller gets its own runs to act on, so one caller's cancel does
+    // not change what the next one sees. "Another's" run is sam's too: the
+    // caller then is tom.
+    const std::string run = SamsRun(++seed);
+    const std::string id = run.substr(std::string("runs/").size());
+    auto grpc_row = [&](const std::string& name, Kind kind, grpc::Status st) {
+      covered.insert(name);
+      Check(name, c, Expected(kind, c), st.error_code(), -1);
+    };
+    auto http_row = [&](const std::string& name, Kind kind, const httplib::Result& r) {
+      covered.insert(name);
+      Check(name, c, Expected(kind, c), 0, r ? r->status : -1);
+    };
+
+    {
+      pb::SubmitSweepRequest req;
+      pb::SubmitSweepResponse resp;
+      grpc_row("TapSim.SubmitSweep", Kind::kSubmit,
+               tapsim_->SubmitSweep(Context(c).get(), req, &resp));
+    }
+    {
+      pb::GetRunRequest req;
+      req.set_name(run);
+      pb::Run resp;
+      grpc_row("TapSim.GetRun", Kind::kRead, tapsim_->GetRun(Context(c).get(), req, &resp));
+    }
+    {
+      pb::ListRunsRequest req;
+      pb::ListRunsResponse resp;
+      grpc_row("TapSim.ListRuns", Kind::kRead, tapsim_->ListRuns(Context(c).get(), req, &resp));
+    }
+    {
+      pb::WatchRunRequest req;
+      req.set_name(run);
+      auto ctx = Context(c);
+      ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(800));
+      auto reader = tapsim_->WatchRun(ctx.get(), req);
+      pb::WatchRunEvent ev;
+      while (reader->Read(&ev)) {
+      }
+      grpc::Status st = reader->Finish();
+      grpc_row("TapSim.WatchRun", Kind::kRead, st);
+    }
+    {
+      pb::GetResultsRequest req;
+      req.set_name(run);
+      pb::GetResultsResponse resp;
+      grpc_row("TapSim.GetResults", Kind::kRead,
+               tapsim_->GetResults(Context(c).get(), req, &resp));
+    }
+    {
+      pb::GetPackingRequest req;
+      req.set_name(run);
+      pb::Packing resp;
+      grpc_row("TapSim.GetPacking", Kind::kRead,
+               tapsim_->GetPacking(Context(c).get(), req, &resp));
+    }
+    {
+      pb::CancelRunRequest req;
+      req.set_name(run);
+      pb::Run resp;
+      grpc_row("TapSim.CancelRun", Kind::kChangeRun,
+               tapsim_->CancelRun(Context(c).get(), req, &resp));
+    }
+    {
+      pb::RetryRunRequest req;
+      req.set_name(run);
+      pb::Run resp;
+      grpc_row("TapSim.RetryRun", Kind::kChangeRun,
+               tapsim_->RetryRun(Context(c).get(), req, &resp));
+    }
+    {
+      pb::LeaseTaskRequest req;
+      req.set_worker("matrix/0");
+      req.mutable_wait()->set_nanos(1000000);
+      pb::LeaseTaskResponse resp;
+      grpc_row("WorkerQueue.LeaseTask", Kind::kWorkerCall,
+               queue_->LeaseTask(Context(c).get(), req, &resp));
+      if (resp.has_lease()) {  // give it back, so later callers see a queued task
+        pb::FailTaskRequest fail;
+        fail.set_task(resp.lease().task());
+        fail.set_attempt(resp.lease().attempt());
+        fail.set_kind(pb::FailTaskRequest::RELEASED);
+        pb::FailTaskResponse fr;
+        auto ctx = Context(Caller::kAdmin);
+        (void)queue_->FailTask(ctx.get(), fail, &fr);
+      }
+    }
+    {
+      auto ctx = Context(c);
+      auto stream = queue_->TaskStream(ctx.get());
+      pb::TaskStreamRequest req;
+      req.set_task(run + "/tasks/0");
+      req.set_attempt(1);
+      req.mutable_heartbeat();
+      stream->Write(req);
+      stream->WritesDone();
+      pb::TaskStreamResponse resp;
+      while (stream->Read(&resp)) {
+      }
+      grpc_row("WorkerQueue.TaskStream", Kind::kWorkerCall, stream->Finish());
+    }
+    {
+      pb::CompleteTaskRequest req;
+      req.set_task(run + "/tasks/0");
+      req.set_attempt(1);
+      pb::CompleteTaskResponse resp;
+      grpc_row("WorkerQueue.CompleteTask", Kind::kWorkerCall,
+               queue_->CompleteTask(Context(c).get(), req, &resp));
+    }
+    {
+      pb::FailTaskRequest req;
+      req.set_task(run + "/tasks/0");
+      req.set_attempt(1);
+      req.set_kind(pb::FailTaskRequest::TRANSIENT);
+      pb::FailTaskResponse resp;
+      grpc_row("WorkerQueue.FailTask", Kind::kWorkerCall,
+               queue_->FailTask(Context(c).get(), req, &resp));
+    }
+
+    // REST: the same API, and what only REST has.
+    const httplib::Headers h = Headers(c);
+    const std::string base = "/v1/runs/" + id;
+    http_row("POST /v1/runs", Kind::kSubmit,
+             http_->Post("/v1/runs", h, R"({"spec":{}})", "application/json"));
+    http_row("GET /v1/runs", Kind::kRead, http_->Get("/v1/runs", h));
+    http_row("GET /v1/runs/{id}", Kind::kRead, http_->Get(base, h));
+    http_row("GET /v1/runs/{id}/points", Kind::kRead, http_->Get(base + "/points", h));
+    http_row("GET /v1/runs/{id}/samples", Kind::kRead, http_->Get(base + "/samples", h));
+    http_row("GET /v1/runs/{id}/packings/{point}", Kind::kRead,
+             http_->Get(base + "/packings/0", h));
+    http_row("GET /v1/runs/{id}/plot", Kind::kRead, http_->Get(base + "/plot", h));
+    {
+      httplib::Client watcher("127.0.0.1", server_->http_port());
+      watcher.set_read_timeout(1, 0);
+      http_row("GET /v1/runs/{id}:watch", Kind::kRead, watcher.Get(base + ":watch", h));
+    }
+    http_row("GET /metrics", Kind::kRead, http_->Get("/metrics", h));
+    http_row("POST /v1/runs/{id}:cancel", Kind::kChangeRun,
+             http_->Post(base + ":cancel", h, "{}", "application/json"));
+    http_row("POST /v1/runs/{id}:retry", Kind::kChangeRun,
+             http_->Post(base + ":retry", h, "{}", "application/json"));
+    http_row("GET /healthz", Kind::kOpen, http_->Get("/healthz", h));
+    http_row("GET / (dashboard)", Kind::kOpen, http_->Get("/", h));
+  }
+
+  // Every method of both services has its rows.
+  for (const auto* service : {pb::TapSim::descriptor(), pb::WorkerQueue::descriptor()}) {
+    for (int i = 0; i < service->method_count(); ++i) {
+      const std::string name = absl::StrCat(service->name(), ".", service->method(i)->name());
+      EXPECT_TRUE(covered.count(name)) << name << " has no row in the role x method table";
+    }
+  }
+}
+
+TEST_F(AuthMatrixTest, TheOwnerOfARunIsTheTokensUserNeverAHeader) {
+  pb::GetRunRequest req;
+  req.set_name(SamsRun(7));
+  auto ctx = Context(Caller::kAdmin);
+  pb::Run run;
+  ASSERT_TRUE(tapsim_->GetRun(ctx.get(), req, &run).ok());
+  EXPECT_EQ(run.owner(), "sam");
+  // A forged owner header changes nothing.
+  httplib::Headers h = Headers(Caller::kSubmitterOther);
+  h.emplace("X-Tapsim-Owner", "sam");
+  auto r = http_->Post(absl::StrCat("/v1/", req.name(), ":cancel"), h, "{}", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 403) << r->body;
+}
+
+}  // namespace
+}  // namespace tapsim
