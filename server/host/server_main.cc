@@ -2,6 +2,13 @@
 //
 //   tapsim-server --db lab.db --listen 127.0.0.1:7070 --embedded-workers 2
 //
+//   tapsim-server token create --db lab.db --user ada --role submitter
+//
+// Calls need a token (`token create`; clients send it with --token-file or
+// $TAPSIM_TOKEN) unless --no-auth, which is refused unless every listen
+// address is loopback. A listen address beyond loopback needs --tls-cert
+// and --tls-key (or --insecure-listen).
+//
 // SIGTERM or SIGINT: a graceful stop (health NOT_SERVING, no more leases,
 // every worker is asked to checkpoint and release its tasks and the server
 // waits for that up to --drain-timeout, in-flight calls finish), exit 0.
@@ -18,8 +25,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
-#include "web/web_assets.h"
+#include "server/host/listen_policy.h"
 #include "server/host/server.h"
+#include "server/host/token_command.h"
+#include "web/web_assets.h"
 
 namespace {
 
@@ -115,6 +124,46 @@ int Main(int argc, char** argv) {
                  "write the HTTP port listened on to FILE once serving (with --http)")
       ->type_name("FILE");
   app.add_flag("--quiet,-q", quiet, "log only errors");
+  bool no_auth = false, insecure_listen = false;
+  app.add_flag("--no-auth", no_auth,
+               "serve without tokens: every caller is an admin named 'anonymous'. Refused "
+               "unless every listen address is loopback; logs a warning");
+  app.add_option("--tls-cert", opt.tls_cert_file,
+                 "PEM certificate (chain) to serve gRPC and --http over TLS with")
+      ->type_name("FILE");
+  app.add_option("--tls-key", opt.tls_key_file, "the certificate's PEM private key (unencrypted)")
+      ->type_name("FILE");
+  app.add_option("--tls-client-ca", opt.tls_client_ca_file,
+                 "require gRPC callers (workers, clients) to present a certificate signed by "
+                 "this PEM CA")
+      ->type_name("FILE");
+  app.add_flag("--insecure-listen", insecure_listen,
+               "allow a listen address beyond loopback without TLS (behind a TLS proxy)");
+  app.add_flag("--reflection", opt.reflection,
+               "serve gRPC server reflection (grpc.reflection.v1alpha), for grpcurl");
+
+  // tapsim-server token create|list|revoke: the admin's tools for tokens.
+  tapsim::server::TokenCommandOptions tokens;
+  CLI::App* token = app.add_subcommand(
+      "token", "make, list and revoke access tokens in the database (run on the server's host)");
+  token->require_subcommand(1);
+  CLI::App* create = token->add_subcommand(
+      "create", "a new token for USER in ROLE, printed once on the last line (only its hash is "
+                "kept). viewer: reads; submitter: reads, submits, cancels and retries its own "
+                "runs; admin: everything; worker: the WorkerQueue service only");
+  create->add_option("--db", tokens.db_path, "the server's database file")->required()->type_name("FILE");
+  create->add_option("--user", tokens.user, "who the token names: letters, digits, . _ @ -")
+      ->required()
+      ->type_name("NAME");
+  create->add_option("--role", tokens.role, "viewer, submitter, admin or worker")
+      ->required()
+      ->type_name("ROLE");
+  CLI::App* list = token->add_subcommand("list", "every token: id, user, role, created, revoked");
+  list->add_option("--db", tokens.db_path, "the server's database file")->required()->type_name("FILE");
+  list->add_option("--format", tokens.format, "table (default), csv or json")->type_name("FORMAT");
+  CLI::App* revoke = token->add_subcommand("revoke", "refuse the token with this id from now on");
+  revoke->add_option("--db", tokens.db_path, "the server's database file")->required()->type_name("FILE");
+  revoke->add_option("ID", tokens.id, "the token's id (token list)")->required();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -122,6 +171,17 @@ int Main(int argc, char** argv) {
     absl::FPrintF(stderr, "tapsim-server: %s\nRun 'tapsim-server --help' for the options.\n",
                   e.what());
     return 2;
+  }
+  if (create->parsed()) return tapsim::server::TokenCreateCommand(tokens);
+  if (list->parsed()) return tapsim::server::TokenListCommand(tokens);
+  if (revoke->parsed()) return tapsim::server::TokenRevokeCommand(tokens);
+  opt.require_tokens = !no_auth;
+  if (absl::Status st = tapsim::server::CheckListenPolicy(opt, insecure_listen); !st.ok()) {
+    absl::FPrintF(stderr, "tapsim-server: %s\n", st.message());
+    return 2;
+  }
+  if (no_auth) {
+    LogLine("warning: --no-auth: every caller is an admin; serving loopback only");
   }
   opt.db_max_bytes = ParseBytes(db_max_size);
   if (opt.db_max_bytes < 0) {

@@ -27,7 +27,7 @@ absl::StatusOr<int64_t> SqliteStore::CreateToken(absl::string_view user, int rol
                                                  absl::string_view secret_hash, absl::Time now) {
   absl::MutexLock lock(&mu_);
   int64_t id = 0;
-  TAPSIM_RETURN_IF_ERROR(InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+  const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt ins, db_->Prepare("INSERT INTO tokens(user, role, secret_hash, created_us) "
                                "VALUES (?, ?, ?, ?)"));
@@ -35,7 +35,8 @@ absl::StatusOr<int64_t> SqliteStore::CreateToken(absl::string_view user, int rol
         ins.BindAll(user, static_cast<int64_t>(role), secret_hash, absl::ToUnixMicros(now)).Run());
     id = db_->LastInsertRowId();
     return absl::OkStatus();
-  }));
+  });
+  if (!st.ok()) return st;
   return id;
 }
 
