@@ -40,6 +40,7 @@ std::unique_ptr<server::TapsimServer> StartOrDie(const std::string& db) {
   server::ServerOptions opt;
   opt.db_path = FreshDatabase(db);
   opt.listen = "127.0.0.1:0";
+  opt.require_tokens = false;  // the cost of auth is measured apart
   auto s = server::TapsimServer::Start(opt);
   if (!s.ok()) std::abort();
   return std::move(*s);

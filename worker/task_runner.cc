@@ -10,6 +10,7 @@
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
 #include "wire/queue_convert.h"
+#include "wire/credentials.h"
 #include "wire/status_mapping.h"
 
 namespace tapsim::worker {
@@ -87,6 +88,7 @@ TaskRunner::Outcome TaskRunner::Run() {
   }
   // The stream opens first, so that heartbeats renew the lease while the
   // model builds its initial deposit (as long as a tap for a large bed).
+  AddToken(stream_context_);
   stream_ = stub_->TaskStream(&stream_context_);
   sender_ = std::thread([this] { SenderLoop(); });
   reader_ = std::thread([this] { ReaderLoop(); });
@@ -402,12 +404,17 @@ TaskRunner::Outcome TaskRunner::Complete(int64_t taps_done) {
   return Outcome::kCompleted;
 }
 
+void TaskRunner::AddToken(grpc::ClientContext& context) const {
+  wire::AddToken(wire::ClientCredentials{options_.token, ""}, context);
+}
+
 grpc::Status TaskRunner::CallWithRetry(
     const std::function<grpc::Status(grpc::ClientContext*)>& call) const {
   constexpr int kAttempts = 3;
   for (int attempt = 1;; ++attempt) {
     grpc::ClientContext context;
     context.set_deadline(absl::ToChronoTime(absl::Now() + options_.rpc_deadline));
+    AddToken(context);
     grpc::Status status = call(&context);
     if (status.error_code() != grpc::StatusCode::UNAVAILABLE || attempt == kAttempts) {
       return status;

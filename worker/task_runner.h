@@ -85,6 +85,7 @@ class TaskRunner {
     // is): the server takes messages of up to 64 MiB.
     int64_t max_packing_bytes = int64_t{48} << 20;
     std::function<void(absl::string_view)> log;              // may be empty; called from any thread
+    std::string token;  // sent as `authorization: Bearer` on every call; empty: none
   };
 
   // `stub` must outlive the runner. `worker` names the slot ("host:pid/0") in logs.
@@ -143,6 +144,7 @@ class TaskRunner {
   Outcome Fail(tapsim::v1::FailTaskRequest::Kind kind, absl::string_view error);
   Outcome Complete(int64_t taps_done);
   // A unary call with a deadline, retried twice on UNAVAILABLE.
+  void AddToken(grpc::ClientContext& context) const;
   grpc::Status CallWithRetry(const std::function<grpc::Status(grpc::ClientContext*)>& call) const;
 
   void SenderLoop();

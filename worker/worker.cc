@@ -13,6 +13,7 @@
 #include "grpcpp/create_channel.h"
 #include "grpcpp/security/credentials.h"
 #include "wire/result_convert.h"
+#include "wire/credentials.h"
 #include "wire/status_mapping.h"
 #include "sim/models/model_params.h"
 #include "worker/task_runner.h"
@@ -131,6 +132,7 @@ void Worker::SlotLoop(int slot) {
     grpc::ClientContext context;
     context.set_deadline(
         absl::ToChronoTime(absl::Now() + options_.lease_wait + options_.rpc_deadline));
+    wire::AddToken(wire::ClientCredentials{options_.token, ""}, context);
     {
       absl::MutexLock lock(&mu_);
       if (shutting_down_) return;
@@ -186,6 +188,7 @@ void Worker::RunLease(int slot, const std::string& worker, const v1::Lease& leas
   runner_options.max_batch = std::max(1, options_.max_batch);
   runner_options.checkpoint_interval = options_.checkpoint_interval;
   runner_options.log = options_.log;
+  runner_options.token = options_.token;
   TaskRunner runner(stub_.get(), lease, worker, std::move(runner_options));
   {
     absl::MutexLock lock(&mu_);
@@ -242,9 +245,16 @@ grpc::ChannelArguments WorkerChannelArguments(absl::Duration max_backoff) {
 }
 
 std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
+                                                 const std::string& tls_ca_pem,
                                                  absl::Duration max_backoff) {
-  return grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(),
+  return grpc::CreateCustomChannel(address,
+                                   wire::ChannelCredentialsFor(wire::ClientCredentials{"", tls_ca_pem}),
                                    WorkerChannelArguments(max_backoff));
+}
+
+std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
+                                                 absl::Duration max_backoff) {
+  return MakeWorkerChannel(address, "", max_backoff);
 }
 
 }  // namespace tapsim::worker

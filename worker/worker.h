@@ -65,6 +65,10 @@ struct WorkerOptions {
   // and the tasks' stream threads at once: it must be thread-safe, and must
   // not call back into the Worker (it may be called with a lock held).
   std::function<void(absl::string_view)> log;
+  // The worker's access token (a token of role worker), sent on every call;
+  // empty: none (a server run with --no-auth, or an in-process one that
+  // gave its embedded workers a token of their own).
+  std::string token;
 };
 
 class Worker {
@@ -140,7 +144,11 @@ std::string WorkerCodeVersion();
 // WorkerOptions::max_backoff: a restarted server is found within it), and no
 // 4 MB cap on received messages (a lease may carry a large checkpoint).
 grpc::ChannelArguments WorkerChannelArguments(absl::Duration max_backoff = absl::Seconds(10));
-// An insecure channel to "host:port" with WorkerChannelArguments(max_backoff).
+// A channel to "host:port" with WorkerChannelArguments(max_backoff): TLS
+// trusting the PEM CA `tls_ca_pem`, or (empty, or the first form) plaintext.
+std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
+                                                 const std::string& tls_ca_pem,
+                                                 absl::Duration max_backoff = absl::Seconds(10));
 std::shared_ptr<grpc::Channel> MakeWorkerChannel(const std::string& address,
                                                  absl::Duration max_backoff = absl::Seconds(10));
 

@@ -23,6 +23,7 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "worker/worker.h"
+#include "wire/credentials.h"
 
 namespace {
 
@@ -52,6 +53,9 @@ struct Flags {
   double checkpoint_every = 60;
   double max_backoff = 10;
   bool quiet = false;
+  std::string token_file;
+  std::string tls_ca = tapsim::wire::DefaultTlsCa();
+  tapsim::wire::ClientCredentials creds;
 };
 
 // Parses the command line; returns an exit status if the program should stop.
@@ -78,6 +82,14 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
                  "(waits double from 0.1 s up to this, with jitter); also caps the channel's "
                  "reconnect backoff, so a restarted server is found within it (default 10)")
       ->type_name("SECONDS");
+  app.add_option("--token-file", f.token_file,
+                 "a file whose first line is this worker's token (role worker, from "
+                 "`tapsim-server token create`); default: the token in $TAPSIM_TOKEN")
+      ->type_name("FILE");
+  app.add_option("--tls-ca", f.tls_ca,
+                 "PEM CA that signed the server's certificate: connect over TLS (default "
+                 "$TAPSIM_TLS_CA; none: plaintext)")
+      ->type_name("FILE");
   app.add_flag("--quiet,-q", f.quiet, "log nothing but startup errors");
   try {
     app.parse(argc, argv);
@@ -97,6 +109,15 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
   }
   if (!(f.max_backoff >= 0.1) || f.max_backoff > 3600) {
     error = "--max-backoff: must be between 0.1 and 3600 seconds";
+  }
+  if (error.empty()) {
+    absl::StatusOr<tapsim::wire::ClientCredentials> creds =
+        tapsim::wire::LoadClientCredentials(f.token_file, f.tls_ca);
+    if (creds.ok()) {
+      f.creds = *std::move(creds);
+    } else {
+      error = std::string(creds.status().message());
+    }
   }
   if (!error.empty()) {
     absl::FPrintF(stderr, "tapsim-worker: %s\n", error);
@@ -127,8 +148,10 @@ int main(int argc, char** argv) {
   options.checkpoint_interval = absl::Seconds(flags.checkpoint_every);
   options.max_backoff = absl::Seconds(flags.max_backoff);
   if (!flags.quiet) options.log = LogLine;
+  options.token = flags.creds.token;
   tapsim::worker::Worker worker(
-      tapsim::worker::MakeWorkerChannel(flags.server, options.max_backoff), options);
+      tapsim::worker::MakeWorkerChannel(flags.server, flags.creds.ca_pem, options.max_backoff),
+      options);
 
   std::thread waiter([&worker, signals, quiet = flags.quiet] {
     int signal = 0;

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "server/grpc/tapsim_service.h"
 #include "server/record_convert.h"
 #include "wire/queue_convert.h"
 #include "wire/status_mapping.h"
@@ -97,9 +98,19 @@ absl::Status DoStream(
 
 }  // namespace
 
+// OK if the caller of `context` may make WorkerQueue call `method`.
+absl::Status WorkerQueueService::CheckCaller(const grpc::ServerContext& context,
+                                             Method method) const {
+  TAPSIM_ASSIGN_OR_RETURN(Principal who, CallerOf(auth_, context));
+  return Authorize(who, method);
+}
+
 grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
                                            const pb::LeaseTaskRequest* req,
                                            pb::LeaseTaskResponse* resp) {
+  if (absl::Status st = CheckCaller(*context, Method::kLeaseTask); !st.ok()) {
+    return wire::ToGrpcStatus(st);
+  }
   absl::Duration wait = absl::Seconds(30);
   if (req->has_wait()) wait = wire::FromProtoDuration(req->wait());
   const absl::Time deadline = absl::Now() + std::min(wait, absl::Seconds(30));
@@ -124,14 +135,20 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
 }
 
 grpc::Status WorkerQueueService::TaskStream(
-    grpc::ServerContext*,
+    grpc::ServerContext* context,
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
+  if (absl::Status st = CheckCaller(*context, Method::kTaskStream); !st.ok()) {
+    return wire::ToGrpcStatus(st);
+  }
   return wire::ToGrpcStatus(DoStream(*core_, *stream));
 }
 
-grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext*,
+grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
                                               const pb::CompleteTaskRequest* req,
                                               pb::CompleteTaskResponse*) {
+  if (absl::Status st = CheckCaller(*context, Method::kCompleteTask); !st.ok()) {
+    return wire::ToGrpcStatus(st);
+  }
   auto token = TokenOf(req->task(), req->attempt());
   if (!token.ok()) return wire::ToGrpcStatus(token.status());
   std::vector<sim::PointSummary> summaries;
@@ -139,8 +156,12 @@ grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext*,
   return wire::ToGrpcStatus(core_->CompleteTask(*token, summaries, req->taps_done()));
 }
 
-grpc::Status WorkerQueueService::FailTask(grpc::ServerContext*, const pb::FailTaskRequest* req,
+grpc::Status WorkerQueueService::FailTask(grpc::ServerContext* context,
+                                          const pb::FailTaskRequest* req,
                                           pb::FailTaskResponse* resp) {
+  if (absl::Status st = CheckCaller(*context, Method::kFailTask); !st.ok()) {
+    return wire::ToGrpcStatus(st);
+  }
   auto token = TokenOf(req->task(), req->attempt());
   if (!token.ok()) return wire::ToGrpcStatus(token.status());
   FailKind kind;

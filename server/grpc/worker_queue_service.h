@@ -7,13 +7,18 @@
 #define TAPSIM_SERVER_GRPC_WORKER_QUEUE_SERVICE_H_
 
 #include "proto/tapsim/v1/worker_queue.grpc.pb.h"
+#include "server/auth.h"
 #include "server/service_core.h"
 
 namespace tapsim::server {
 
 class WorkerQueueService final : public tapsim::v1::WorkerQueue::Service {
  public:
-  explicit WorkerQueueService(ServiceCore* core) : core_(core) {}  // not owned
+  // Neither is owned. `auth` (null: every caller is an anonymous admin, as
+  // with --no-auth) names the caller; only the worker and admin roles may
+  // call this service.
+  explicit WorkerQueueService(ServiceCore* core, const Authenticator* auth = nullptr)
+      : core_(core), auth_(auth) {}
 
   grpc::Status LeaseTask(grpc::ServerContext* context, const tapsim::v1::LeaseTaskRequest* req,
                          tapsim::v1::LeaseTaskResponse* resp) override;
@@ -27,7 +32,10 @@ class WorkerQueueService final : public tapsim::v1::WorkerQueue::Service {
                         tapsim::v1::FailTaskResponse* resp) override;
 
  private:
+  absl::Status CheckCaller(const grpc::ServerContext& context, Method method) const;
+
   ServiceCore* const core_;
+  const Authenticator* const auth_;
 };
 
 }  // namespace tapsim::server

@@ -114,7 +114,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   s->core_->Start();
   s->tapsim_service_ =
       std::make_unique<TapSimService>(s->core_.get(), &s->metrics_, s->auth_.get());
-  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get());
+  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get(), s->auth_.get());
 
   grpc::EnableDefaultHealthCheckService(true);
   // --as-needed drops the reflection library unless something calls into it.
@@ -167,6 +167,10 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     worker::WorkerOptions wo = s->options_.worker;
     wo.slots = s->options_.embedded_workers;
     if (wo.worker_id.empty()) wo.worker_id = "embedded";
+    // In-process workers hold a worker token that lives in this process only.
+    absl::StatusOr<std::string> token = s->auth_->AddProcessToken({"embedded", Role::kWorker});
+    if (!token.ok()) return token.status();
+    wo.token = *token;
     s->workers_ = std::make_unique<worker::Worker>(
         s->server_->InProcessChannel(worker::WorkerChannelArguments()), wo);
     s->workers_->Start();

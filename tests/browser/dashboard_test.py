@@ -254,7 +254,7 @@ def run_test(a, tmp, procs, chromium):
     server = procs.start('server', [
         a.server_bin, '--db', os.path.join(tmp, 'tapsim.db'),
         '--listen', '127.0.0.1:0', '--port-file', grpc_file,
-        '--http', '127.0.0.1:0', '--http-port-file', http_file])
+        '--http', '127.0.0.1:0', '--http-port-file', http_file, '--no-auth'])
     grpc_port = wait_port_file(grpc_file, server, 'tapsim-server')
     http_port = wait_port_file(http_file, server, 'tapsim-server')
     base = f'http://127.0.0.1:{http_port}'

@@ -193,7 +193,7 @@ class DurabilityTest : public ::testing::Test {
     const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
     std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
                                      port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
-                                     "--port-file", port_file, "--lease-ttl", kLeaseTtl};
+                                     "--port-file", port_file, "--lease-ttl", kLeaseTtl, "--no-auth"};
     argv.insert(argv.end(), extra.begin(), extra.end());
     server_ = ChildProcess::Start(argv, absl::StrCat(dir_, "/server", server_starts_));
     ASSERT_NE(server_, nullptr);

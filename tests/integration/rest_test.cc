@@ -88,7 +88,7 @@ class RestTest : public ::testing::Test {
     server_ = ChildProcess::Start(
         {TAPSIM_SERVER_BINARY, "--db", dir_ + "/lab.db", "--listen", "127.0.0.1:0", "--port-file",
          dir_ + "/port", "--http", "127.0.0.1:0", "--http-port-file", dir_ + "/http-port",
-         "--embedded-workers", std::to_string(workers)},
+         "--embedded-workers", std::to_string(workers), "--no-auth"},
         dir_ + "/server");
     ASSERT_NE(server_, nullptr);
     const std::string port = WaitForFile(dir_ + "/http-port", 30);
@@ -232,7 +232,9 @@ TEST_F(RestTest, SubmitWatchUntilDoneAndFetchEverything) {
   const google::protobuf::Struct r = ParseJson(got.second);
   EXPECT_EQ(Str(r, "name"), run);
   EXPECT_EQ(Str(r, "state"), "SUCCEEDED");
-  EXPECT_EQ(Str(r, "owner"), "alice@lab");
+  // Issue 15: the owner is the token's user, never a header (this server
+  // runs --no-auth, so every caller is "anonymous").
+  EXPECT_EQ(Str(r, "owner"), "anonymous");
   EXPECT_EQ(Str(r, "label"), "rest e2e");
   EXPECT_EQ(Str(r, "tapsDone"), Str(r, "tapsTotal"));
 
@@ -433,7 +435,7 @@ TEST_F(RestTest, PythonExampleSubmitsWatchesAndFetchesASweep) {
   const ::tapsim::testing::ProcessResult r = ::tapsim::testing::RunProcess(
       {"/usr/bin/env", "python3", TAPSIM_SOURCE_DIR "/examples/rest_sweep.py", "--url",
        absl::StrCat("http://127.0.0.1:", http_port_), "--particles", "40", "--eps", "0.5,2",
-       "--equilibrate", "2", "--average", "6", "--out", out, "--owner", "example"},
+       "--equilibrate", "2", "--average", "6", "--out", out},
       300);
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_THAT(r.err, HasSubstr("runs/1: SUCCEEDED"));
@@ -447,7 +449,8 @@ TEST_F(RestTest, PythonExampleSubmitsWatchesAndFetchesASweep) {
   EXPECT_EQ(samples.size(), 13u);  // the header and 2 x 6 taps
   const google::protobuf::Struct run =
       ParseJson(::tapsim::testing::ReadFileOrEmpty(out + "/run.json"));
-  EXPECT_EQ(Str(run, "owner"), "example");
+  // The owner is the caller's token's user (with --no-auth: "anonymous").
+  EXPECT_EQ(Str(run, "owner"), "anonymous");
   EXPECT_EQ(Str(run, "state"), "SUCCEEDED");
 }
 

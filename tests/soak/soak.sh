@@ -73,7 +73,7 @@ wait_exit() {
 start_server() {
   starts=$((starts + 1))
   "$server_bin" --db "$db" --listen "127.0.0.1:$port" --port-file "$dir/port$starts" \
-    --lease-ttl 2 --drain-timeout 10 2>>"$dir/server.err" &
+    --lease-ttl 2 --drain-timeout 10 --no-auth 2>>"$dir/server.err" &
   server_pid=$!
   for _ in $(seq 400); do [ -s "$dir/port$starts" ] && break; sleep 0.05; done
   port=$(cat "$dir/port$starts")
