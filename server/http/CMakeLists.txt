@@ -1,6 +1,14 @@
 # tapsim_http: the REST/JSON + SSE face (cpp-httplib) over the same API calls.
 tapsim_cc_library(NAME tapsim_http
-  SRCS rest_server.cc
-  HDRS rest_server.h
+  SRCS
+    rest_server.cc
+    query.cc
+    rest_reply.cc
+    sse_watch.cc
+  HDRS
+    rest_server.h
+    query.h
+    rest_reply.h
+    sse_watch.h
   DEPS tapsim_server PkgConfig::HTTPLIB
   PRIVATE_DEPS tapsim_report tapsim_wire tapsim_util)

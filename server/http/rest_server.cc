@@ -1,33 +1,25 @@
 #include "server/http/rest_server.h"
 
-#include <map>
+#include <functional>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "absl/strings/ascii.h"
-#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
-#include "absl/strings/str_join.h"
-#include "absl/strings/str_split.h"
-#include "absl/strings/strip.h"
-#include "absl/synchronization/mutex.h"
 #include "report/plot.h"
 #include "report/results_format.h"
 #include "google/protobuf/empty.pb.h"
 #include "google/protobuf/struct.pb.h"
 #include "server/api.h"
+#include "server/http/query.h"
+#include "server/http/rest_reply.h"
+#include "server/http/sse_watch.h"
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
 #include "wire/json.h"
-#include "server/record_convert.h"
-#include "wire/status_mapping.h"
-#include "util/format.h"
 #include "util/status_macros.h"
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
@@ -36,162 +28,20 @@ namespace tapsim::server {
 namespace pb = ::tapsim::v1;
 namespace {
 
-constexpr const char* kJson = "application/json; charset=utf-8";
+using internal::kJson;
+using internal::Query;
+using internal::RunPath;
+using internal::SendError;
+using internal::SendJson;
+
 constexpr const char* kOwnerHeader = "X-Tapsim-Owner";
 constexpr size_t kMaxOwner = 256;
-// A watch stream with nothing to say sends a comment this often, so proxies
-// keep it open and a gone client is noticed.
-constexpr absl::Duration kKeepalive = absl::Seconds(15);
-
-// The field an error message names: our messages start "field: ..." (or
-// "body JSON: field.path: ..." for a parse error). Empty when none.
-std::string ErrorField(absl::string_view message) {
-  absl::ConsumePrefix(&message, "body JSON: ");
-  const size_t colon = message.find(": ");
-  if (colon == absl::string_view::npos || colon == 0 || colon > 64) return "";
-  const absl::string_view field = message.substr(0, colon);
-  for (char c : field) {
-    if (!absl::ascii_isalnum(c) && c != '_' && c != '.' && c != '[' && c != ']' && c != '-') {
-      return "";
-    }
-  }
-  return std::string(field);
-}
-
-std::string ErrorJson(const absl::Status& status) {
-  std::string out = absl::StrCat("{\"error\":{\"code\":", wire::HttpStatusCode(status.code()),
-                                 ",\"status\":", JsonQuote(absl::StatusCodeToString(status.code())),
-                                 ",\"message\":", JsonQuote(status.message()));
-  const std::string field = ErrorField(status.message());
-  if (!field.empty()) absl::StrAppend(&out, ",\"field\":", JsonQuote(field));
-  return out + "}}";
-}
-
-void SendError(httplib::Response& res, const absl::Status& status) {
-  res.status = wire::HttpStatusCode(status.code());
-  res.set_content(ErrorJson(status), kJson);
-}
-
-void SendJson(httplib::Response& res, const google::protobuf::Message& message) {
-  res.status = 200;
-  res.set_content(wire::MessageToJson(message, /*indent=*/false), kJson);
-}
 
 std::string Owner(const httplib::Request& req) {
   std::string owner = req.get_header_value(kOwnerHeader);
   if (owner.empty()) return "anonymous";
   return owner.substr(0, kMaxOwner);
 }
-
-// Query parameters: each route names the ones it takes (camelCase as in the
-// JSON mapping; the proto's snake_case names are accepted too).
-class Query {
- public:
-  // From the request target alone: httplib also files a form-encoded body
-  // under params, and our bodies are JSON whatever their content type says.
-  explicit Query(const httplib::Request& req) {
-    const size_t q = req.target.find('?');
-    if (q == std::string::npos) return;
-    for (absl::string_view pair :
-         absl::StrSplit(absl::string_view(req.target).substr(q + 1), '&', absl::SkipEmpty())) {
-      const size_t eq = pair.find('=');
-      params_.emplace(Decode(pair.substr(0, eq)),
-                      eq == absl::string_view::npos ? "" : Decode(pair.substr(eq + 1)));
-    }
-  }
-
-  // INVALID_ARGUMENT naming the first parameter not in `known`.
-  absl::Status Only(std::initializer_list<const char*> known) const {
-    std::set<std::string> ok;
-    for (const char* k : known) {
-      ok.insert(k);
-      ok.insert(SnakeCase(k));
-    }
-    for (const auto& [name, value] : params_) {
-      if (ok.count(name) == 0) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            name, ": unknown query parameter (this resource takes: ", absl::StrJoin(known, ", "),
-            ")"));
-      }
-    }
-    return absl::OkStatus();
-  }
-
-  std::optional<std::string> Get(const char* name) const {
-    for (const std::string& n : {std::string(name), SnakeCase(name)}) {
-      if (auto it = params_.find(n); it != params_.end()) return it->second;
-    }
-    return std::nullopt;
-  }
-
-  absl::StatusOr<std::optional<int64_t>> Int(const char* name) const {
-    const std::optional<std::string> v = Get(name);
-    if (!v) return std::optional<int64_t>();
-    int64_t out = 0;
-    if (!absl::SimpleAtoi(*v, &out)) {
-      return absl::InvalidArgumentError(absl::StrCat(name, ": must be an integer, got '", *v, "'"));
-    }
-    return std::optional<int64_t>(out);
-  }
-
-  absl::StatusOr<bool> Bool(const char* name) const {
-    const std::optional<std::string> v = Get(name);
-    if (!v) return false;
-    if (*v == "true" || *v == "1") return true;
-    if (*v == "false" || *v == "0") return false;
-    return absl::InvalidArgumentError(
-        absl::StrCat(name, ": must be true or false, got '", *v, "'"));
-  }
-
-  // "json" (the default) or "csv".
-  absl::StatusOr<bool> Csv() const {
-    const std::string v = Get("format").value_or("json");
-    if (v == "json") return false;
-    if (v == "csv") return true;
-    return absl::InvalidArgumentError(absl::StrCat("format: must be json or csv, got '", v, "'"));
-  }
-
- private:
-  static std::string SnakeCase(absl::string_view camel) {
-    std::string out;
-    for (char c : camel) {
-      if (absl::ascii_isupper(c)) {
-        out += '_';
-        out += absl::ascii_tolower(c);
-      } else {
-        out += c;
-      }
-    }
-    return out;
-  }
-  // Percent-decoding, and '+' as a space.
-  static std::string Decode(absl::string_view text) {
-    std::string out;
-    for (size_t i = 0; i < text.size(); ++i) {
-      int hi = 0, lo = 0;
-      if (text[i] == '%' && i + 2 < text.size() && HexDigit(text[i + 1], &hi) &&
-          HexDigit(text[i + 2], &lo)) {
-        out += static_cast<char>(hi * 16 + lo);
-        i += 2;
-      } else {
-        out += text[i] == '+' ? ' ' : text[i];
-      }
-    }
-    return out;
-  }
-  static bool HexDigit(char c, int* v) {
-    if (c >= '0' && c <= '9')
-      *v = c - '0';
-    else if (c >= 'a' && c <= 'f')
-      *v = c - 'a' + 10;
-    else if (c >= 'A' && c <= 'F')
-      *v = c - 'A' + 10;
-    else
-      return false;
-    return true;
-  }
-  std::multimap<std::string, std::string> params_;
-};
 
 absl::StatusOr<int32_t> Int32(int64_t v, const char* name) {
   if (v < 0 || v > INT32_MAX) {
@@ -201,8 +51,12 @@ absl::StatusOr<int32_t> Int32(int64_t v, const char* name) {
   return static_cast<int32_t>(v);
 }
 
-std::string RunPath(const httplib::Request& req) {
-  return absl::StrCat("runs/", req.matches[1].str());
+// The query parameter `name` as an int32, when given.
+absl::StatusOr<std::optional<int32_t>> OptionalInt32(const Query& q, const char* name) {
+  TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> v, q.Int(name));
+  if (!v) return std::optional<int32_t>();
+  TAPSIM_ASSIGN_OR_RETURN(int32_t out, Int32(*v, name));
+  return std::optional<int32_t>(out);
 }
 
 // A body that must be empty or "{}" (POST actions on a run).
@@ -212,22 +66,257 @@ absl::Status EmptyBody(const httplib::Request& req) {
   return wire::MessageFromJson(req.body, "body", &empty);
 }
 
-const char* EventName(const pb::WatchRunEvent& e) {
-  switch (e.event_case()) {
-    case pb::WatchRunEvent::kSnapshot:
-      return "snapshot";
-    case pb::WatchRunEvent::kProgress:
-      return "progress";
-    case pb::WatchRunEvent::kSamples:
-      return "samples";
-    case pb::WatchRunEvent::kSummary:
-      return "summary";
-    case pb::WatchRunEvent::kRun:
-      return "run";
-    case pb::WatchRunEvent::EVENT_NOT_SET:
-      break;
+// ---- Routing ----------------------------------------------------------------
+
+using Handler = std::function<absl::Status(const httplib::Request&, httplib::Response&)>;
+using CoreHandler = absl::Status (*)(ServiceCore&, const httplib::Request&, httplib::Response&);
+
+// Every route: timed, counted, and its absl::Status turned into a JSON error.
+httplib::Server::Handler Route(Metrics* metrics, std::string name, Handler handler) {
+  return [metrics, name = std::move(name), handler = std::move(handler)](
+             const httplib::Request& req, httplib::Response& res) {
+    Metrics::Timer timer(metrics, "http", name);
+    const absl::Status st = handler(req, res);
+    if (!st.ok()) SendError(res, st);
+    timer.Done(absl::StrCat(res.status));
+  };
+}
+
+// The same for a handler that calls the core.
+httplib::Server::Handler Route(Metrics* metrics, std::string name, ServiceCore* core,
+                               CoreHandler handler) {
+  return Route(metrics, std::move(name),
+               [core, handler](const auto& req, auto& res) { return handler(*core, req, res); });
+}
+
+// ---- Runs -------------------------------------------------------------------
+
+absl::Status ServeSubmit(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  if (req.body.empty()) {
+    return absl::InvalidArgumentError(
+        "body: a SubmitSweepRequest in JSON ({\"spec\": {...}}) is required");
   }
-  return "message";
+  pb::SubmitSweepRequest request;
+  TAPSIM_RETURN_IF_ERROR(wire::MessageFromJson(req.body, "body", &request));
+  TAPSIM_ASSIGN_OR_RETURN(pb::SubmitSweepResponse resp,
+                          api::SubmitSweep(core, request, Owner(req)));
+  SendJson(res, resp);
+  return absl::OkStatus();
+}
+
+absl::Status ServeList(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  const Query q(req);
+  TAPSIM_RETURN_IF_ERROR(q.Only({"filter", "pageSize", "pageToken"}));
+  pb::ListRunsRequest request;
+  request.set_filter(q.Get("filter").value_or(""));
+  request.set_page_token(q.Get("pageToken").value_or(""));
+  TAPSIM_ASSIGN_OR_RETURN(std::optional<int32_t> size, OptionalInt32(q, "pageSize"));
+  if (size) request.set_page_size(*size);
+  TAPSIM_ASSIGN_OR_RETURN(pb::ListRunsResponse resp, api::ListRuns(core, request));
+  SendJson(res, resp);
+  return absl::OkStatus();
+}
+
+absl::Status ServeRun(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::GetRun(core, RunPath(req)));
+  SendJson(res, run);
+  return absl::OkStatus();
+}
+
+// POST /v1/runs/{id}:ACTION (an empty body), answered with the run.
+using RunAction = absl::StatusOr<pb::Run> (*)(ServiceCore&, absl::string_view);
+absl::Status ServeRunAction(RunAction action, ServiceCore& core, const httplib::Request& req,
+                            httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  TAPSIM_RETURN_IF_ERROR(EmptyBody(req));
+  TAPSIM_ASSIGN_OR_RETURN(pb::Run run, action(core, RunPath(req)));
+  SendJson(res, run);
+  return absl::OkStatus();
+}
+
+absl::Status ServeCancel(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  return ServeRunAction(api::CancelRun, core, req, res);
+}
+
+absl::Status ServeRetry(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  return ServeRunAction(api::RetryRun, core, req, res);
+}
+
+void AddRunRoutes(httplib::Server& http, ServiceCore* core, Metrics* metrics) {
+  http.Post("/v1/runs", Route(metrics, "POST /v1/runs", core, ServeSubmit));
+  http.Get("/v1/runs", Route(metrics, "GET /v1/runs", core, ServeList));
+  http.Get(R"(/v1/runs/(\d+))", Route(metrics, "GET /v1/runs/{id}", core, ServeRun));
+  http.Post(R"(/v1/runs/(\d+):cancel)",
+            Route(metrics, "POST /v1/runs/{id}:cancel", core, ServeCancel));
+  http.Post(R"(/v1/runs/(\d+):retry)",
+            Route(metrics, "POST /v1/runs/{id}:retry", core, ServeRetry));
+}
+
+// ---- Results ----------------------------------------------------------------
+
+absl::Status ServePoints(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  const Query q(req);
+  TAPSIM_RETURN_IF_ERROR(q.Only({"format"}));
+  TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
+  pb::GetResultsRequest request;
+  request.set_name(RunPath(req));
+  TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(core, request));
+  if (!csv) {
+    SendJson(res, resp);
+    return absl::OkStatus();
+  }
+  std::vector<sim::PointSummary> points;
+  for (const pb::PointSummary& p : resp.summaries()) points.push_back(wire::FromProto(p));
+  res.set_content(report::SummaryCsv(points), "text/csv; charset=utf-8");
+  return absl::OkStatus();
+}
+
+// The request of GET /v1/runs/{id}/samples: a page of a run's samples.
+absl::StatusOr<pb::GetResultsRequest> SamplesRequest(const httplib::Request& req, const Query& q) {
+  pb::GetResultsRequest request;
+  request.set_name(RunPath(req));
+  request.set_include_samples(true);
+  TAPSIM_ASSIGN_OR_RETURN(std::optional<int32_t> point, OptionalInt32(q, "point"));
+  if (point) request.set_point(*point);
+  TAPSIM_ASSIGN_OR_RETURN(std::optional<int32_t> size, OptionalInt32(q, "pageSize"));
+  if (size) request.set_page_size(*size);
+  request.set_page_token(q.Get("pageToken").value_or(""));
+  return request;
+}
+
+// CSV: every sample from the page token on, in one file.
+absl::Status SendSamplesCsv(ServiceCore& core, pb::GetResultsRequest request,
+                            httplib::Response& res) {
+  std::vector<sim::Sample> samples;
+  do {
+    TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(core, request));
+    for (const pb::Sample& s : resp.samples()) samples.push_back(wire::FromProto(s));
+    request.set_page_token(resp.next_page_token());
+  } while (!request.page_token().empty());
+  res.set_content(report::SamplesCsv(samples), "text/csv; charset=utf-8");
+  return absl::OkStatus();
+}
+
+absl::Status ServeSamples(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  const Query q(req);
+  TAPSIM_RETURN_IF_ERROR(q.Only({"point", "pageSize", "pageToken", "format"}));
+  TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
+  TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsRequest request, SamplesRequest(req, q));
+  if (csv) return SendSamplesCsv(core, std::move(request), res);
+  TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(core, request));
+  resp.clear_run();
+  resp.clear_summaries();
+  SendJson(res, resp);
+  return absl::OkStatus();
+}
+
+absl::Status ServePacking(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  pb::GetPackingRequest request;
+  request.set_name(RunPath(req));
+  int point = 0;
+  if (!absl::SimpleAtoi(req.matches[2].str(), &point)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("point: '", req.matches[2].str(), "' is not a point index"));
+  }
+  request.set_point(point);
+  TAPSIM_ASSIGN_OR_RETURN(pb::Packing packing, api::GetPacking(core, request));
+  res.set_header(
+      "Content-Disposition",
+      absl::StrCat("inline; filename=\"run-", req.matches[1].str(), "-point-", point, ".xyz\""));
+  res.set_content(packing.data(), "text/plain; charset=utf-8");
+  return absl::OkStatus();
+}
+
+absl::Status ServePlot(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core.GetRun(id));
+  TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core.SpecOf(run));
+  TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> points, core.GetSummaries(id));
+  const std::string format = req.matches[2].str();
+  TAPSIM_ASSIGN_OR_RETURN(std::string bytes,
+                          report::RenderFigure(report::ResultsFigure(spec.spec, points), format));
+  res.set_content(bytes, format == "svg" ? "image/svg+xml" : "image/png");
+  return absl::OkStatus();
+}
+
+void AddResultRoutes(httplib::Server& http, ServiceCore* core, Metrics* metrics) {
+  http.Get(R"(/v1/runs/(\d+)/points)",
+           Route(metrics, "GET /v1/runs/{id}/points", core, ServePoints));
+  http.Get(R"(/v1/runs/(\d+)/samples)",
+           Route(metrics, "GET /v1/runs/{id}/samples", core, ServeSamples));
+  http.Get(R"(/v1/runs/(\d+)/packings/(\d+))",
+           Route(metrics, "GET /v1/runs/{id}/packings/{point}", core, ServePacking));
+  http.Get(R"(/v1/runs/(\d+)/plot\.(svg|png))",
+           Route(metrics, "GET /v1/runs/{id}/plot", core, ServePlot));
+}
+
+// ---- The service itself -----------------------------------------------------
+
+absl::Status ServeHealth(ServiceCore& core, const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  const absl::Status health = core.CheckHealth();
+  google::protobuf::Struct body;
+  auto& f = *body.mutable_fields();
+  f["status"].set_string_value(health.ok() ? "SERVING" : "NOT_SERVING");
+  if (!health.ok()) f["message"].set_string_value(std::string(health.message()));
+  res.status = health.ok() ? 200 : 503;
+  res.set_content(wire::MessageToJson(body, false), kJson);
+  return absl::OkStatus();
+}
+
+absl::Status ServeMetrics(const RestOptions& options, const httplib::Request& req,
+                          httplib::Response& res) {
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  std::vector<GaugeFamily> gauges;
+  if (options.gauges) gauges = options.gauges();
+  const std::string text =
+      options.metrics != nullptr ? options.metrics->Render(gauges) : Metrics().Render(gauges);
+  res.set_content(text, "text/plain; version=0.0.4; charset=utf-8");
+  return absl::OkStatus();
+}
+
+// `options` must outlive the server.
+void AddServiceRoutes(httplib::Server& http, ServiceCore* core, const RestOptions& options) {
+  http.Get("/healthz", Route(options.metrics, "GET /healthz", core, ServeHealth));
+  http.Get("/metrics",
+           Route(options.metrics, "GET /metrics", [&options](const auto& req, auto& res) {
+             return ServeMetrics(options, req, res);
+           }));
+}
+
+void AddStaticFiles(httplib::Server& http, const std::vector<StaticFile>& files) {
+  for (const StaticFile& file : files) {
+    http.Get(file.path, [file](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-cache");
+      res.set_content(file.data.data(), file.data.size(), file.content_type.c_str());
+    });
+  }
+}
+
+// ---- Unrouted requests ------------------------------------------------------
+
+// What an unrouted request, or one httplib refused with `http_status`, is told.
+absl::Status UnroutedStatus(const httplib::Request& req, int http_status) {
+  if (http_status == 413) {
+    return absl::ResourceExhaustedError("body: the request is larger than the server accepts");
+  }
+  if (http_status == 400) return absl::InvalidArgumentError("malformed HTTP request");
+  return absl::NotFoundError(absl::StrCat("no such resource: ", req.method, " ", req.path));
+}
+
+// Unrouted requests and httplib's own refusals (413, 400) get JSON errors too.
+httplib::Server::HandlerResponse Unrouted(Metrics* metrics, const httplib::Request& req,
+                                          httplib::Response& res) {
+  if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+  const int http_status = res.status;
+  SendError(res, UnroutedStatus(req, http_status));
+  res.status = http_status == 413 || http_status == 400 ? http_status : 404;
+  if (metrics != nullptr) metrics->Record("http", "unmatched", absl::StrCat(res.status), {});
+  return httplib::Server::HandlerResponse::Handled;
 }
 
 }  // namespace
@@ -279,289 +368,16 @@ void RestServer::Stop() {
 void RestServer::Routes() {
   httplib::Server& http = *http_;
   Metrics* metrics = options_.metrics;
-  // Every route: timed, counted, and its absl::Status turned into a JSON error.
-  using Handler = std::function<absl::Status(const httplib::Request&, httplib::Response&)>;
-  auto route = [metrics](std::string name, Handler handler) {
-    return [metrics, name = std::move(name), handler = std::move(handler)](
-               const httplib::Request& req, httplib::Response& res) {
-      Metrics::Timer timer(metrics, "http", name);
-      const absl::Status st = handler(req, res);
-      if (!st.ok()) SendError(res, st);
-      timer.Done(absl::StrCat(res.status));
-    };
-  };
-
-  http.Post("/v1/runs", route("POST /v1/runs", [this](const auto& req, auto& res) {
-              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-              if (req.body.empty()) {
-                return absl::InvalidArgumentError(
-                    "body: a SubmitSweepRequest in JSON ({\"spec\": {...}}) is required");
-              }
-              pb::SubmitSweepRequest request;
-              TAPSIM_RETURN_IF_ERROR(wire::MessageFromJson(req.body, "body", &request));
-              TAPSIM_ASSIGN_OR_RETURN(pb::SubmitSweepResponse resp,
-                                      api::SubmitSweep(*core_, request, Owner(req)));
-              SendJson(res, resp);
-              return absl::OkStatus();
-            }));
-
-  http.Get("/v1/runs", route("GET /v1/runs", [this](const auto& req, auto& res) {
-             const Query q(req);
-             TAPSIM_RETURN_IF_ERROR(q.Only({"filter", "pageSize", "pageToken"}));
-             pb::ListRunsRequest request;
-             request.set_filter(q.Get("filter").value_or(""));
-             request.set_page_token(q.Get("pageToken").value_or(""));
-             TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> size, q.Int("pageSize"));
-             if (size) {
-               TAPSIM_ASSIGN_OR_RETURN(int32_t s, Int32(*size, "pageSize"));
-               request.set_page_size(s);
-             }
-             TAPSIM_ASSIGN_OR_RETURN(pb::ListRunsResponse resp, api::ListRuns(*core_, request));
-             SendJson(res, resp);
-             return absl::OkStatus();
-           }));
-
-  http.Get(R"(/v1/runs/(\d+))", route("GET /v1/runs/{id}", [this](const auto& req, auto& res) {
-             TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::GetRun(*core_, RunPath(req)));
-             SendJson(res, run);
-             return absl::OkStatus();
-           }));
-
-  http.Post(R"(/v1/runs/(\d+):cancel)",
-            route("POST /v1/runs/{id}:cancel", [this](const auto& req, auto& res) {
-              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-              TAPSIM_RETURN_IF_ERROR(EmptyBody(req));
-              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::CancelRun(*core_, RunPath(req)));
-              SendJson(res, run);
-              return absl::OkStatus();
-            }));
-
-  http.Post(R"(/v1/runs/(\d+):retry)",
-            route("POST /v1/runs/{id}:retry", [this](const auto& req, auto& res) {
-              TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-              TAPSIM_RETURN_IF_ERROR(EmptyBody(req));
-              TAPSIM_ASSIGN_OR_RETURN(pb::Run run, api::RetryRun(*core_, RunPath(req)));
-              SendJson(res, run);
-              return absl::OkStatus();
-            }));
-
-  http.Get(R"(/v1/runs/(\d+)/points)",
-           route("GET /v1/runs/{id}/points", [this](const auto& req, auto& res) {
-             const Query q(req);
-             TAPSIM_RETURN_IF_ERROR(q.Only({"format"}));
-             TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
-             pb::GetResultsRequest request;
-             request.set_name(RunPath(req));
-             TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
-             if (!csv) {
-               SendJson(res, resp);
-               return absl::OkStatus();
-             }
-             std::vector<sim::PointSummary> points;
-             for (const pb::PointSummary& p : resp.summaries()) points.push_back(wire::FromProto(p));
-             res.set_content(report::SummaryCsv(points), "text/csv; charset=utf-8");
-             return absl::OkStatus();
-           }));
-
-  http.Get(
-      R"(/v1/runs/(\d+)/samples)",
-      route("GET /v1/runs/{id}/samples", [this](const auto& req, auto& res) {
-        const Query q(req);
-        TAPSIM_RETURN_IF_ERROR(q.Only({"point", "pageSize", "pageToken", "format"}));
-        TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
-        pb::GetResultsRequest request;
-        request.set_name(RunPath(req));
-        request.set_include_samples(true);
-        TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> point, q.Int("point"));
-        if (point) {
-          TAPSIM_ASSIGN_OR_RETURN(int32_t p, Int32(*point, "point"));
-          request.set_point(p);
-        }
-        TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> size, q.Int("pageSize"));
-        if (size) {
-          TAPSIM_ASSIGN_OR_RETURN(int32_t s, Int32(*size, "pageSize"));
-          request.set_page_size(s);
-        }
-        request.set_page_token(q.Get("pageToken").value_or(""));
-        if (!csv) {
-          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
-          resp.clear_run();
-          resp.clear_summaries();
-          SendJson(res, resp);
-          return absl::OkStatus();
-        }
-        // CSV: every sample from the page token on, in one file.
-        std::vector<sim::Sample> samples;
-        do {
-          TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(*core_, request));
-          for (const pb::Sample& s : resp.samples()) samples.push_back(wire::FromProto(s));
-          request.set_page_token(resp.next_page_token());
-        } while (!request.page_token().empty());
-        res.set_content(report::SamplesCsv(samples), "text/csv; charset=utf-8");
-        return absl::OkStatus();
-      }));
-
-  http.Get(R"(/v1/runs/(\d+)/packings/(\d+))",
-           route("GET /v1/runs/{id}/packings/{point}", [this](const auto& req, auto& res) {
-             TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             pb::GetPackingRequest request;
-             request.set_name(RunPath(req));
-             int point = 0;
-             if (!absl::SimpleAtoi(req.matches[2].str(), &point)) {
-               return absl::InvalidArgumentError(
-                   absl::StrCat("point: '", req.matches[2].str(), "' is not a point index"));
-             }
-             request.set_point(point);
-             TAPSIM_ASSIGN_OR_RETURN(pb::Packing packing, api::GetPacking(*core_, request));
-             res.set_header("Content-Disposition",
-                            absl::StrCat("inline; filename=\"run-", req.matches[1].str(), "-point-",
-                                         point, ".xyz\""));
-             res.set_content(packing.data(), "text/plain; charset=utf-8");
-             return absl::OkStatus();
-           }));
-
-  http.Get(R"(/v1/runs/(\d+)/plot\.(svg|png))",
-           route("GET /v1/runs/{id}/plot", [this](const auto& req, auto& res) {
-             TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
-             TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(id));
-             TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core_->SpecOf(run));
-             TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> points,
-                                     core_->GetSummaries(id));
-             const std::string format = req.matches[2].str();
-             TAPSIM_ASSIGN_OR_RETURN(
-                 std::string bytes,
-                 report::RenderFigure(report::ResultsFigure(spec.spec, points), format));
-             res.set_content(bytes, format == "svg" ? "image/svg+xml" : "image/png");
-             return absl::OkStatus();
-           }));
-
-  http.Get(R"(/v1/runs/(\d+):watch)", [this, metrics](const httplib::Request& req,
-                                                      httplib::Response& res) {
-    auto timer = std::make_shared<Metrics::Timer>(metrics, "http", "GET /v1/runs/{id}:watch");
-    const absl::Status st = [&]() -> absl::Status {
-      const Query q(req);
-      TAPSIM_RETURN_IF_ERROR(q.Only({"afterSeq", "includeSamples"}));
-      TAPSIM_ASSIGN_OR_RETURN(std::optional<int64_t> after, q.Int("afterSeq"));
-      TAPSIM_ASSIGN_OR_RETURN(bool samples, q.Bool("includeSamples"));
-      // An EventSource that reconnects says where it stopped.
-      const std::string last = req.get_header_value("Last-Event-ID");
-      int64_t after_seq = after.value_or(0);
-      if (!last.empty() && !absl::SimpleAtoi(last, &after_seq)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("Last-Event-ID: '", last, "' is not an event id"));
-      }
-      if (after_seq < 0) return absl::InvalidArgumentError("afterSeq: must be >= 0");
-      TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
-      TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<RunWatch> w, core_->Watch(id, after_seq, samples));
-      std::shared_ptr<RunWatch> watch(std::move(w));
-      auto last_write = std::make_shared<absl::Time>(absl::Now());
-      res.set_header("Cache-Control", "no-cache");
-      res.set_chunked_content_provider(
-          "text/event-stream",
-          [this, watch, id, last_write](size_t, httplib::DataSink& sink) {
-            auto send = [&](const std::string& frame) {
-              *last_write = absl::Now();
-              return sink.write(frame.data(), frame.size());
-            };
-            if (watch->done()) {
-              sink.done();
-              return true;
-            }
-            if (stopping_.load() || core_->draining()) {
-              // The client reconnects (Last-Event-ID) to the restarted server.
-              send(
-                  "event: error\ndata: {\"error\":{\"code\":503,\"status\":"
-                  "\"UNAVAILABLE\",\"message\":\"the server is shutting down; watch "
-                  "again\"}}\n\n");
-              sink.done();
-              return true;
-            }
-            absl::StatusOr<std::vector<WatchUpdate>> updates =
-                watch->Next(absl::Now() + options_.watch_poll);
-            if (!updates.ok()) {
-              httplib::Response error;
-              SendError(error, updates.status());
-              send(absl::StrCat("event: error\ndata: ", error.body, "\n\n"));
-              sink.done();
-              return true;
-            }
-            for (const WatchUpdate& u : *updates) {
-              absl::StatusOr<pb::WatchRunEvent> event = WatchUpdateToProto(*core_, id, u);
-              if (!event.ok()) {
-                httplib::Response error;
-                SendError(error, event.status());
-                send(absl::StrCat("event: error\ndata: ", error.body, "\n\n"));
-                sink.done();
-                return true;
-              }
-              if (!send(absl::StrCat("id: ", event->seq(), "\nevent: ", EventName(*event),
-                                     "\ndata: ", wire::MessageToJson(*event, false), "\n\n"))) {
-                return false;  // the client went away
-              }
-            }
-            if (updates->empty() && absl::Now() - *last_write > kKeepalive) {
-              return send(": keepalive\n\n");
-            }
-            return true;
-          },
-          [timer](bool) { timer->Done("200"); });
-      return absl::OkStatus();
-    }();
-    if (!st.ok()) {
-      SendError(res, st);
-      timer->Done(absl::StrCat(res.status));
-    }
-  });
-
-  http.Get("/healthz", route("GET /healthz", [this](const auto& req, auto& res) {
-             TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             const absl::Status health = core_->CheckHealth();
-             google::protobuf::Struct body;
-             auto& f = *body.mutable_fields();
-             f["status"].set_string_value(health.ok() ? "SERVING" : "NOT_SERVING");
-             if (!health.ok()) f["message"].set_string_value(std::string(health.message()));
-             res.status = health.ok() ? 200 : 503;
-             res.set_content(wire::MessageToJson(body, false), kJson);
-             return absl::OkStatus();
-           }));
-
-  http.Get("/metrics", route("GET /metrics", [this](const auto& req, auto& res) {
-             TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
-             std::vector<GaugeFamily> gauges;
-             if (options_.gauges) gauges = options_.gauges();
-             const std::string text = options_.metrics != nullptr ? options_.metrics->Render(gauges)
-                                                                  : Metrics().Render(gauges);
-             res.set_content(text, "text/plain; version=0.0.4; charset=utf-8");
-             return absl::OkStatus();
-           }));
-
-  for (const StaticFile& file : options_.files) {
-    http.Get(file.path, [file](const httplib::Request&, httplib::Response& res) {
-      res.set_header("Cache-Control", "no-cache");
-      res.set_content(file.data.data(), file.data.size(), file.content_type.c_str());
-    });
-  }
-
-  // Unrouted requests and httplib's own refusals (413, 400) get JSON errors too.
+  AddRunRoutes(http, core_, metrics);
+  AddResultRoutes(http, core_, metrics);
+  const internal::SseWatch watch(core_, &stopping_, options_.watch_poll, metrics);
+  http.Get(R"(/v1/runs/(\d+):watch)",
+           [watch](const httplib::Request& req, httplib::Response& res) { watch.Serve(req, res); });
+  AddServiceRoutes(http, core_, options_);
+  AddStaticFiles(http, options_.files);
   http.set_error_handler(httplib::Server::HandlerWithResponse(
       [metrics](const httplib::Request& req, httplib::Response& res) {
-        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-        absl::StatusCode code = absl::StatusCode::kNotFound;
-        std::string message = absl::StrCat("no such resource: ", req.method, " ", req.path);
-        if (res.status == 413) {
-          code = absl::StatusCode::kResourceExhausted;
-          message = "body: the request is larger than the server accepts";
-        } else if (res.status == 400) {
-          code = absl::StatusCode::kInvalidArgument;
-          message = "malformed HTTP request";
-        }
-        const int http_status = res.status;
-        SendError(res, absl::Status(code, message));
-        res.status = http_status == 413 || http_status == 400 ? http_status : 404;
-        if (metrics != nullptr) metrics->Record("http", "unmatched", absl::StrCat(res.status), {});
-        return httplib::Server::HandlerResponse::Handled;
+        return Unrouted(metrics, req, res);
       }));
 }
 

@@ -1,0 +1,52 @@
+#include "server/http/rest_reply.h"
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
+#include "google/protobuf/message.h"
+#include "util/format.h"
+#include "wire/json.h"
+#include "wire/status_mapping.h"
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
+
+namespace tapsim::server::internal {
+namespace {
+
+// The field an error message names: our messages start "field: ..." (or
+// "body JSON: field.path: ..." for a parse error). Empty when none.
+std::string ErrorField(absl::string_view message) {
+  absl::ConsumePrefix(&message, "body JSON: ");
+  const size_t colon = message.find(": ");
+  if (colon == absl::string_view::npos || colon == 0 || colon > 64) return "";
+  const absl::string_view field = message.substr(0, colon);
+  for (char c : field) {
+    if (!absl::ascii_isalnum(c) && c != '_' && c != '.' && c != '[' && c != ']' && c != '-') {
+      return "";
+    }
+  }
+  return std::string(field);
+}
+
+}  // namespace
+
+std::string ErrorJson(const absl::Status& status) {
+  std::string out = absl::StrCat("{\"error\":{\"code\":", wire::HttpStatusCode(status.code()),
+                                 ",\"status\":", JsonQuote(absl::StatusCodeToString(status.code())),
+                                 ",\"message\":", JsonQuote(status.message()));
+  const std::string field = ErrorField(status.message());
+  if (!field.empty()) absl::StrAppend(&out, ",\"field\":", JsonQuote(field));
+  return out + "}}";
+}
+
+void SendError(httplib::Response& res, const absl::Status& status) {
+  res.status = wire::HttpStatusCode(status.code());
+  res.set_content(ErrorJson(status), kJson);
+}
+
+void SendJson(httplib::Response& res, const google::protobuf::Message& message) {
+  res.status = 200;
+  res.set_content(wire::MessageToJson(message, /*indent=*/false), kJson);
+}
+
+}  // namespace tapsim::server::internal
