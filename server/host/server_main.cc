@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -46,75 +47,97 @@ int64_t ParseBytes(std::string text) {
   return n * scale;
 }
 
-int Main(int argc, char** argv) {
+// What the command line says: the server's options and this binary's own.
+struct Flags {
   tapsim::server::ServerOptions opt;
   std::string port_file, http_port_file, db_max_size = "0";
   double lease_ttl_s = 20, checkpoint_s = 60, drain_s = 30;
   bool quiet = false;
-  CLI::App app(
-      "tapsim-server: queues tapping sweeps in a SQLite database and serves them to workers\n"
-      "(gRPC services tapsim.v1.TapSim and tapsim.v1.WorkerQueue, plus grpc.health.v1 and\n"
-      "server reflection, so grpcurl works). Only this process opens the database.\n"
-      "Example: tapsim-server --db lab.db --listen 127.0.0.1:7070 --embedded-workers 2",
-      "tapsim-server");
-  app.add_option("--db", opt.db_path, "SQLite database file, created if missing (default tapsim.db)")
+};
+
+// Where the server serves, and with how many embedded workers.
+void AddServingOptions(CLI::App& app, Flags& f) {
+  app.add_option("--db", f.opt.db_path,
+                 "SQLite database file, created if missing (default tapsim.db)")
       ->type_name("FILE");
-  app.add_option("--listen", opt.listen,
+  app.add_option("--listen", f.opt.listen,
                  "HOST:PORT to serve on (default 127.0.0.1:7070, loopback only; port 0: the OS "
                  "picks, see --port-file). Use 0.0.0.0:PORT to serve other hosts.")
       ->type_name("HOST:PORT");
-  app.add_option("--http", opt.http_listen,
+  app.add_option("--http", f.opt.http_listen,
                  "HOST:PORT to serve the REST/JSON API and the web dashboard on, e.g. "
                  "127.0.0.1:8080 (':8080' is 127.0.0.1 too; port 0: the OS picks, see "
                  "--http-port-file). Off unless given")
       ->type_name("HOST:PORT");
-  app.add_option("--embedded-workers", opt.embedded_workers,
+  app.add_option("--embedded-workers", f.opt.embedded_workers,
                  "run N worker slots inside this process (default 0: workers connect with "
                  "tapsim-worker)")
       ->type_name("N")
       ->check(CLI::Range(0, 4096));
-  app.add_option("--lease-ttl", lease_ttl_s,
+}
+
+// How leased tasks that fail or go silent are treated.
+void AddLeaseOptions(CLI::App& app, Flags& f) {
+  app.add_option("--lease-ttl", f.lease_ttl_s,
                  "seconds a task lease lives without a heartbeat before the task is requeued "
                  "(default 20)")
       ->type_name("SECONDS")
       ->check(CLI::Range(2.0, 3600.0));
-  app.add_option("--max-attempts", opt.max_attempts,
+  app.add_option("--max-attempts", f.opt.max_attempts,
                  "a task whose workers report a failure this many times is FAILED, and so is "
                  "its run (`tapsim retry RUN` requeues it); default 3. A task given back by a "
                  "worker that stops or is preempted (SIGTERM, SIGUSR1) or by this server's "
                  "drain never counts")
       ->type_name("N")
       ->check(CLI::Range(1, 1000));
-  app.add_option("--max-lease-losses", opt.max_lease_losses,
+  app.add_option("--max-lease-losses", f.opt.max_lease_losses,
                  "a task whose lease expires this many times in a row with no checkpoint "
                  "progress in between (its worker crashes or hangs at the same point each "
                  "time) is FAILED, and so is its run; a lease lost after progress starts the "
                  "count again. Default 10")
       ->type_name("N")
       ->check(CLI::Range(1, 1000));
-  app.add_option("--drain-timeout", drain_s,
+}
+
+// Stopping, the database's size, checkpoints, and what the binary writes.
+void AddRunningOptions(CLI::App& app, Flags& f) {
+  app.add_option("--drain-timeout", f.drain_s,
                  "on SIGTERM, seconds to wait for workers to checkpoint and give back their "
                  "tasks before stopping (default 30); tasks still leased then are requeued when "
                  "their leases expire")
       ->type_name("SECONDS")
       ->check(CLI::Range(0.0, 3600.0));
-  app.add_option("--db-max-size", db_max_size,
+  app.add_option("--db-max-size", f.db_max_size,
                  "let the database file grow to at most this size, e.g. 500M or 20G (default 0: "
                  "no limit but the disk's). Past it every write is refused with "
                  "RESOURCE_EXHAUSTED, as on a full disk, and health turns NOT_SERVING until "
                  "writes fit again; nothing already acknowledged is lost")
       ->type_name("BYTES");
-  app.add_option("--checkpoint-every", checkpoint_s,
+  app.add_option("--checkpoint-every", f.checkpoint_s,
                  "embedded workers: seconds between checkpoints of a running task (default 60)")
       ->type_name("SECONDS")
       ->check(CLI::Range(1.0, 86400.0));
-  app.add_option("--port-file", port_file,
+  app.add_option("--port-file", f.port_file,
                  "write the port listened on to FILE once serving (for scripts and tests)")
       ->type_name("FILE");
-  app.add_option("--http-port-file", http_port_file,
+  app.add_option("--http-port-file", f.http_port_file,
                  "write the HTTP port listened on to FILE once serving (with --http)")
       ->type_name("FILE");
-  app.add_flag("--quiet,-q", quiet, "log only errors");
+  app.add_flag("--quiet,-q", f.quiet, "log only errors");
+}
+
+// The exit code when the command line asks for none of a server (--help) or
+// is wrong; nullopt to go on.
+std::optional<int> ParseFlags(int argc, char** argv, Flags& flags) {
+  CLI::App app(
+      "tapsim-server: queues tapping sweeps in a SQLite database and serves them to workers\n"
+      "(gRPC services tapsim.v1.TapSim and tapsim.v1.WorkerQueue, plus grpc.health.v1 and\n"
+      "server reflection, so grpcurl works). Only this process opens the database.\n"
+      "Example: tapsim-server --db lab.db --listen 127.0.0.1:7070 --embedded-workers 2",
+      "tapsim-server");
+  AddServingOptions(app, flags);
+  AddLeaseOptions(app, flags);
+  AddRunningOptions(app, flags);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -123,50 +146,78 @@ int Main(int argc, char** argv) {
                   e.what());
     return 2;
   }
-  opt.db_max_bytes = ParseBytes(db_max_size);
-  if (opt.db_max_bytes < 0) {
-    absl::FPrintF(stderr, "tapsim-server: --db-max-size: '%s' is not a size such as 500M or 2G\n",
-                  db_max_size);
-    return 2;
-  }
-  // The dashboard: index.html at /, every file at /static/<name>.
+  return std::nullopt;
+}
+
+// The dashboard: index.html at /, every file at /static/<name>.
+void AddWebFiles(tapsim::server::ServerOptions& opt) {
   for (const tapsim::web::EmbeddedFile& f : tapsim::web::Files()) {
     const absl::string_view data(f.data.data(), f.data.size());
     opt.web_files.push_back({"/static/" + std::string(f.path), std::string(f.content_type), data});
     if (f.path == "index.html") opt.web_files.push_back({"/", std::string(f.content_type), data});
   }
-  opt.drain_timeout = absl::Seconds(drain_s);
-  opt.service.lease_ttl = absl::Seconds(lease_ttl_s);
-  opt.worker.checkpoint_interval = absl::Seconds(checkpoint_s);
-  if (!quiet) {
+}
+
+// Completes flags.opt from the other flags; false (after saying why) when
+// one of them is unreadable.
+bool FinishOptions(Flags& flags) {
+  tapsim::server::ServerOptions& opt = flags.opt;
+  opt.db_max_bytes = ParseBytes(flags.db_max_size);
+  if (opt.db_max_bytes < 0) {
+    absl::FPrintF(stderr, "tapsim-server: --db-max-size: '%s' is not a size such as 500M or 2G\n",
+                  flags.db_max_size);
+    return false;
+  }
+  AddWebFiles(opt);
+  opt.drain_timeout = absl::Seconds(flags.drain_s);
+  opt.service.lease_ttl = absl::Seconds(flags.lease_ttl_s);
+  opt.worker.checkpoint_interval = absl::Seconds(flags.checkpoint_s);
+  if (!flags.quiet) {
     opt.log = LogLine;
     opt.worker.log = [](absl::string_view line) { LogLine(absl::StrCat("worker ", line)); };
   }
+  return true;
+}
 
-  // Block the stop signals in every thread; one thread waits for them.
+// Blocks the stop signals in every thread (call before any starts); one
+// thread waits for them (WaitForStop).
+sigset_t BlockStopSignals() {
   sigset_t stop;
   sigemptyset(&stop);
   sigaddset(&stop, SIGTERM);
   sigaddset(&stop, SIGINT);
   pthread_sigmask(SIG_BLOCK, &stop, nullptr);
+  return stop;
+}
 
-  auto server = tapsim::server::TapsimServer::Start(opt);
+void WaitForStop(const sigset_t& stop) {
+  int sig = 0;
+  sigwait(&stop, &sig);
+  LogLine(absl::StrCat("received ", sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+}
+
+// Writes `port` to `file` (if given) so that the file appears whole.
+void WritePortFile(const std::string& file, int port) {
+  if (file.empty()) return;
+  const std::string tmp = file + ".tmp";
+  std::ofstream(tmp) << port << "\n";
+  std::rename(tmp.c_str(), file.c_str());  // appears whole
+}
+
+int Main(int argc, char** argv) {
+  Flags flags;
+  if (std::optional<int> exit_code = ParseFlags(argc, argv, flags)) return *exit_code;
+  if (!FinishOptions(flags)) return 2;
+  const sigset_t stop = BlockStopSignals();
+  auto server = tapsim::server::TapsimServer::Start(flags.opt);
   if (!server.ok()) {
     absl::FPrintF(stderr, "tapsim-server: %s\n", server.status().message());
     return server.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
   }
-  auto write_port = [](const std::string& file, int port) {
-    if (file.empty()) return;
-    const std::string tmp = file + ".tmp";
-    std::ofstream(tmp) << port << "\n";
-    std::rename(tmp.c_str(), file.c_str());  // appears whole
-  };
-  write_port(port_file, (*server)->port());
-  write_port(http_port_file, (*server)->http_port());
-  int sig = 0;
-  sigwait(&stop, &sig);
-  LogLine(absl::StrCat("received ", sig == SIGTERM ? "SIGTERM" : "SIGINT"));
-  (*server)->Shutdown();
+  WritePortFile(flags.port_file, (*server)->port());
+  WritePortFile(flags.http_port_file, (*server)->http_port());
+  WaitForStop(stop);
+  (*server)->Shutdown();  // the drain: see the file comment
   return 0;
 }
 
