@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "util/format.h"
+#include "util/status_macros.h"
 
 namespace tapsim::client {
 namespace {
@@ -176,110 +177,154 @@ absl::StatusOr<std::array<int, sim::kMaxSupports>> SupportIds(
   return ids;
 }
 
-absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, size_t first,
-                                 absl::string_view name) {
+// The particle count on line `first` (0-based), which a comment line follows.
+absl::StatusOr<long long> ParseCount(const std::vector<absl::string_view>& lines, size_t first,
+                                     absl::string_view name) {
   const int count_line = static_cast<int>(first) + 1;
   long long n = 0;
   if (!absl::SimpleAtoi(absl::StripAsciiWhitespace(lines[first]), &n) || n < 1) {
     return Bad(name, count_line, "want the number of particles (>= 1)");
   }
   if (first + 1 >= lines.size()) return Bad(name, count_line + 1, "missing the comment line");
-  const absl::string_view comment = lines[first + 1];
-  const int comment_line = count_line + 1;
-  Packing p;
-  if (std::optional<std::string> lat = CommentValue(comment, "Lattice")) {
-    std::vector<double> a;
-    for (absl::string_view t : absl::StrSplit(*lat, ' ', absl::SkipWhitespace())) {
-      double v;
-      if (!absl::SimpleAtod(t, &v) || !std::isfinite(v)) {
-        return Bad(name, comment_line, absl::StrCat("Lattice: '", t, "' is not a number"));
-      }
-      a.push_back(v);
+  return n;
+}
+
+// ---- The comment line: Lattice, pbc ----
+
+absl::Status ParseLattice(absl::string_view comment, absl::string_view name, int line, Packing& p) {
+  std::optional<std::string> lat = CommentValue(comment, "Lattice");
+  if (!lat) return absl::OkStatus();
+  std::vector<double> a;
+  for (absl::string_view t : absl::StrSplit(*lat, ' ', absl::SkipWhitespace())) {
+    double v;
+    if (!absl::SimpleAtod(t, &v) || !std::isfinite(v)) {
+      return Bad(name, line, absl::StrCat("Lattice: '", t, "' is not a number"));
     }
-    if (a.size() != 9) return Bad(name, comment_line, "Lattice: want 9 numbers");
-    p.lattice_width = a[0];
-    p.lattice_depth = a[4];
+    a.push_back(v);
   }
-  if (std::optional<std::string> pbc = CommentValue(comment, "pbc")) {
-    std::vector<absl::string_view> flags = absl::StrSplit(*pbc, ' ', absl::SkipWhitespace());
-    auto flag = [](absl::string_view f) -> std::optional<bool> {
-      const std::string l = absl::AsciiStrToLower(f);
-      if (l == "t" || l == "true" || l == "1") return true;
-      if (l == "f" || l == "false" || l == "0") return false;
-      return std::nullopt;
-    };
-    std::optional<bool> x = flags.size() == 3 ? flag(flags[0]) : std::nullopt;
-    if (!x || !flag(flags[1]) || !flag(flags[2])) {
-      return Bad(name, comment_line, absl::StrCat("pbc: want three flags T or F, got '", *pbc,
-                                                  "'"));
-    }
-    p.periodic_x = *x;
+  if (a.size() != 9) return Bad(name, line, "Lattice: want 9 numbers");
+  p.lattice_width = a[0];
+  p.lattice_depth = a[4];
+  return absl::OkStatus();
+}
+
+std::optional<bool> PbcFlag(absl::string_view f) {
+  const std::string l = absl::AsciiStrToLower(f);
+  if (l == "t" || l == "true" || l == "1") return true;
+  if (l == "f" || l == "false" || l == "0") return false;
+  return std::nullopt;
+}
+
+absl::Status ParsePbc(absl::string_view comment, absl::string_view name, int line, Packing& p) {
+  std::optional<std::string> pbc = CommentValue(comment, "pbc");
+  if (!pbc) return absl::OkStatus();
+  std::vector<absl::string_view> flags = absl::StrSplit(*pbc, ' ', absl::SkipWhitespace());
+  std::optional<bool> x = flags.size() == 3 ? PbcFlag(flags[0]) : std::nullopt;
+  if (!x || !PbcFlag(flags[1]) || !PbcFlag(flags[2])) {
+    return Bad(name, line, absl::StrCat("pbc: want three flags T or F, got '", *pbc, "'"));
   }
-  std::vector<Property> props;
+  p.periodic_x = *x;
+  return absl::OkStatus();
+}
+
+// ---- The comment line: Properties, mapped to the fields of a line ----
+
+SupportFields NoSupportFields() {
+  SupportFields at;
+  at.fill(-1);
+  return at;
+}
+
+// Where a particle line's values sit among its fields (-1: absent).
+struct Columns {
+  int fields = 0;  // how many a line has
+  int pos_at = -1, r_at = -1;
+  bool diameter = false;  // r_at holds a diameter, not a radius
+  SupportFields support_at = NoSupportFields();
+  int slots = 0;  // support columns in use (SupportSlots)
+};
+
+// Maps the property `pn` (lower case) of `count` fields, at cols.fields.
+absl::Status MapProperty(const std::string& pn, int count, absl::string_view name, int line,
+                         Columns& cols) {
+  if (pn == "pos" && count == 3) cols.pos_at = cols.fields;
+  if ((pn == "radius" || pn == "radii" || pn == "r") && count == 1) cols.r_at = cols.fields;
+  if ((pn == "diameter" || pn == "d") && count == 1 && cols.r_at < 0) {
+    cols.r_at = cols.fields;
+    cols.diameter = true;
+  }
+  for (int slot = 0; slot < sim::kMaxSupports; ++slot) {
+    if (pn != absl::StrCat("support", slot + 1)) continue;
+    if (count != 1) return Bad(name, line, absl::StrCat("Properties: want ", pn, ":I:1"));
+    cols.support_at[slot] = cols.fields;
+  }
+  cols.fields += count;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Columns> ParseProperties(absl::string_view comment, absl::string_view name,
+                                        int line) {
   const std::string spec =
       CommentValue(comment, "Properties").value_or("species:S:1:pos:R:3:radius:R:1");
   std::vector<std::string> parts = absl::StrSplit(spec, ':');
-  if (parts.size() % 3 != 0) {
-    return Bad(name, comment_line, "Properties: want name:type:count triples");
-  }
-  int fields = 0, pos_at = -1, r_at = -1;
-  SupportFields support_at;
-  support_at.fill(-1);
-  bool diameter = false;
+  if (parts.size() % 3 != 0) return Bad(name, line, "Properties: want name:type:count triples");
+  Columns cols;
   for (size_t k = 0; k < parts.size(); k += 3) {
     int c = 0;
     if (parts[k + 1].size() != 1 || !absl::SimpleAtoi(parts[k + 2], &c) || c < 1) {
-      return Bad(name, comment_line, absl::StrCat("Properties: bad entry '", parts[k], ":",
-                                                  parts[k + 1], ":", parts[k + 2], "'"));
+      return Bad(name, line,
+                 absl::StrCat("Properties: bad entry '", parts[k], ":", parts[k + 1], ":",
+                              parts[k + 2], "'"));
     }
-    const std::string pn = absl::AsciiStrToLower(parts[k]);
-    if (pn == "pos" && c == 3) pos_at = fields;
-    if ((pn == "radius" || pn == "radii" || pn == "r") && c == 1) r_at = fields;
-    if ((pn == "diameter" || pn == "d") && c == 1 && r_at < 0) {
-      r_at = fields;
-      diameter = true;
-    }
-    for (int slot = 0; slot < sim::kMaxSupports; ++slot) {
-      if (pn != absl::StrCat("support", slot + 1)) continue;
-      if (c != 1) return Bad(name, comment_line, absl::StrCat("Properties: want ", pn, ":I:1"));
-      support_at[slot] = fields;
-    }
-    fields += c;
+    TAPSIM_RETURN_IF_ERROR(MapProperty(absl::AsciiStrToLower(parts[k]), c, name, line, cols));
   }
-  if (pos_at < 0) return Bad(name, comment_line, "Properties: no pos:R:3");
-  if (r_at < 0) return Bad(name, comment_line, "Properties: no radius:R:1 (or diameter:R:1)");
-  absl::StatusOr<int> slots = SupportSlots(support_at, name, comment_line);
+  if (cols.pos_at < 0) return Bad(name, line, "Properties: no pos:R:3");
+  if (cols.r_at < 0) return Bad(name, line, "Properties: no radius:R:1 (or diameter:R:1)");
+  absl::StatusOr<int> slots = SupportSlots(cols.support_at, name, line);
   if (!slots.ok()) return slots.status();
-  if (*slots > 0) p.supports.emplace();
-  size_t i = first + 2;
+  cols.slots = *slots;
+  return cols;
+}
+
+// ---- The particle lines ----
+
+// Particle `k` (0-based) of `n`, from the line `ln` (1-based) split in `f`.
+absl::Status AddParticleLine(const std::vector<absl::string_view>& f, const Columns& cols,
+                             long long n, long long k, absl::string_view name, int ln, Packing& p) {
+  if (static_cast<int>(f.size()) != cols.fields) {
+    return Bad(name, ln, absl::StrCat(f.size(), " fields, but Properties gives ", cols.fields));
+  }
+  sim::Vec3 pos;
+  static constexpr const char* kAxis[] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    absl::StatusOr<double> v = Number(f[cols.pos_at + a], kAxis[a], name, ln);
+    if (!v.ok()) return v.status();
+    pos[a] = *v;
+  }
+  absl::StatusOr<double> r = Number(f[cols.r_at], cols.diameter ? "diameter" : "radius", name, ln);
+  if (!r.ok()) return r.status();
+  if (absl::Status st = AddParticle(p, pos, cols.diameter ? *r / 2 : *r, name, ln); !st.ok())
+    return st;
+  if (!p.supports) return absl::OkStatus();
+  absl::StatusOr<std::array<int, sim::kMaxSupports>> ids =
+      SupportIds(f, cols.support_at, cols.slots, n, k, name, ln);
+  if (!ids.ok()) return ids.status();
+  p.supports->push_back(*ids);
+  return absl::OkStatus();
+}
+
+// The `n` particle lines from lines[from], then nothing but blank lines.
+absl::Status AddParticleLines(const std::vector<absl::string_view>& lines, size_t from, long long n,
+                              const Columns& cols, absl::string_view name, Packing& p) {
+  size_t i = from;
   for (long long k = 0; k < n; ++k, ++i) {
     if (i >= lines.size() || absl::StripAsciiWhitespace(lines[i]).empty()) {
       return Bad(name, static_cast<int>(i) + 1,
                  absl::StrCat("want ", n, " particle lines, found ", k));
     }
-    const int ln = static_cast<int>(i) + 1;
     std::vector<absl::string_view> f =
         absl::StrSplit(lines[i], absl::ByAnyChar(" \t\r"), absl::SkipEmpty());
-    if (static_cast<int>(f.size()) != fields) {
-      return Bad(name, ln, absl::StrCat(f.size(), " fields, but Properties gives ", fields));
-    }
-    sim::Vec3 pos;
-    static constexpr const char* kAxis[] = {"x", "y", "z"};
-    for (int a = 0; a < 3; ++a) {
-      absl::StatusOr<double> v = Number(f[pos_at + a], kAxis[a], name, ln);
-      if (!v.ok()) return v.status();
-      pos[a] = *v;
-    }
-    absl::StatusOr<double> r = Number(f[r_at], diameter ? "diameter" : "radius", name, ln);
-    if (!r.ok()) return r.status();
-    if (absl::Status st = AddParticle(p, pos, diameter ? *r / 2 : *r, name, ln); !st.ok())
-      return st;
-    if (p.supports) {
-      absl::StatusOr<std::array<int, sim::kMaxSupports>> ids =
-          SupportIds(f, support_at, *slots, n, k, name, ln);
-      if (!ids.ok()) return ids.status();
-      p.supports->push_back(*ids);
-    }
+    TAPSIM_RETURN_IF_ERROR(AddParticleLine(f, cols, n, k, name, static_cast<int>(i) + 1, p));
   }
   for (; i < lines.size(); ++i) {
     if (!absl::StripAsciiWhitespace(lines[i]).empty()) {
@@ -287,15 +332,35 @@ absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, si
                  absl::StrCat("more lines than the ", n, " particles announced (one frame only)"));
     }
   }
+  return absl::OkStatus();
+}
+
+// 2D when every y is 0; the support columns must be those of that dim.
+absl::Status SetDim(const Columns& cols, absl::string_view name, int comment_line, Packing& p) {
   p.dim = std::all_of(p.pos.begin(), p.pos.end(), [](const sim::Vec3& v) { return v.y() == 0; })
               ? 2
               : 3;
-  if (p.supports && *slots != p.dim) {
+  if (p.supports && cols.slots != p.dim) {
     return Bad(name, comment_line,
                p.dim == 2 ? "Properties: support3 in a 2D packing (every y is 0): 2D supports "
                             "are support1 and support2"
                           : "Properties: a 3D packing needs support1, support2 and support3");
   }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Packing> ParseXyz(const std::vector<absl::string_view>& lines, size_t first,
+                                 absl::string_view name) {
+  TAPSIM_ASSIGN_OR_RETURN(const long long n, ParseCount(lines, first, name));
+  const absl::string_view comment = lines[first + 1];
+  const int comment_line = static_cast<int>(first) + 2;
+  Packing p;
+  TAPSIM_RETURN_IF_ERROR(ParseLattice(comment, name, comment_line, p));
+  TAPSIM_RETURN_IF_ERROR(ParsePbc(comment, name, comment_line, p));
+  TAPSIM_ASSIGN_OR_RETURN(const Columns cols, ParseProperties(comment, name, comment_line));
+  if (cols.slots > 0) p.supports.emplace();
+  TAPSIM_RETURN_IF_ERROR(AddParticleLines(lines, first + 2, n, cols, name, p));
+  TAPSIM_RETURN_IF_ERROR(SetDim(cols, name, comment_line, p));
   return p;
 }
 
