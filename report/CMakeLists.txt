@@ -6,12 +6,14 @@ tapsim_cc_library(NAME tapsim_report
     packing_picture.cc
     cairo_file.cc
     plot.cc
+    plot_layout.cc
     results_format.cc
     text_file.cc
   HDRS
     packing_picture.h
     cairo_file.h
     plot.h
+    plot_layout.h
     results_format.h
     text_file.h
   DEPS tapsim_sim tapsim_proto absl::status absl::statusor
