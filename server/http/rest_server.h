@@ -32,7 +32,6 @@
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "server/auth.h"
-#include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
 
@@ -82,7 +81,6 @@ class RestServer {
   void Stop();
 
  private:
-  absl::StatusOr<Principal> Caller(const httplib::Request& req) const;
   RestServer(ServiceCore* core, RestOptions options);
   void Routes();
 
