@@ -36,8 +36,6 @@ using internal::RunPath;
 using internal::SendError;
 using internal::SendJson;
 
-constexpr const char* kOwnerHeader = "X-Tapsim-Owner";
-constexpr size_t kMaxOwner = 256;
 
 
 absl::StatusOr<int32_t> Int32(int64_t v, const char* name) {
