@@ -193,8 +193,8 @@ absl::StatusOr<pb::GetResultsRequest> SamplesRequest(const httplib::Request& req
 }
 
 // CSV: every sample from the page token on, in one file.
-absl::Status SendSamplesCsv(ServiceCore& core, pb::GetResultsRequest request,
-                            httplib::Response& res) {
+absl::Status SendSamplesCsv(ServiceCore& core, const Principal& who,
+                            pb::GetResultsRequest request, httplib::Response& res) {
   std::vector<sim::Sample> samples;
   do {
     TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(core, request, who));
@@ -211,7 +211,7 @@ absl::Status ServeSamples(ServiceCore& core, const Principal& who, const httplib
   TAPSIM_RETURN_IF_ERROR(q.Only({"point", "pageSize", "pageToken", "format"}));
   TAPSIM_ASSIGN_OR_RETURN(bool csv, q.Csv());
   TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsRequest request, SamplesRequest(req, q));
-  if (csv) return SendSamplesCsv(core, std::move(request), res);
+  if (csv) return SendSamplesCsv(core, who, std::move(request), res);
   TAPSIM_ASSIGN_OR_RETURN(pb::GetResultsResponse resp, api::GetResults(core, request, who));
   resp.clear_run();
   resp.clear_summaries();
