@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/status/status.h"
@@ -57,6 +58,13 @@ class Stmt {
   Stmt& Bind(int i, const char* v) { return Bind(i, absl::string_view(v)); }
   Stmt& BindBlob(int i, absl::string_view v);
   Stmt& BindNull(int i);
+  // An enum as its integer value: the states and kinds of records.h, so that
+  // no statement spells a state as a bare number.
+  template <typename E>
+    requires std::is_enum_v<E>
+  Stmt& Bind(int i, E v) {
+    return Bind(i, static_cast<int64_t>(v));
+  }
   template <typename T>
   Stmt& Bind(int i, const std::optional<T>& v) {
     return v.has_value() ? Bind(i, *v) : BindNull(i);

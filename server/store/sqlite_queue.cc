@@ -62,18 +62,19 @@ absl::Status SqliteStore::SetTaskState(const TaskRow& task, TaskState state, int
   {
     // SUCCEEDED: all taps done; QUEUED: work after the checkpoint is lost.
     // The error of an earlier attempt stays (it is the task's last error)
-    // until another replaces it or the task succeeds.
+    // until another replaces it or the task succeeds. ?7 and ?8 are the
+    // states SUCCEEDED and QUEUED.
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, "
-                             "error = CASE WHEN ?1 = 3 THEN '' WHEN ?3 = '' THEN error "
+                             "error = CASE WHEN ?1 = ?7 THEN '' WHEN ?3 = '' THEN error "
                              "ELSE ?3 END, "
                              "lease_owner = '', lease_expires_us = NULL, cancel_requested = 0, "
-                             "taps_done = CASE ?1 WHEN 3 THEN taps_total "
-                             "WHEN 1 THEN checkpoint_taps_done ELSE taps_done END, "
+                             "taps_done = CASE ?1 WHEN ?7 THEN taps_total "
+                             "WHEN ?8 THEN checkpoint_taps_done ELSE taps_done END, "
                              "lease_losses = ?6 "
                              "WHERE run_id = ?4 AND task_index = ?5"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(static_cast<int>(state), failures, error, task.ref.run_id,
-                                     task.ref.task_index, lease_losses)
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, failures, error, task.ref.run_id, task.ref.task_index,
+                                     lease_losses, TaskState::kSucceeded, TaskState::kQueued)
                                .Run());
   }
   std::string payload = absl::StrCat("state=", TaskStateName(state), " attempt=", task.attempt);
@@ -92,8 +93,8 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
       TAPSIM_RETURN_IF_ERROR(
           SetTaskState(task, TaskState::kSucceeded, task.failures, task.lease_losses, ""));
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> 3"));
-      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, task.ref.run_id).Step());
+          Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> ?"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(task.ref.run_id, TaskState::kSucceeded).Step());
       if (row && q.Int(0) == 0) {
         return SetRunState(task.ref.run_id, RunState::kSucceeded, now, "");
       }
@@ -223,9 +224,9 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q, db_->Prepare("SELECT t.run_id, t.task_index, t.attempt, t.taps_total, "
                                "t.checkpoint_taps_done, r.spec, r.state FROM tasks t "
-                               "JOIN runs r ON r.id = t.run_id WHERE t.state = 1 "
+                               "JOIN runs r ON r.id = t.run_id WHERE t.state = ? "
                                "ORDER BY t.run_id, t.task_index LIMIT 1"));
-      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, TaskState::kQueued).Step());
       if (!row) return absl::OkStatus();
       l.token = LeaseToken{q.Int(0), static_cast<int>(q.Int(1)), q.Int(2) + 1};
       l.taps_total = q.Int(3);
@@ -237,13 +238,13 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
     l.expires = now + ttl;
     {
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("UPDATE tasks SET state = 2, attempt = ?, lease_owner = ?, "
+          Stmt q, db_->Prepare("UPDATE tasks SET state = ?, attempt = ?, lease_owner = ?, "
                                "lease_ttl_us = ?, lease_expires_us = ?, last_heartbeat_us = ?, "
                                "cancel_requested = 0, taps_done = checkpoint_taps_done "
                                "WHERE run_id = ? AND task_index = ?"));
-      TAPSIM_RETURN_IF_ERROR(q.BindAll(l.token.attempt, l.worker, absl::ToInt64Microseconds(ttl),
-                                       ToMicros(l.expires), ToMicros(now), l.token.run_id,
-                                       l.token.task_index)
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(TaskState::kLeased, l.token.attempt, l.worker,
+                                       absl::ToInt64Microseconds(ttl), ToMicros(l.expires),
+                                       ToMicros(now), l.token.run_id, l.token.task_index)
                                  .Run());
     }
     {
@@ -405,9 +406,9 @@ absl::StatusOr<std::vector<TaskRef>> SqliteStore::ExpireLeases(absl::Time now) {
     expired.clear();
     {
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2 AND "
+          Stmt q, db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = ? AND "
                                "lease_expires_us <= ? ORDER BY run_id, task_index"));
-      q.Bind(1, ToMicros(now));
+      q.BindAll(TaskState::kLeased, ToMicros(now));
       while (true) {
         TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
         if (!row) break;

@@ -21,17 +21,25 @@ using internal::FromMicros;
 using internal::Stmt;
 using internal::ToMicros;
 
-// The columns of a RunRecord, read by RunFromRow, for "FROM runs r".
-constexpr char kRunColumns[] = R"sql(
+// The columns of a RunRecord, read by RunFromRow, for "FROM runs r". A
+// column expression, not a condition, names the state SUCCEEDED: the one
+// state spelled as SQL text, made from the enum (everywhere else states are
+// bound).
+const std::string& RunColumns() {
+  static const std::string* const kSql = new std::string(absl::StrCat(
+      R"sql(
   SELECT r.id, r.spec, r.spec_hash, r.owner, r.label, r.request_id, r.code_version, r.state,
          r.created_us, r.started_us, r.finished_us, r.error,
          (SELECT COALESCE(SUM(taps_done), 0) FROM tasks t WHERE t.run_id = r.id),
          (SELECT COALESCE(SUM(taps_total), 0) FROM tasks t WHERE t.run_id = r.id),
          (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = 3),
+         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = )sql",
+      static_cast<int>(TaskState::kSucceeded), R"sql(),
          (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id),
          r.model
-  FROM runs r)sql";
+  FROM runs r)sql"));
+  return *kSql;
+}
 
 RunRecord RunFromRow(const Stmt& q) {
   RunRecord r;
@@ -162,7 +170,7 @@ absl::Status SqliteStore::AddEvent(int64_t run_id, int task_index, EventKind kin
   TAPSIM_ASSIGN_OR_RETURN(
       Stmt q,
       db_->Prepare("INSERT INTO events(run_id, task_index, kind, payload) VALUES (?, ?, ?, ?)"));
-  return q.BindAll(run_id, task_index, static_cast<int>(kind), payload).Run();
+  return q.BindAll(run_id, task_index, kind, payload).Run();
 }
 
 absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
@@ -175,7 +183,7 @@ absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
 absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
   RunRecord r;
   {
-    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(kRunColumns, " WHERE r.id = ?")));
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(RunColumns(), " WHERE r.id = ?")));
     TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
     if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
     r = RunFromRow(q);
@@ -193,21 +201,20 @@ absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
 
 absl::Status SqliteStore::SetRunState(int64_t run_id, RunState state, absl::Time now,
                                       absl::string_view error) {
-  const int s = static_cast<int>(state);
   if (IsFinished(state)) {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("UPDATE runs SET state = ?, finished_us = ?, error = ? WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, ToMicros(now), error, run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, ToMicros(now), error, run_id).Run());
   } else if (state == RunState::kRunning) {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("UPDATE runs SET state = 2, started_us = COALESCE(started_us, ?), "
+        Stmt q, db_->Prepare("UPDATE runs SET state = ?, started_us = COALESCE(started_us, ?), "
                              "finished_us = NULL, error = '' WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(ToMicros(now), run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, ToMicros(now), run_id).Run());
   } else {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q,
         db_->Prepare("UPDATE runs SET state = ?, finished_us = NULL, error = '' WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, run_id).Run());
   }
   return AddEvent(run_id, -1, EventKind::kRunState, RunStateName(state));
 }
@@ -218,8 +225,8 @@ absl::Status SqliteStore::StopRun(int64_t run_id, RunState state, absl::Time now
   std::vector<int> queued;
   {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("SELECT task_index FROM tasks WHERE run_id = ? AND state = 1"));
-    q.Bind(1, run_id);
+        Stmt q, db_->Prepare("SELECT task_index FROM tasks WHERE run_id = ? AND state = ?"));
+    q.BindAll(run_id, TaskState::kQueued);
     while (true) {
       TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
       if (!row) break;
@@ -228,15 +235,15 @@ absl::Status SqliteStore::StopRun(int64_t run_id, RunState state, absl::Time now
   }
   {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("UPDATE tasks SET state = 5 WHERE run_id = ? AND state = 1"));
-    TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+        Stmt q, db_->Prepare("UPDATE tasks SET state = ? WHERE run_id = ? AND state = ?"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(TaskState::kCancelled, run_id, TaskState::kQueued).Run());
   }
   for (int task : queued) {
     TAPSIM_RETURN_IF_ERROR(AddEvent(run_id, task, EventKind::kTaskState, "state=CANCELLED"));
   }
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("UPDATE tasks SET cancel_requested = 1 WHERE run_id = ? AND state = 2"));
-  return q.Bind(1, run_id).Run();
+      Stmt q, db_->Prepare("UPDATE tasks SET cancel_requested = 1 WHERE run_id = ? AND state = ?"));
+  return q.BindAll(run_id, TaskState::kLeased).Run();
 }
 
 // --- Runs ----------------------------------------------------------------------
@@ -259,8 +266,10 @@ absl::StatusOr<std::optional<int64_t>> SqliteStore::FindExisting(
   }
   if (opt.force) return std::nullopt;
   TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT id FROM runs WHERE spec_hash = ? AND "
-                                               "state IN (1, 2, 3) ORDER BY id DESC LIMIT 1"));
-  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run.spec_hash).Step());
+                                               "state IN (?, ?, ?) ORDER BY id DESC LIMIT 1"));
+  TAPSIM_ASSIGN_OR_RETURN(
+      bool row,
+      q.BindAll(run.spec_hash, RunState::kQueued, RunState::kRunning, RunState::kSucceeded).Step());
   if (!row) return std::nullopt;
   *outcome = CreateRunResult::Outcome::kSameSpec;
   return q.Int(0);
@@ -271,10 +280,10 @@ absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now
   {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("INSERT INTO runs(spec, spec_hash, owner, label, request_id, "
-                             "code_version, state, created_us, model) VALUES (?, ?, ?, ?, ?, ?, 1, "
+                             "code_version, state, created_us, model) VALUES (?, ?, ?, ?, ?, ?, ?, "
                              "?, ?)"));
     TAPSIM_RETURN_IF_ERROR(q.BindAll(run.spec, run.spec_hash, run.owner, run.label, run.request_id,
-                                     run.code_version, ToMicros(now), run.model)
+                                     run.code_version, RunState::kQueued, ToMicros(now), run.model)
                                .Run());
     id = db_->LastInsertRowId();
   }
@@ -288,9 +297,10 @@ absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now
   {
     TAPSIM_ASSIGN_OR_RETURN(Stmt q,
                             db_->Prepare("INSERT INTO tasks(run_id, task_index, state, taps_total) "
-                                         "VALUES (?, ?, 1, ?)"));
+                                         "VALUES (?, ?, ?, ?)"));
     for (size_t i = 0; i < run.taps_per_task.size(); ++i) {
-      TAPSIM_RETURN_IF_ERROR(q.BindAll(id, static_cast<int64_t>(i), run.taps_per_task[i]).Run());
+      TAPSIM_RETURN_IF_ERROR(
+          q.BindAll(id, static_cast<int64_t>(i), TaskState::kQueued, run.taps_per_task[i]).Run());
     }
   }
   TAPSIM_RETURN_IF_ERROR(AddEvent(id, -1, EventKind::kRunCreated, "state=QUEUED"));
@@ -334,7 +344,7 @@ absl::StatusOr<RunRecord> SqliteStore::GetRun(int64_t run_id) {
 absl::StatusOr<RunPage> SqliteStore::ListRuns(const RunFilter& filter, const PageRequest& page) {
   TAPSIM_ASSIGN_OR_RETURN(int size, internal::PageSize(page.page_size, kMaxRunPageSize));
   const uint64_t fp = Fingerprint(FilterKey(filter));
-  std::string sql = absl::StrCat(kRunColumns, " WHERE 1 = 1");
+  std::string sql = absl::StrCat(RunColumns(), " WHERE 1 = 1");
   std::vector<SqlValue> args;
   auto where = [&](absl::string_view cond, SqlValue v) {
     absl::StrAppend(&sql, " AND ", cond);
@@ -425,18 +435,19 @@ absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
       started = !q.IsNull(1);
     }
     {
-      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
-                              db_->Prepare("UPDATE tasks SET state = 1, failures = 0, lease_losses = 0, "
-                                           "error = '', "
-                                           "cancel_requested = 0, taps_done = checkpoint_taps_done "
-                                           "WHERE run_id = ? AND state IN (4, 5)"));
-      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("UPDATE tasks SET state = ?, failures = 0, lease_losses = 0, "
+                               "error = '', "
+                               "cancel_requested = 0, taps_done = checkpoint_taps_done "
+                               "WHERE run_id = ? AND state IN (?, ?)"));
+      TAPSIM_RETURN_IF_ERROR(
+          q.BindAll(TaskState::kQueued, run_id, TaskState::kFailed, TaskState::kCancelled).Run());
     }
     {
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q,
-          db_->Prepare("UPDATE tasks SET cancel_requested = 0 WHERE run_id = ? AND state = 2"));
-      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+          db_->Prepare("UPDATE tasks SET cancel_requested = 0 WHERE run_id = ? AND state = ?"));
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(run_id, TaskState::kLeased).Run());
     }
     return SetRunState(run_id, started ? RunState::kRunning : RunState::kQueued, now, "");
   });
@@ -533,8 +544,8 @@ absl::Status SqliteStore::WriteError() {
 
 absl::StatusOr<int> SqliteStore::CountLeased() {
   absl::MutexLock lock(&mu_);
-  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE state = 2"));
-  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE state = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, TaskState::kLeased).Step());
   return row ? static_cast<int>(q.Int(0)) : 0;
 }
 
@@ -549,16 +560,18 @@ absl::StatusOr<QueueStats> SqliteStore::GetQueueStats() {
     stats.tasks[static_cast<TaskState>(by_state.Int(0))] = by_state.Int(1);
   }
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt workers,
-      db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, lease_expires_us - lease_ttl_us, 0)) FROM tasks "
-                   "WHERE state = 2 GROUP BY lease_owner ORDER BY lease_owner"));
+      Stmt workers, db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, "
+                                 "lease_expires_us - lease_ttl_us, 0)) FROM tasks "
+                                 "WHERE state = ? GROUP BY lease_owner ORDER BY lease_owner"));
+  workers.Bind(1, TaskState::kLeased);
   while (true) {
     TAPSIM_ASSIGN_OR_RETURN(bool row, workers.Step());
     if (!row) break;
     stats.workers.emplace_back(workers.Text(0), absl::FromUnixMicros(workers.Int(1)));
   }
   TAPSIM_ASSIGN_OR_RETURN(Stmt leased,
-                          db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2"));
+                          db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = ?"));
+  leased.Bind(1, TaskState::kLeased);
   while (true) {
     TAPSIM_ASSIGN_OR_RETURN(bool row, leased.Step());
     if (!row) break;
