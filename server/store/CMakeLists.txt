@@ -4,6 +4,7 @@ tapsim_cc_library(NAME tapsim_store
   SRCS
     arch_sizes_column.cc
     page_token.cc
+    record_columns.cc
     records.cc
     schema.cc
     sqlite_db.cc
@@ -13,6 +14,7 @@ tapsim_cc_library(NAME tapsim_store
   HDRS
     arch_sizes_column.h
     page_token.h
+    record_columns.h
     records.h
     run_store.h
     schema.h

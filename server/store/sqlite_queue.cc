@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "server/store/arch_sizes_column.h"
+#include "server/store/record_columns.h"
 #include "server/store/sqlite_store.h"
 
 namespace tapsim::store {
@@ -16,28 +16,35 @@ using internal::FromMicros;
 using internal::Stmt;
 using internal::ToMicros;
 
+// The columns of a SqliteStore::TaskRow (its ref comes from the query's key).
+struct TaskRowColumns {
+  template <typename V, typename T>
+  void operator()(V& v, T& t) const {
+    v("state", t.state);
+    v("attempt", t.attempt);
+    v("failures", t.failures);
+    v("cancel_requested", t.cancel_requested);
+    v("lease_ttl_us", t.lease_ttl_us);
+    v("COALESCE(lease_expires_us, 0)", t.lease_expires_us);
+    v("taps_done", t.taps_done);
+    v("taps_total", t.taps_total);
+    v("lease_owner", t.lease_owner);
+    v("lease_losses", t.lease_losses);
+  }
+};
+
 }  // namespace
 
 absl::StatusOr<std::optional<SqliteStore::TaskRow>> SqliteStore::LoadTask(const TaskRef& ref) {
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("SELECT state, attempt, failures, cancel_requested, lease_ttl_us, "
-                           "COALESCE(lease_expires_us, 0), taps_done, taps_total, lease_owner, "
-                           "lease_losses "
-                           "FROM tasks WHERE run_id = ? AND task_index = ?"));
+  static const std::string* const kSql =
+      new std::string(absl::StrCat("SELECT ", internal::ColumnList<TaskRow>(TaskRowColumns{}),
+                                   " FROM tasks WHERE run_id = ? AND task_index = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(*kSql));
   TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(ref.run_id, ref.task_index).Step());
   if (!row) return std::nullopt;
   TaskRow t;
   t.ref = ref;
-  t.state = static_cast<TaskState>(q.Int(0));
-  t.attempt = q.Int(1);
-  t.failures = static_cast<int>(q.Int(2));
-  t.cancel_requested = q.Int(3) != 0;
-  t.lease_ttl_us = q.Int(4);
-  t.lease_expires_us = q.Int(5);
-  t.taps_done = q.Int(6);
-  t.taps_total = q.Int(7);
-  t.lease_owner = q.Text(8);
-  t.lease_losses = static_cast<int>(q.Int(9));
+  TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 0, TaskRowColumns{}, t));
   return t;
 }
 
@@ -137,18 +144,14 @@ namespace {
 // Upserts of a point's summary and packing that change a row only when a
 // value differs, so that a resent summary (PointFinished, then CompleteTask;
 // a resumed task's replay) is neither a duplicate nor a new event.
-constexpr const char* kSummaryColumns[] = {
-    "task_index",         "epsilon_mean",       "epsilon_err",      "epsilon_n",
-    "expansion",          "gamma",              "phi_mean",         "phi_err",
-    "phi_n",              "phi_half_mean",      "phi_half_err",     "phi_half_n",
-    "arches_mean",        "arches_err",         "arches_n",         "mean_arch_size_mean",
-    "mean_arch_size_err", "mean_arch_size_n",   "in_arches_mean",   "in_arches_err",
-    "in_arches_n",        "samples",            "capped_taps",      "arch_sizes"};
-
 const std::string& SummaryUpsert() {
   static const std::string* const kSql = [] {
+    std::vector<std::string> columns = {"task_index"};
+    for (std::string& c : internal::ColumnNamesOf<sim::PointSummary>(internal::SummaryColumns{})) {
+      columns.push_back(std::move(c));
+    }
     std::string cols = "run_id, point", values = "?, ?", set, changed;
-    for (const char* c : kSummaryColumns) {
+    for (const std::string& c : columns) {
       absl::StrAppend(&cols, ", ", c);
       absl::StrAppend(&values, ", ?");
       absl::StrAppend(&set, set.empty() ? "" : ", ", c, " = excluded.", c);
@@ -159,6 +162,15 @@ const std::string& SummaryUpsert() {
                                         ") ON CONFLICT (run_id, point) DO UPDATE SET ", set,
                                         " WHERE ", changed));
   }();
+  return *kSql;
+}
+
+const std::string& SampleInsert() {
+  static const std::string* const kSql = new std::string(
+      absl::StrCat("INSERT INTO samples(run_id, task_index, ",
+                   internal::ColumnList<sim::Sample>(internal::SampleColumns{}), ") VALUES (?, ?, ",
+                   internal::ColumnParameters<sim::Sample>(internal::SampleColumns{}),
+                   ") ON CONFLICT (run_id, point, tap) DO NOTHING"));
   return *kSql;
 }
 
@@ -176,24 +188,7 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
   {
     TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(SummaryUpsert()));
     q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
-    int i = 4;
-    auto bind = [&](auto v) { q.Bind(i++, v); };
-    auto estimate = [&](const sim::Estimate& e) {
-      bind(e.mean);
-      bind(e.err);
-      bind(e.n);
-    };
-    estimate(s.epsilon);
-    bind(s.expansion);
-    bind(s.gamma);
-    estimate(s.phi);
-    estimate(s.phi_half);
-    estimate(s.arches);
-    estimate(s.mean_arch_size);
-    estimate(s.in_arches);
-    bind(s.samples);
-    bind(s.capped_taps);
-    bind(internal::FormatArchSizes(s.arch_sizes));
+    internal::BindColumns(q, 4, internal::SummaryColumns{}, s);
     TAPSIM_RETURN_IF_ERROR(q.Run());
     changed = db_->Changes() > 0;
   }
@@ -304,18 +299,11 @@ absl::StatusOr<AppendResult> SqliteStore::AppendSamples(const LeaseToken& token,
   const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
     TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
     {
-      TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("INSERT INTO samples(run_id, point, tap, task_index, epsilon, "
-                               "expansion, phi, phi_half, bed_height, cm_height, arches, "
-                               "mean_arch_size, in_arches, deposition_sweeps, capped) VALUES "
-                               "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
-                               "ON CONFLICT (run_id, point, tap) DO NOTHING"));
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(SampleInsert()));
       for (const sim::Sample& s : samples) {
-        TAPSIM_RETURN_IF_ERROR(q.BindAll(t.ref.run_id, s.point, s.tap, t.ref.task_index, s.epsilon,
-                                         s.expansion, s.phi, s.phi_half, s.bed_height, s.cm_height,
-                                         s.arches, s.mean_arch_size, s.in_arches,
-                                         s.deposition_sweeps, s.capped)
-                                   .Run());
+        q.BindAll(t.ref.run_id, t.ref.task_index);
+        internal::BindColumns(q, 3, internal::SampleColumns{}, s);
+        TAPSIM_RETURN_IF_ERROR(q.Run());
         if (db_->Changes() > 0) {
           ++result.inserted;
         } else {

@@ -13,55 +13,27 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "server/store/page_token.h"
+#include "server/store/record_columns.h"
 
 namespace tapsim::store {
 namespace {
 
-using internal::FromMicros;
 using internal::Stmt;
 using internal::ToMicros;
 
-// The columns of a RunRecord, read by RunFromRow, for "FROM runs r". A
-// column expression, not a condition, names the state SUCCEEDED: the one
-// state spelled as SQL text, made from the enum (everywhere else states are
-// bound).
-const std::string& RunColumns() {
+// SELECT of a RunRecord's columns; a WHERE clause follows.
+const std::string& RunSelect() {
   static const std::string* const kSql = new std::string(absl::StrCat(
-      R"sql(
-  SELECT r.id, r.spec, r.spec_hash, r.owner, r.label, r.request_id, r.code_version, r.state,
-         r.created_us, r.started_us, r.finished_us, r.error,
-         (SELECT COALESCE(SUM(taps_done), 0) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COALESCE(SUM(taps_total), 0) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = )sql",
-      static_cast<int>(TaskState::kSucceeded), R"sql(),
-         (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id),
-         r.model
-  FROM runs r)sql"));
+      "SELECT ", internal::ColumnList<RunRecord>(internal::RunColumns{}), " FROM runs r"));
   return *kSql;
 }
 
-RunRecord RunFromRow(const Stmt& q) {
-  RunRecord r;
-  r.id = q.Int(0);
-  r.spec = q.Text(1);
-  r.spec_hash = q.Text(2);
-  r.owner = q.Text(3);
-  r.label = q.Text(4);
-  r.request_id = q.Text(5);
-  r.code_version = q.Text(6);
-  r.state = static_cast<RunState>(q.Int(7));
-  r.created = FromMicros(q.Int(8));
-  if (!q.IsNull(9)) r.started = FromMicros(q.Int(9));
-  if (!q.IsNull(10)) r.finished = FromMicros(q.Int(10));
-  r.error = q.Text(11);
-  r.taps_done = q.Int(12);
-  r.taps_total = q.Int(13);
-  r.tasks_total = static_cast<int>(q.Int(14));
-  r.tasks_succeeded = static_cast<int>(q.Int(15));
-  r.last_event_seq = q.Int(16);
-  r.model = q.Text(17);
-  return r;
+const std::string& TaskSelect() {
+  static const std::string* const kSql = new std::string(absl::StrCat(
+      "SELECT ", internal::ColumnList<TaskRecord>(internal::TaskColumns{}),
+      " FROM tasks t LEFT JOIN checkpoints c ON c.run_id = t.run_id AND c.task_index = "
+      "t.task_index WHERE t.run_id = ? ORDER BY t.task_index"));
+  return *kSql;
 }
 
 // 64-bit FNV-1a: a stable fingerprint of a filter, so that a page token is
@@ -183,10 +155,10 @@ absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
 absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
   RunRecord r;
   {
-    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(RunColumns(), " WHERE r.id = ?")));
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(RunSelect(), " WHERE r.id = ?")));
     TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
     if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
-    r = RunFromRow(q);
+    TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 0, internal::RunColumns{}, r));
   }
   TAPSIM_ASSIGN_OR_RETURN(Stmt t,
                           db_->Prepare("SELECT tag FROM run_tags WHERE run_id = ? ORDER BY tag"));
@@ -344,7 +316,8 @@ absl::StatusOr<RunRecord> SqliteStore::GetRun(int64_t run_id) {
 absl::StatusOr<RunPage> SqliteStore::ListRuns(const RunFilter& filter, const PageRequest& page) {
   TAPSIM_ASSIGN_OR_RETURN(int size, internal::PageSize(page.page_size, kMaxRunPageSize));
   const uint64_t fp = Fingerprint(FilterKey(filter));
-  std::string sql = absl::StrCat(RunColumns(), " WHERE 1 = 1");
+  // Only the ids: each run of the page is read whole by ReadRun.
+  std::string sql = "SELECT r.id FROM runs r WHERE 1 = 1";
   std::vector<SqlValue> args;
   auto where = [&](absl::string_view cond, SqlValue v) {
     absl::StrAppend(&sql, " AND ", cond);
@@ -456,37 +429,10 @@ absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
 absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
   absl::MutexLock lock(&mu_);
   TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("SELECT t.task_index, t.state, t.attempt, t.failures, t.lease_owner, "
-                           "t.lease_expires_us, t.last_heartbeat_us, t.cancel_requested, "
-                           "COALESCE(LENGTH(c.blob), 0), t.checkpoint_taps_done, t.taps_done, "
-                           "t.taps_total, t.error, t.lease_losses FROM tasks t "
-                           "LEFT JOIN checkpoints c "
-                           "ON c.run_id = t.run_id AND c.task_index = t.task_index "
-                           "WHERE t.run_id = ? ORDER BY t.task_index"));
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(TaskSelect()));
   q.Bind(1, run_id);
   std::vector<TaskRecord> out;
-  while (true) {
-    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
-    if (!row) break;
-    TaskRecord t;
-    t.run_id = run_id;
-    t.task_index = static_cast<int>(q.Int(0));
-    t.state = static_cast<TaskState>(q.Int(1));
-    t.attempt = q.Int(2);
-    t.failures = static_cast<int>(q.Int(3));
-    t.lease_owner = q.Text(4);
-    if (!q.IsNull(5)) t.lease_expires = FromMicros(q.Int(5));
-    if (!q.IsNull(6)) t.last_heartbeat = FromMicros(q.Int(6));
-    t.cancel_requested = q.Int(7) != 0;
-    t.checkpoint_bytes = q.Int(8);
-    t.checkpoint_taps_done = q.Int(9);
-    t.taps_done = q.Int(10);
-    t.taps_total = q.Int(11);
-    t.error = q.Text(12);
-    t.lease_losses = static_cast<int>(q.Int(13));
-    out.push_back(std::move(t));
-  }
+  TAPSIM_RETURN_IF_ERROR(internal::ReadRows(q, internal::TaskColumns{}, out));
   return out;
 }
 
