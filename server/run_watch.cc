@@ -4,7 +4,7 @@
 // the run's state last.
 #include <algorithm>
 #include <map>
-#include <set>
+#include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/strip.h"
@@ -41,25 +41,23 @@ absl::Status RunWatch::AddSamples(int task_index, int64_t seq, std::vector<Watch
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::vector<WatchUpdate>> RunWatch::Next(absl::Time deadline) {
-  std::vector<WatchUpdate> out;
-  if (done_) return out;
-  if (need_snapshot_) {
-    need_snapshot_ = false;
-    WatchUpdate u;
-    u.kind = WatchUpdate::Kind::kSnapshot;
-    u.time = absl::Now();
-    TAPSIM_ASSIGN_OR_RETURN(u.snapshot, core_->Snapshot(run_id_));
-    u.seq = seq_ = u.snapshot.run.last_event_seq;
-    done_ = store::IsFinished(u.snapshot.run.state);
-    const int tasks = u.snapshot.run.tasks_total;
-    out.push_back(std::move(u));
-    if (include_samples_) {
-      for (int t = 0; t < tasks; ++t) TAPSIM_RETURN_IF_ERROR(AddSamples(t, seq_, out));
-    }
-    return out;
+absl::Status RunWatch::AddSnapshot(std::vector<WatchUpdate>& out) {
+  need_snapshot_ = false;
+  WatchUpdate u;
+  u.kind = WatchUpdate::Kind::kSnapshot;
+  u.time = absl::Now();
+  TAPSIM_ASSIGN_OR_RETURN(u.snapshot, core_->Snapshot(run_id_));
+  u.seq = seq_ = u.snapshot.run.last_event_seq;
+  done_ = store::IsFinished(u.snapshot.run.state);
+  const int tasks = u.snapshot.run.tasks_total;
+  out.push_back(std::move(u));
+  if (include_samples_) {
+    for (int t = 0; t < tasks; ++t) TAPSIM_RETURN_IF_ERROR(AddSamples(t, seq_, out));
   }
+  return absl::OkStatus();
+}
 
+absl::StatusOr<std::vector<store::Event>> RunWatch::WaitForEvents(absl::Time deadline) {
   std::vector<store::Event> events;
   int64_t seen = core_->generation();
   while (true) {
@@ -69,93 +67,122 @@ absl::StatusOr<std::vector<WatchUpdate>> RunWatch::Next(absl::Time deadline) {
     if (now_seen == seen) break;  // deadline or shutdown
     seen = now_seen;
   }
-  if (events.empty()) {
-    // Nothing new: a watch resumed after the run's last event must still end.
-    TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(run_id_));
-    if (store::IsFinished(run.state) && run.last_event_seq <= seq_) {
-      WatchUpdate u;
-      u.kind = WatchUpdate::Kind::kRun;
-      u.seq = seq_;
-      u.time = absl::Now();
-      u.run = std::move(run);
-      done_ = true;
-      out.push_back(std::move(u));
-    }
-    return out;
-  }
+  return events;
+}
 
-  // Fold: the seq of the newest event behind each update.
-  std::map<int, int64_t> progress, samples;  // task -> seq
-  std::map<int, int64_t> summaries;          // point -> seq
-  bool run_changed = false;
+absl::Status RunWatch::AddEndIfFinished(std::vector<WatchUpdate>& out) {
+  TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core_->GetRun(run_id_));
+  if (!store::IsFinished(run.state) || run.last_event_seq > seq_) return absl::OkStatus();
+  WatchUpdate u;
+  u.kind = WatchUpdate::Kind::kRun;
+  u.seq = seq_;
+  u.time = absl::Now();
+  u.run = std::move(run);
+  done_ = true;
+  out.push_back(std::move(u));
+  return absl::OkStatus();
+}
+
+RunWatch::FoldedEvents RunWatch::Fold(const std::vector<store::Event>& events) const {
+  FoldedEvents f;
   for (const store::Event& e : events) {
     switch (e.kind) {
       case store::EventKind::kRunCreated:
         break;
       case store::EventKind::kRunState:
-        run_changed = true;
+        f.run_changed = true;
         break;
       case store::EventKind::kTaskState:
       case store::EventKind::kProgress:
       case store::EventKind::kCheckpoint:
-        if (e.task_index >= 0) progress[e.task_index] = e.seq;
+        if (e.task_index >= 0) f.progress[e.task_index] = e.seq;
         break;
       case store::EventKind::kSamples:
         if (e.task_index >= 0) {
-          progress[e.task_index] = e.seq;
-          if (include_samples_) samples[e.task_index] = e.seq;
+          f.progress[e.task_index] = e.seq;
+          if (include_samples_) f.samples[e.task_index] = e.seq;
         }
         break;
       case store::EventKind::kSummary: {
         absl::string_view p = e.payload;
         int point = -1;
         if (absl::ConsumePrefix(&p, "point=") && absl::SimpleAtoi(p, &point)) {
-          summaries[point] = e.seq;
+          f.summaries[point] = e.seq;
         }
         break;
       }
     }
   }
-  seq_ = events.back().seq;
-  const absl::Time now = absl::Now();
+  return f;
+}
 
-  if (!progress.empty()) {
-    TAPSIM_ASSIGN_OR_RETURN(std::vector<TaskProgressInfo> tasks, core_->Tasks(run_id_));
-    for (const auto& [task, seq] : progress) {
-      if (task >= static_cast<int>(tasks.size())) continue;
-      WatchUpdate u;
-      u.kind = WatchUpdate::Kind::kProgress;
-      u.seq = seq;
-      u.time = now;
-      u.progress = tasks[task];
-      out.push_back(std::move(u));
-    }
-  }
-  for (const auto& [task, seq] : samples) TAPSIM_RETURN_IF_ERROR(AddSamples(task, seq, out));
-  if (!summaries.empty()) {
-    TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> all, core_->GetSummaries(run_id_));
-    for (const sim::PointSummary& s : all) {
-      auto it = summaries.find(s.point);
-      if (it == summaries.end()) continue;
-      WatchUpdate u;
-      u.kind = WatchUpdate::Kind::kSummary;
-      u.seq = it->second;
-      u.time = now;
-      u.summary = s;
-      out.push_back(std::move(u));
-    }
-  }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const WatchUpdate& a, const WatchUpdate& b) { return a.seq < b.seq; });
-  if (run_changed) {
+absl::Status RunWatch::AddProgress(const std::map<int, int64_t>& seq_by_task, absl::Time now,
+                                   std::vector<WatchUpdate>& out) {
+  if (seq_by_task.empty()) return absl::OkStatus();
+  TAPSIM_ASSIGN_OR_RETURN(std::vector<TaskProgressInfo> tasks, core_->Tasks(run_id_));
+  for (const auto& [task, seq] : seq_by_task) {
+    if (task >= static_cast<int>(tasks.size())) continue;
     WatchUpdate u;
-    u.kind = WatchUpdate::Kind::kRun;
-    u.seq = seq_;
+    u.kind = WatchUpdate::Kind::kProgress;
+    u.seq = seq;
     u.time = now;
-    TAPSIM_ASSIGN_OR_RETURN(u.run, core_->GetRun(run_id_));
-    done_ = store::IsFinished(u.run.state);
+    u.progress = tasks[task];
     out.push_back(std::move(u));
   }
+  return absl::OkStatus();
+}
+
+absl::Status RunWatch::AddSummaries(const std::map<int, int64_t>& seq_by_point, absl::Time now,
+                                    std::vector<WatchUpdate>& out) {
+  if (seq_by_point.empty()) return absl::OkStatus();
+  TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> all, core_->GetSummaries(run_id_));
+  for (const sim::PointSummary& s : all) {
+    auto it = seq_by_point.find(s.point);
+    if (it == seq_by_point.end()) continue;
+    WatchUpdate u;
+    u.kind = WatchUpdate::Kind::kSummary;
+    u.seq = it->second;
+    u.time = now;
+    u.summary = s;
+    out.push_back(std::move(u));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status RunWatch::AddRun(absl::Time now, std::vector<WatchUpdate>& out) {
+  WatchUpdate u;
+  u.kind = WatchUpdate::Kind::kRun;
+  u.seq = seq_;
+  u.time = now;
+  TAPSIM_ASSIGN_OR_RETURN(u.run, core_->GetRun(run_id_));
+  done_ = store::IsFinished(u.run.state);
+  out.push_back(std::move(u));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<WatchUpdate>> RunWatch::Next(absl::Time deadline) {
+  std::vector<WatchUpdate> out;
+  if (done_) return out;
+  if (need_snapshot_) {
+    TAPSIM_RETURN_IF_ERROR(AddSnapshot(out));
+    return out;
+  }
+  TAPSIM_ASSIGN_OR_RETURN(const std::vector<store::Event> events, WaitForEvents(deadline));
+  if (events.empty()) {
+    // Nothing new: a watch resumed after the run's last event must still end.
+    TAPSIM_RETURN_IF_ERROR(AddEndIfFinished(out));
+    return out;
+  }
+  const FoldedEvents folded = Fold(events);
+  seq_ = events.back().seq;
+  const absl::Time now = absl::Now();
+  TAPSIM_RETURN_IF_ERROR(AddProgress(folded.progress, now, out));
+  for (const auto& [task, seq] : folded.samples) TAPSIM_RETURN_IF_ERROR(AddSamples(task, seq, out));
+  TAPSIM_RETURN_IF_ERROR(AddSummaries(folded.summaries, now, out));
+  // Each update in the order of the newest event behind it; the run's state last.
+  std::stable_sort(out.begin(), out.end(),
+                   [](const WatchUpdate& a, const WatchUpdate& b) { return a.seq < b.seq; });
+  if (folded.run_changed) TAPSIM_RETURN_IF_ERROR(AddRun(now, out));
   return out;
 }
 

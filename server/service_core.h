@@ -116,8 +116,32 @@ class RunWatch {
       : core_(core), run_id_(run_id), seq_(after_seq), include_samples_(include_samples),
         need_snapshot_(after_seq == 0) {}
 
+  // The events of one read folded: the seq of the newest event behind each
+  // update to make.
+  struct FoldedEvents {
+    std::map<int, int64_t> progress, samples;  // task -> seq
+    std::map<int, int64_t> summaries;          // point -> seq
+    bool run_changed = false;
+  };
+
+  // The first update of a watch from the start: the snapshot (and, with
+  // samples, every sample stored so far).
+  absl::Status AddSnapshot(std::vector<WatchUpdate>& out);
+  // The events after seq_, waiting until `deadline` for the first; empty if
+  // none came.
+  absl::StatusOr<std::vector<store::Event>> WaitForEvents(absl::Time deadline);
+  // With no new event: the final run update if the run has finished.
+  absl::Status AddEndIfFinished(std::vector<WatchUpdate>& out);
+  FoldedEvents Fold(const std::vector<store::Event>& events) const;
+  // One update per task of `seq_by_task` (by point for summaries), at `now`.
+  absl::Status AddProgress(const std::map<int, int64_t>& seq_by_task, absl::Time now,
+                           std::vector<WatchUpdate>& out);
+  absl::Status AddSummaries(const std::map<int, int64_t>& seq_by_point, absl::Time now,
+                            std::vector<WatchUpdate>& out);
   // Appends the task's samples not sent yet, labelled `seq`.
   absl::Status AddSamples(int task_index, int64_t seq, std::vector<WatchUpdate>& out);
+  // The run's record as it is now, labelled seq_.
+  absl::Status AddRun(absl::Time now, std::vector<WatchUpdate>& out);
 
   ServiceCore* const core_;
   const int64_t run_id_;
