@@ -6,8 +6,6 @@
 #include <map>
 #include <vector>
 
-#include "absl/strings/numbers.h"
-#include "absl/strings/strip.h"
 #include "server/service_core.h"
 #include "util/status_macros.h"
 
@@ -103,14 +101,9 @@ RunWatch::FoldedEvents RunWatch::Fold(const std::vector<store::Event>& events) c
           if (include_samples_) f.samples[e.task_index] = e.seq;
         }
         break;
-      case store::EventKind::kSummary: {
-        absl::string_view p = e.payload;
-        int point = -1;
-        if (absl::ConsumePrefix(&p, "point=") && absl::SimpleAtoi(p, &point)) {
-          f.summaries[point] = e.seq;
-        }
+      case store::EventKind::kSummary:
+        if (e.point) f.summaries[*e.point] = e.seq;
         break;
-      }
     }
   }
   return f;

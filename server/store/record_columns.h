@@ -272,6 +272,7 @@ struct EventColumns {
     v("task_index", e.task_index);
     v("kind", e.kind);
     v("payload", e.payload);
+    v("point", e.point);
   }
 };
 

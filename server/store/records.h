@@ -151,7 +151,7 @@ enum class EventKind {
   kSamples = 4,     // payload: "inserted=N duplicates=M"
   kProgress = 5,    // payload: "taps_done=N"
   kCheckpoint = 6,  // payload: "taps_done=N bytes=M"
-  kSummary = 7,     // payload: "point=P"
+  kSummary = 7,     // point: the point whose summary changed; payload empty
 };
 absl::string_view EventKindName(EventKind k);
 
@@ -164,6 +164,9 @@ struct Event {
   int task_index = -1;  // -1: about the run as a whole
   EventKind kind = EventKind::kRunCreated;
   std::string payload;
+  // The intensity point the event is about: set for kSummary, absent for the
+  // other kinds.
+  std::optional<int> point;
 };
 
 // All set fields must match (AND). Times are exclusive bounds.

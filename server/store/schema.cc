@@ -1,6 +1,7 @@
 #include "server/store/schema.h"
 
 #include "absl/strings/str_cat.h"
+#include "server/store/records.h"
 #include "util/status_macros.h"
 
 namespace tapsim::store::internal {
@@ -142,11 +143,24 @@ constexpr char kSchemaV4[] = R"sql(
 ALTER TABLE tasks ADD COLUMN lease_losses INTEGER NOT NULL DEFAULT 0;
 )sql";
 
+// The point of an event about one intensity point (a summary event), as a
+// column rather than inside the payload. The summary events of earlier
+// versions carried it as the payload "point=P": it is copied into the column
+// (their payload stays as it was); later ones leave the payload empty.
+// kind 7 is EventKind::kSummary (asserted below).
+constexpr char kSchemaV5[] = R"sql(
+ALTER TABLE events ADD COLUMN point INTEGER;
+UPDATE events SET point = CAST(substr(payload, 7) AS INTEGER)
+  WHERE kind = 7 AND payload GLOB 'point=[0-9]*' AND substr(payload, 7) NOT GLOB '*[^0-9]*';
+)sql";
+static_assert(static_cast<int>(EventKind::kSummary) == 7, "kSchemaV5 names kSummary as 7");
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
     {3, "packings", kSchemaV3},
     {4, "tasks.lease_losses", kSchemaV4},
+    {5, "events.point", kSchemaV5},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

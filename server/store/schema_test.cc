@@ -9,6 +9,7 @@
 #include <map>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -58,6 +59,38 @@ std::vector<Migration> WithNext(const char* sql) {
   std::vector<Migration> m(internal::Migrations().begin(), internal::Migrations().end());
   m.push_back(Migration{kNext, "runs.priority", sql});
   return m;
+}
+
+// Creates the database file at `path` with the schema of version `version`
+// (the migrations up to it), and no rows.
+void CreateFileOfVersion(const std::string& path, int version) {
+  auto old = ValueOrDie(
+      SqliteStore::OpenWithMigrations(path, {}, internal::Migrations().subspan(0, version)));
+  EXPECT_EQ(old->schema_version(), version);
+}
+
+// Writes, with a raw connection, run `id` of two tasks with task 0 leased to
+// worker "w" at attempt 1, as a version-2 (or later) server wrote them (its
+// event log aside); returns that lease.
+Lease WriteLeasedRunAsOfVersionTwo(const std::string& path, int64_t id) {
+  EXPECT_EQ(QueryOne(path, absl::StrCat("INSERT INTO runs(id, spec, spec_hash, owner, label, "
+                                        "request_id, code_version, state, created_us, model) "
+                                        "VALUES (",
+                                        id, ", '{}', 'h', 'alice', 'lab', '', '0.1.0', ",
+                                        static_cast<int>(RunState::kRunning), ", 0, 'C')")),
+            "<none>");
+  EXPECT_EQ(QueryOne(path, absl::StrCat("INSERT INTO tasks(run_id, task_index, state, attempt, "
+                                        "lease_owner, lease_ttl_us, lease_expires_us, "
+                                        "taps_total) VALUES (",
+                                        id, ", 0, ", static_cast<int>(TaskState::kLeased),
+                                        ", 1, 'w', 30000000, 30000000, 100), (", id, ", 1, ",
+                                        static_cast<int>(TaskState::kQueued),
+                                        ", 0, '', 0, NULL, 100)")),
+            "<none>");
+  Lease lease;
+  lease.token = LeaseToken{id, 0, 1};
+  lease.worker = "w";
+  return lease;
 }
 
 TEST(SchemaTest, NewFileIsMigratedInWalModeWithForeignKeys) {
@@ -171,18 +204,12 @@ TEST(SchemaTest, VersionOneFileUpgradesKeepingItsRuns) {
 // packings are stored and read on it afterwards.
 TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
   TempDbPath db;
-  FakeClock clock;
-  int64_t id;
-  Lease lease;
-  {
-    auto v2 = ValueOrDie(
-        SqliteStore::OpenWithMigrations(db.path(), {}, internal::Migrations().subspan(0, 2)));
-    EXPECT_EQ(v2->schema_version(), 2);
-    id = ValueOrDie(v2->CreateRun(MakeRun("h", 2), {}, clock.Now())).run_id;
-    lease = *ValueOrDie(v2->LeaseTask("w", absl::Seconds(30), clock.Now()));
-  }
-  // A point's summary as a version-2 server wrote it (this build's store
-  // reads tasks.lease_losses, which a version-2 file does not have yet).
+  CreateFileOfVersion(db.path(), 2);
+  // A run with a leased task and a point's summary as a version-2 server
+  // wrote them (this build's store writes events.point and reads
+  // tasks.lease_losses, which a version-2 file does not have yet).
+  const int64_t id = 1;
+  const Lease lease = WriteLeasedRunAsOfVersionTwo(db.path(), id);
   EXPECT_EQ(QueryOne(db.path(),
                      absl::StrCat("INSERT INTO summaries(run_id, point, task_index, epsilon_n, "
                                   "phi_mean, phi_err, phi_n, phi_half_n, arches_n, "
@@ -207,6 +234,57 @@ TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
   TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));  // the lease survived the upgrade
   EXPECT_EQ(ValueOrDie(store->GetPacking(id, 0)).data, s.final_packing);
   EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM packings"), "1");
+}
+
+// A version-4 file's summary events carry their point in the payload
+// ("point=P"); migration 5 copies it into events.point, where readers take
+// it, and keeps the payloads. Summary events written afterwards carry the
+// point alone.
+TEST(SchemaTest, VersionFourFileUpgradesGivingItsSummaryEventsTheirPoint) {
+  TempDbPath db;
+  CreateFileOfVersion(db.path(), 4);
+  const int64_t id = 1;
+  const Lease lease = WriteLeasedRunAsOfVersionTwo(db.path(), id);
+  // Its event log as a version-4 server wrote it.
+  const std::vector<std::pair<EventKind, std::string>> old_events = {
+      {EventKind::kRunCreated, "state=QUEUED"},
+      {EventKind::kTaskState, "state=LEASED attempt=1 worker=w"},
+      {EventKind::kSummary, "point=0"},
+      {EventKind::kProgress, "taps_done=5"},
+      {EventKind::kSummary, "point=12"},
+  };
+  for (const auto& [kind, payload] : old_events) {
+    EXPECT_EQ(QueryOne(db.path(),
+                       absl::StrCat("INSERT INTO events(run_id, task_index, kind, "
+                                    "payload) VALUES (",
+                                    id, ", 0, ", static_cast<int>(kind), ", '", payload, "')")),
+              "<none>");
+  }
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), kLatest);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 5"),
+            "events.point");
+  std::vector<Event> ev = ValueOrDie(store->EventsAfter(id, 0, 100));
+  ASSERT_EQ(ev.size(), old_events.size());
+  for (size_t i = 0; i < ev.size(); ++i) {
+    EXPECT_EQ(ev[i].kind, old_events[i].first) << i;
+    EXPECT_EQ(ev[i].payload, old_events[i].second) << i;
+  }
+  EXPECT_EQ(ev[0].point, std::nullopt);
+  EXPECT_EQ(ev[1].point, std::nullopt);
+  EXPECT_EQ(ev[2].point, 0);
+  EXPECT_EQ(ev[3].point, std::nullopt);
+  EXPECT_EQ(ev[4].point, 12);
+
+  sim::PointSummary s;
+  s.point = 1;
+  s.phi = {0.8125, 0.001, 50};
+  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));
+  std::vector<Event> fresh = ValueOrDie(store->EventsAfter(id, ev.back().seq, 100));
+  ASSERT_EQ(fresh.size(), 1u);
+  EXPECT_EQ(fresh[0].kind, EventKind::kSummary);
+  EXPECT_EQ(fresh[0].point, 1);
+  EXPECT_EQ(fresh[0].payload, "");
 }
 
 TEST(SchemaTest, FailedMigrationRollsBackWhole) {

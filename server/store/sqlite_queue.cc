@@ -200,8 +200,7 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
     changed = changed || db_->Changes() > 0;
   }
   if (!changed) return absl::OkStatus();
-  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary,
-                  absl::StrCat("point=", s.point));
+  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary, "", s.point);
 }
 
 // --- The RunStore queue methods ------------------------------------------------------

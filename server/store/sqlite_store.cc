@@ -138,11 +138,10 @@ int64_t SqliteStore::commits() const {
 // --- Shared helpers -----------------------------------------------------------
 
 absl::Status SqliteStore::AddEvent(int64_t run_id, int task_index, EventKind kind,
-                                   absl::string_view payload) {
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q,
-      db_->Prepare("INSERT INTO events(run_id, task_index, kind, payload) VALUES (?, ?, ?, ?)"));
-  return q.BindAll(run_id, task_index, kind, payload).Run();
+                                   absl::string_view payload, std::optional<int> point) {
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("INSERT INTO events(run_id, task_index, kind, "
+                                               "payload, point) VALUES (?, ?, ?, ?, ?)"));
+  return q.BindAll(run_id, task_index, kind, payload, point).Run();
 }
 
 absl::Status SqliteStore::CheckRunExists(int64_t run_id) {

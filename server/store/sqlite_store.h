@@ -155,8 +155,8 @@ class SqliteStore final : public RunStore {
   template <typename F>
   absl::Status InTransaction(F&& body) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
-  absl::Status AddEvent(int64_t run_id, int task_index, EventKind kind, absl::string_view payload)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status AddEvent(int64_t run_id, int task_index, EventKind kind, absl::string_view payload,
+                        std::optional<int> point = std::nullopt) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status CheckRunExists(int64_t run_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<RunRecord> ReadRun(int64_t run_id) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<std::optional<int64_t>> FindExisting(const NewRun& run, const CreateOptions& opt,

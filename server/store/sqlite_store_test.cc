@@ -327,6 +327,28 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   EXPECT_EQ(out[0].arch_sizes, s.arch_sizes);
 }
 
+// A summary event names its point in the typed field; no other event has one.
+TEST_F(SqliteStoreTest, SummaryEventsCarryTheirPoint) {
+  const int64_t id = Create(MakeRun("h", 1));
+  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(3, 1, 2)));
+  sim::PointSummary s;
+  s.point = 3;
+  s.phi = {0.81, 0.002, 100};
+  TAPSIM_ASSERT_OK(store_->PutSummary(lease.token, s));
+  TAPSIM_ASSERT_OK(store_->CompleteTask(lease.token, {}, clock_.Now()));
+  int summaries = 0;
+  for (const Event& e : ValueOrDie(store_->EventsAfter(id, 0, 1000))) {
+    if (e.kind == EventKind::kSummary) {
+      ++summaries;
+      EXPECT_EQ(e.point, 3);
+    } else {
+      EXPECT_EQ(e.point, std::nullopt) << EventKindName(e.kind);
+    }
+  }
+  EXPECT_EQ(summaries, 1);
+}
+
 // The packing rides with its summary: one transaction, one row per point,
 // one event; resending either changes nothing; results never carry it.
 TEST_F(SqliteStoreTest, PackingIsStoredWithItsSummaryExactlyOnce) {
