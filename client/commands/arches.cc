@@ -50,8 +50,8 @@ std::string Csv(const sim::Bed& bed, const std::vector<Analysis>& analyses) {
   for (const Analysis& x : analyses) {
     const sim::ArchStats& a = x.arches;
     absl::StrAppend(&text, bed.size(), ",", x.stable, ",", a.arches, ",", MeanText(a, ""), ",",
-                    a.in_arches, ",", ShortestDouble(a.fraction_in_arches()), ",", x.source,
-                    "\n");
+                    a.particles_in_arches, ",", ShortestDouble(a.fraction_in_arches()), ",",
+                    x.source, "\n");
   }
   return text;
 }
@@ -61,12 +61,11 @@ std::string JsonObject(const sim::Bed& bed, const Analysis& x) {
   std::vector<std::string> sizes;
   for (const auto& [size, count] : a.size_counts)
     sizes.push_back(absl::StrCat("\"", size, "\": ", count));
-  return absl::StrCat("{\"particles\": ", bed.size(), ", \"stable\": ", x.stable,
-                      ", \"arches\": ", a.arches, ", \"mean_arch_size\": ", MeanText(a, "null"),
-                      ", \"in_arches\": ", a.in_arches,
-                      ", \"fraction_in_arches\": ", ShortestDouble(a.fraction_in_arches()),
-                      ", \"size_counts\": {", absl::StrJoin(sizes, ", "), "}, \"supports\": \"",
-                      x.source, "\"}");
+  return absl::StrCat(
+      "{\"particles\": ", bed.size(), ", \"stable\": ", x.stable, ", \"arches\": ", a.arches,
+      ", \"mean_arch_size\": ", MeanText(a, "null"), ", \"in_arches\": ", a.particles_in_arches,
+      ", \"fraction_in_arches\": ", ShortestDouble(a.fraction_in_arches()), ", \"size_counts\": {",
+      absl::StrJoin(sizes, ", "), "}, \"supports\": \"", x.source, "\"}");
 }
 
 std::string Json(const sim::Bed& bed, const std::vector<Analysis>& analyses) {
@@ -96,7 +95,8 @@ std::string Table(const sim::Bed& bed, const std::vector<Analysis>& analyses, do
     arches.push_back(absl::StrCat(a.arches));
     mean.push_back(std::isfinite(a.mean_arch_size) ? absl::StrFormat("%.4g", a.mean_arch_size)
                                                    : "- (no arch)");
-    in.push_back(absl::StrFormat("%d (%.2f%%)", a.in_arches, 100 * a.fraction_in_arches()));
+    in.push_back(
+        absl::StrFormat("%d (%.2f%%)", a.particles_in_arches, 100 * a.fraction_in_arches()));
   }
   if (analyses.size() == 1) {
     source[0] = source[0] == kRecorded

@@ -353,8 +353,8 @@ TEST(ArchesCommandTest, RecordedRoundTripGivesFindArchesOfTheRecord) {
   std::string out;
   ASSERT_EQ(RunArches(o, &out), 0) << out;
   EXPECT_EQ(out, absl::StrCat(kCsvHeader, s.size(), ",", s.size() - 1, ",", want.arches, ",",
-                              ShortestDouble(want.mean_arch_size), ",", want.in_arches, ",",
-                              ShortestDouble(want.fraction_in_arches()), ",recorded\n"));
+                              ShortestDouble(want.mean_arch_size), ",", want.particles_in_arches,
+                              ",", ShortestDouble(want.fraction_in_arches()), ",recorded\n"));
   o.format = "json";
   ASSERT_EQ(RunArches(o, &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("\"size_counts\": {\"2\": 2, \"3\": 1, \"4\": 1}"));

@@ -61,7 +61,7 @@ ArchStats FindArches(const Supports& supports) {
       ++stats.size_counts[members[root]];
     }
     stats.arch_of[i] = index[root];
-    ++stats.in_arches;
+    ++stats.particles_in_arches;
   }
   stats.mean_arch_size = MeanArchSize(stats.size_counts);
   return stats;

@@ -27,16 +27,18 @@ struct ArchStats {
   int arches = 0;  // number of arches
   // sum s^2 n(s) / sum s n(s); NaN when there are no arches (see MeanArchSize).
   double mean_arch_size = std::numeric_limits<double>::quiet_NaN();
-  int in_arches = 0;                   // particles that belong to an arch
+  // How many particles belong to an arch: a count. (The in_arches of a
+  // Sample or PointSummary is the fraction, fraction_in_arches() below.)
+  int particles_in_arches = 0;
   std::map<int, int64_t> size_counts;  // n(s), s >= 2; sizes with no arch absent
   // Per particle: the index of its arch in [0, arches), or -1. Arches are
   // numbered in increasing order of their smallest member.
   std::vector<int> arch_of;
 
-  // in_arches over the number of particles (0 for an empty bed): the
-  // "fraction of particles in arches" of MODELS.md rule 4.
+  // particles_in_arches over the number of particles (0 for an empty bed):
+  // the "fraction of particles in arches" of MODELS.md rule 4.
   double fraction_in_arches() const {
-    return arch_of.empty() ? 0.0 : static_cast<double>(in_arches) / arch_of.size();
+    return arch_of.empty() ? 0.0 : static_cast<double>(particles_in_arches) / arch_of.size();
   }
 };
 

@@ -54,7 +54,7 @@ TEST(ArchesTest, TwoDisksLeaningOverAGapFormOneArchOfTwo) {
   EXPECT_EQ(s.of[3], (Slots{2, 1, kNone}));
   const ArchStats a = FindArches(s);
   EXPECT_EQ(a.arches, 1);
-  EXPECT_EQ(a.in_arches, 2);
+  EXPECT_EQ(a.particles_in_arches, 2);
   EXPECT_EQ(a.size_counts, (std::map<int, int64_t>{{2, 1}}));
   EXPECT_EQ(a.arch_of, (std::vector<int>{-1, -1, 0, 0}));
   EXPECT_DOUBLE_EQ(a.mean_arch_size, 2.0);
@@ -92,7 +92,7 @@ TEST(ArchesTest, DisksOnTheFloorFormNone) {
   for (int i = 0; i < s.size(); ++i) EXPECT_TRUE(s.OnFloor(i)) << i;
   const ArchStats a = FindArches(s);
   EXPECT_EQ(a.arches, 0);
-  EXPECT_EQ(a.in_arches, 0);
+  EXPECT_EQ(a.particles_in_arches, 0);
   EXPECT_TRUE(a.size_counts.empty());
   EXPECT_EQ(a.arch_of, std::vector<int>(5, -1));
   EXPECT_TRUE(std::isnan(a.mean_arch_size));  // no arch: no size (see MeanArchSize)
@@ -122,7 +122,7 @@ TEST(ArchesTest, ChainOfThreeMutuallyStableDisksFormsOneArchOfThree) {
   EXPECT_EQ(s.of[3], (Slots{2, 4, kNone}));
   const ArchStats a = FindArches(s);
   EXPECT_EQ(a.arches, 1);
-  EXPECT_EQ(a.in_arches, 3);
+  EXPECT_EQ(a.particles_in_arches, 3);
   EXPECT_EQ(a.size_counts, (std::map<int, int64_t>{{3, 1}}));
   EXPECT_EQ(a.arch_of, (std::vector<int>{-1, 0, 0, 0, -1}));
   EXPECT_DOUBLE_EQ(a.mean_arch_size, 3.0);
@@ -179,7 +179,7 @@ TEST(ArchesTest, CycleOfMutualPairsIn3D) {
   const ArchStats a =
       FindArches(Given(3, {{kFloor, kFloor, kFloor}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}, {1, 2, 3}}));
   EXPECT_EQ(a.arches, 1);
-  EXPECT_EQ(a.in_arches, 3);
+  EXPECT_EQ(a.particles_in_arches, 3);
   EXPECT_EQ(a.arch_of, (std::vector<int>{-1, 0, 0, 0, -1}));
 }
 
@@ -203,7 +203,7 @@ TEST(ArchesTest, ArchesAreNumberedBySmallestMember) {
                                            floor,
                                            {1, 6, kNone}}));
   EXPECT_EQ(a.arches, 2);
-  EXPECT_EQ(a.in_arches, 5);
+  EXPECT_EQ(a.particles_in_arches, 5);
   EXPECT_EQ(a.arch_of, (std::vector<int>{-1, 0, 1, 0, -1, 1, -1, 0}));
   EXPECT_EQ(a.size_counts, (std::map<int, int64_t>{{2, 1}, {3, 1}}));
   EXPECT_DOUBLE_EQ(a.mean_arch_size, (4.0 + 9.0) / (2.0 + 3.0));

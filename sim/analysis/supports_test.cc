@@ -487,7 +487,7 @@ int CheckRandomPacking(const Bed& bed) {
   std::set<int> seen;
   int64_t members = 0;
   for (const auto& [size, count] : a.size_counts) members += size * count;
-  EXPECT_EQ(members, a.in_arches);
+  EXPECT_EQ(members, a.particles_in_arches);
   for (int i = 0; i < bed.size(); ++i) {
     bool mutual = false;
     for (int k = 0; k < 2; ++k) {
