@@ -56,6 +56,7 @@ if(TAPSIM_BUILD_TESTS)
       models/granular_dynamics/granular_dynamics_model_test.cc
       models/drop_and_roll/sphere_geometry_test.cc
       models/drop_and_roll/dr_deposition_test.cc
+      models/saved_state_format_test.cc
       sweep/statistics_test.cc
       sweep/sweep_spec_test.cc
       sweep/task_run_test.cc
