@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "sim/checkpoint.h"
+#include "sim/checkpoint_fields.h"
 #include "sim/models/initial_column.h"
 #include "sim/rng/stream_ids.h"
 #include "util/status_macros.h"
@@ -94,50 +94,28 @@ Observation HybridModel::Observe() const {
   return o;
 }
 
+template <typename Fields, typename Self>
+void HybridModel::StateFields(Fields& f, Self& s) {
+  f.Bed(s.bed_, s.particles_, 3);
+  f.Supports(s.supports_, s.particles_, 3);
+  f.F64(s.last_expansion_);
+  f.I64(s.last_.moves);
+  f.I64(s.last_.falls);
+  f.I64(s.last_.rolls);
+  f.I64(s.last_.grooves);
+  f.I64(s.last_.zero_moves);
+  f.Bool(s.last_.capped);
+  f.I64(s.last_mc_.trials);
+  f.I64(s.last_mc_.accepted);
+}
+
 std::string HybridModel::SaveState() const {
-  ByteWriter w;
-  w.Header(kStateTag, kStateVersion);
-  w.WriteBed(bed_);
-  w.WriteSupports(supports_);
-  w.F64(last_expansion_);
-  w.I64(last_.moves);
-  w.I64(last_.falls);
-  w.I64(last_.rolls);
-  w.I64(last_.grooves);
-  w.I64(last_.zero_moves);
-  w.U8(last_.capped);
-  w.I64(last_mc_.trials);
-  w.I64(last_mc_.accepted);
-  return w.Release();
+  return SaveFields(kStateTag, kStateVersion, [this](FieldWriter& f) { StateFields(f, *this); });
 }
 
 absl::Status HybridModel::RestoreState(absl::string_view bytes) {
-  ByteReader r(bytes);
-  TAPSIM_RETURN_IF_ERROR(r.Header(kStateTag, kStateVersion).status());
-  TAPSIM_ASSIGN_OR_RETURN(Bed bed, r.ReadBed());
-  if (bed.size() != particles_ || bed.container.dim != 3) {
-    return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
-  }
-  TAPSIM_ASSIGN_OR_RETURN(Supports s, r.ReadSupports(particles_, 3));
-  drop_and_roll::DrStats last;
-  drop_and_roll::CompactionStats mc;
-  TAPSIM_ASSIGN_OR_RETURN(const double expansion, r.F64());
-  TAPSIM_ASSIGN_OR_RETURN(last.moves, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last.falls, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last.rolls, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last.grooves, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last.zero_moves, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
-  TAPSIM_ASSIGN_OR_RETURN(mc.trials, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(mc.accepted, r.I64());
-  if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
-  last.capped = capped != 0;
-  bed_ = std::move(bed);
-  supports_ = std::move(s);
-  last_ = last;
-  last_mc_ = mc;
-  last_expansion_ = expansion;
-  return absl::OkStatus();
+  return RestoreFields(bytes, kStateTag, kStateVersion, *this,
+                       [](FieldReader& f, HybridModel& s) { StateFields(f, s); });
 }
 
 }  // namespace tapsim::sim

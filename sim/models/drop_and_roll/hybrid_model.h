@@ -39,6 +39,10 @@ class HybridModel final : public TappingModel {
  private:
   // The two phases after an expansion (or after the column is placed).
   void Settle(uint32_t tap_index);
+  // The state SaveState writes and RestoreState reads, in order
+  // (sim/checkpoint_fields.h).
+  template <typename Fields, typename Self>
+  static void StateFields(Fields& f, Self& s);
 
   Container container_;
   int particles_;

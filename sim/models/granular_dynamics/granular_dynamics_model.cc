@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "sim/checkpoint.h"
+#include "sim/checkpoint_fields.h"
 #include "sim/models/granular_dynamics/history_supports.h"
 #include "sim/models/initial_column.h"
 #include "sim/rng/stream_ids.h"
@@ -201,36 +201,26 @@ Observation GranularDynamicsModel::Observe() const {
 
 // The DEM state, then the model's own fields; bed and supports are derived
 // from the DEM state again on restore.
+template <typename Fields, typename Self>
+void GranularDynamicsModel::StateFields(Fields& f, Self& s) {
+  f.Nested(s.dem_);
+  f.Check([&] { return s.dem_->size() == s.particles_ && s.dem_->width() == s.container_.width; },
+          "checkpoint: DEM state does not match the spec");
+  f.F64(s.last_expansion_);
+  f.F64(s.last_max_cm_);
+  f.I64(s.last_steps_);
+  f.Bool(s.last_capped_);
+}
+
 std::string GranularDynamicsModel::SaveState() const {
-  ByteWriter w;
-  w.Header(kStateTag, kStateVersion);
-  dem_->Save(w);
-  w.F64(last_expansion_);
-  w.F64(last_max_cm_);
-  w.I64(last_steps_);
-  w.U8(last_capped_);
-  return w.Release();
+  return SaveFields(kStateTag, kStateVersion, [this](FieldWriter& f) { StateFields(f, *this); });
 }
 
 absl::Status GranularDynamicsModel::RestoreState(absl::string_view bytes) {
   TAPSIM_RETURN_IF_ERROR(CheckSettings());
-  ByteReader r(bytes);
-  TAPSIM_RETURN_IF_ERROR(r.Header(kStateTag, kStateVersion).status());
-  TAPSIM_ASSIGN_OR_RETURN(DemEngine dem, DemEngine::Load(r));
-  if (dem.size() != particles_ || dem.width() != container_.width) {
-    return absl::InvalidArgumentError("checkpoint: DEM state does not match the spec");
-  }
-  double expansion, max_cm;
-  TAPSIM_ASSIGN_OR_RETURN(expansion, r.F64());
-  TAPSIM_ASSIGN_OR_RETURN(max_cm, r.F64());
-  TAPSIM_ASSIGN_OR_RETURN(int64_t steps, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
-  if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
-  dem_.emplace(std::move(dem));
-  last_expansion_ = expansion;
-  last_max_cm_ = max_cm;
-  last_steps_ = steps;
-  last_capped_ = capped != 0;
+  TAPSIM_RETURN_IF_ERROR(
+      RestoreFields(bytes, kStateTag, kStateVersion, *this,
+                    [](FieldReader& f, GranularDynamicsModel& s) { StateFields(f, s); }));
   return Sync();
 }
 

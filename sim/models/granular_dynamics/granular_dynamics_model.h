@@ -81,6 +81,10 @@ class GranularDynamicsModel final : public TappingModel {
   absl::Status CheckSettings() const;
   // Bed view and both kinds of supports from the DEM state.
   absl::Status Sync();
+  // The state SaveState writes and RestoreState reads, in order
+  // (sim/checkpoint_fields.h).
+  template <typename Fields, typename Self>
+  static void StateFields(Fields& f, Self& s);
 
   Container container_;
   int particles_;

@@ -1,6 +1,6 @@
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 
-#include "sim/checkpoint.h"
+#include "sim/checkpoint_fields.h"
 #include "sim/models/initial_column.h"
 #include "sim/rng/stream_ids.h"
 #include "util/status_macros.h"
@@ -54,37 +54,24 @@ Observation MonteCarloModel::Observe() const {
   return o;
 }
 
+template <typename Fields, typename Self>
+void MonteCarloModel::StateFields(Fields& f, Self& s) {
+  f.Bed(s.bed_, s.particles_, s.container_.dim);
+  f.F64(s.last_expansion_);
+  f.I64(s.last_.sweeps);
+  f.I64(s.last_.trials);
+  f.I64(s.last_.accepted);
+  f.Bool(s.last_.capped);
+  f.U32(s.last_.max_recent_accepted);
+}
+
 std::string MonteCarloModel::SaveState() const {
-  ByteWriter w;
-  w.Header(kStateTag, kStateVersion);
-  w.WriteBed(bed_);
-  w.F64(last_expansion_);
-  w.I64(last_.sweeps);
-  w.I64(last_.trials);
-  w.I64(last_.accepted);
-  w.U8(last_.capped);
-  w.U32(static_cast<uint32_t>(last_.max_recent_accepted));
-  return w.Release();
+  return SaveFields(kStateTag, kStateVersion, [this](FieldWriter& f) { StateFields(f, *this); });
 }
 
 absl::Status MonteCarloModel::RestoreState(absl::string_view bytes) {
-  ByteReader r(bytes);
-  TAPSIM_RETURN_IF_ERROR(r.Header(kStateTag, kStateVersion).status());
-  TAPSIM_ASSIGN_OR_RETURN(Bed bed, r.ReadBed());
-  if (bed.size() != particles_ || bed.container.dim != container_.dim) {
-    return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
-  }
-  TAPSIM_ASSIGN_OR_RETURN(last_expansion_, r.F64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.sweeps, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.trials, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.accepted, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
-  TAPSIM_ASSIGN_OR_RETURN(uint32_t max_recent, r.U32());
-  if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
-  last_.capped = capped != 0;
-  last_.max_recent_accepted = static_cast<int>(max_recent);
-  bed_ = std::move(bed);
-  return absl::OkStatus();
+  return RestoreFields(bytes, kStateTag, kStateVersion, *this,
+                       [](FieldReader& f, MonteCarloModel& s) { StateFields(f, s); });
 }
 
 }  // namespace tapsim::sim

@@ -23,6 +23,11 @@ class MonteCarloModel final : public TappingModel {
   const McStats& last_stats() const { return last_; }
 
  private:
+  // The state SaveState writes and RestoreState reads, in order
+  // (sim/checkpoint_fields.h).
+  template <typename Fields, typename Self>
+  static void StateFields(Fields& f, Self& s);
+
   Container container_;
   int particles_;
   McParams params_;

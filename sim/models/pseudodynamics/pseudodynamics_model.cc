@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sim/checkpoint.h"
+#include "sim/checkpoint_fields.h"
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
 #include "sim/rng/stream_ids.h"
@@ -62,41 +62,26 @@ Observation PseudodynamicsModel::Observe() const {
   return o;
 }
 
+template <typename Fields, typename Self>
+void PseudodynamicsModel::StateFields(Fields& f, Self& s) {
+  f.Bed(s.bed_, s.particles_, 2);
+  f.Supports(s.supports_, s.particles_, 2);
+  f.F64(s.last_expansion_);
+  f.I64(s.last_displacements_);
+  f.I64(s.last_.moves);
+  f.I64(s.last_.falls);
+  f.I64(s.last_.rolls);
+  f.I64(s.last_.zero_moves);
+  f.Bool(s.last_.capped);
+}
+
 std::string PseudodynamicsModel::SaveState() const {
-  ByteWriter w;
-  w.Header(kStateTag, kStateVersion);
-  w.WriteBed(bed_);
-  w.WriteSupports(supports_);
-  w.F64(last_expansion_);
-  w.I64(last_displacements_);
-  w.I64(last_.moves);
-  w.I64(last_.falls);
-  w.I64(last_.rolls);
-  w.I64(last_.zero_moves);
-  w.U8(last_.capped);
-  return w.Release();
+  return SaveFields(kStateTag, kStateVersion, [this](FieldWriter& f) { StateFields(f, *this); });
 }
 
 absl::Status PseudodynamicsModel::RestoreState(absl::string_view bytes) {
-  ByteReader r(bytes);
-  TAPSIM_RETURN_IF_ERROR(r.Header(kStateTag, kStateVersion).status());
-  TAPSIM_ASSIGN_OR_RETURN(Bed bed, r.ReadBed());
-  if (bed.size() != particles_ || bed.container.dim != 2) {
-    return absl::InvalidArgumentError("checkpoint: bed does not match the spec");
-  }
-  TAPSIM_ASSIGN_OR_RETURN(Supports s, r.ReadSupports(particles_, 2));
-  TAPSIM_ASSIGN_OR_RETURN(last_expansion_, r.F64());
-  TAPSIM_ASSIGN_OR_RETURN(last_displacements_, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.moves, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.falls, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.rolls, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(last_.zero_moves, r.I64());
-  TAPSIM_ASSIGN_OR_RETURN(uint8_t capped, r.U8());
-  if (!r.done()) return absl::DataLossError("checkpoint: trailing bytes");
-  last_.capped = capped != 0;
-  bed_ = std::move(bed);
-  supports_ = std::move(s);
-  return absl::OkStatus();
+  return RestoreFields(bytes, kStateTag, kStateVersion, *this,
+                       [](FieldReader& f, PseudodynamicsModel& s) { StateFields(f, s); });
 }
 
 }  // namespace tapsim::sim

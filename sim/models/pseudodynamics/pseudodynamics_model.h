@@ -29,6 +29,10 @@ class PseudodynamicsModel final : public TappingModel {
 
  private:
   absl::Status Deposit(uint32_t tap_index);
+  // The state SaveState writes and RestoreState reads, in order
+  // (sim/checkpoint_fields.h).
+  template <typename Fields, typename Self>
+  static void StateFields(Fields& f, Self& s);
 
   Container container_;
   int particles_;
