@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "server/store/arch_sizes_column.h"
+#include "server/store/record_columns.h"
 #include "server/store/sqlite_store.h"
 
 namespace tapsim::store {
@@ -16,28 +16,35 @@ using internal::FromMicros;
 using internal::Stmt;
 using internal::ToMicros;
 
+// The columns of a SqliteStore::TaskRow (its ref comes from the query's key).
+struct TaskRowColumns {
+  template <typename V, typename T>
+  void operator()(V& v, T& t) const {
+    v("state", t.state);
+    v("attempt", t.attempt);
+    v("failures", t.failures);
+    v("cancel_requested", t.cancel_requested);
+    v("lease_ttl_us", t.lease_ttl_us);
+    v("COALESCE(lease_expires_us, 0)", t.lease_expires_us);
+    v("taps_done", t.taps_done);
+    v("taps_total", t.taps_total);
+    v("lease_owner", t.lease_owner);
+    v("lease_losses", t.lease_losses);
+  }
+};
+
 }  // namespace
 
 absl::StatusOr<std::optional<SqliteStore::TaskRow>> SqliteStore::LoadTask(const TaskRef& ref) {
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("SELECT state, attempt, failures, cancel_requested, lease_ttl_us, "
-                           "COALESCE(lease_expires_us, 0), taps_done, taps_total, lease_owner, "
-                           "lease_losses "
-                           "FROM tasks WHERE run_id = ? AND task_index = ?"));
+  static const std::string* const kSql =
+      new std::string(absl::StrCat("SELECT ", internal::ColumnList<TaskRow>(TaskRowColumns{}),
+                                   " FROM tasks WHERE run_id = ? AND task_index = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(*kSql));
   TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(ref.run_id, ref.task_index).Step());
   if (!row) return std::nullopt;
   TaskRow t;
   t.ref = ref;
-  t.state = static_cast<TaskState>(q.Int(0));
-  t.attempt = q.Int(1);
-  t.failures = static_cast<int>(q.Int(2));
-  t.cancel_requested = q.Int(3) != 0;
-  t.lease_ttl_us = q.Int(4);
-  t.lease_expires_us = q.Int(5);
-  t.taps_done = q.Int(6);
-  t.taps_total = q.Int(7);
-  t.lease_owner = q.Text(8);
-  t.lease_losses = static_cast<int>(q.Int(9));
+  TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 0, TaskRowColumns{}, t));
   return t;
 }
 
@@ -62,18 +69,19 @@ absl::Status SqliteStore::SetTaskState(const TaskRow& task, TaskState state, int
   {
     // SUCCEEDED: all taps done; QUEUED: work after the checkpoint is lost.
     // The error of an earlier attempt stays (it is the task's last error)
-    // until another replaces it or the task succeeds.
+    // until another replaces it or the task succeeds. ?7 and ?8 are the
+    // states SUCCEEDED and QUEUED.
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, "
-                             "error = CASE WHEN ?1 = 3 THEN '' WHEN ?3 = '' THEN error "
+                             "error = CASE WHEN ?1 = ?7 THEN '' WHEN ?3 = '' THEN error "
                              "ELSE ?3 END, "
                              "lease_owner = '', lease_expires_us = NULL, cancel_requested = 0, "
-                             "taps_done = CASE ?1 WHEN 3 THEN taps_total "
-                             "WHEN 1 THEN checkpoint_taps_done ELSE taps_done END, "
+                             "taps_done = CASE ?1 WHEN ?7 THEN taps_total "
+                             "WHEN ?8 THEN checkpoint_taps_done ELSE taps_done END, "
                              "lease_losses = ?6 "
                              "WHERE run_id = ?4 AND task_index = ?5"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(static_cast<int>(state), failures, error, task.ref.run_id,
-                                     task.ref.task_index, lease_losses)
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, failures, error, task.ref.run_id, task.ref.task_index,
+                                     lease_losses, TaskState::kSucceeded, TaskState::kQueued)
                                .Run());
   }
   std::string payload = absl::StrCat("state=", TaskStateName(state), " attempt=", task.attempt);
@@ -92,8 +100,8 @@ absl::Status SqliteStore::EndAttempt(const TaskRow& task, AttemptEnd how, absl::
       TAPSIM_RETURN_IF_ERROR(
           SetTaskState(task, TaskState::kSucceeded, task.failures, task.lease_losses, ""));
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> 3"));
-      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, task.ref.run_id).Step());
+          Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE run_id = ? AND state <> ?"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(task.ref.run_id, TaskState::kSucceeded).Step());
       if (row && q.Int(0) == 0) {
         return SetRunState(task.ref.run_id, RunState::kSucceeded, now, "");
       }
@@ -136,18 +144,14 @@ namespace {
 // Upserts of a point's summary and packing that change a row only when a
 // value differs, so that a resent summary (PointFinished, then CompleteTask;
 // a resumed task's replay) is neither a duplicate nor a new event.
-constexpr const char* kSummaryColumns[] = {
-    "task_index",         "epsilon_mean",       "epsilon_err",      "epsilon_n",
-    "expansion",          "gamma",              "phi_mean",         "phi_err",
-    "phi_n",              "phi_half_mean",      "phi_half_err",     "phi_half_n",
-    "arches_mean",        "arches_err",         "arches_n",         "mean_arch_size_mean",
-    "mean_arch_size_err", "mean_arch_size_n",   "in_arches_mean",   "in_arches_err",
-    "in_arches_n",        "samples",            "capped_taps",      "arch_sizes"};
-
 const std::string& SummaryUpsert() {
   static const std::string* const kSql = [] {
+    std::vector<std::string> columns = {"task_index"};
+    for (std::string& c : internal::ColumnNamesOf<sim::PointSummary>(internal::SummaryColumns{})) {
+      columns.push_back(std::move(c));
+    }
     std::string cols = "run_id, point", values = "?, ?", set, changed;
-    for (const char* c : kSummaryColumns) {
+    for (const std::string& c : columns) {
       absl::StrAppend(&cols, ", ", c);
       absl::StrAppend(&values, ", ?");
       absl::StrAppend(&set, set.empty() ? "" : ", ", c, " = excluded.", c);
@@ -158,6 +162,15 @@ const std::string& SummaryUpsert() {
                                         ") ON CONFLICT (run_id, point) DO UPDATE SET ", set,
                                         " WHERE ", changed));
   }();
+  return *kSql;
+}
+
+const std::string& SampleInsert() {
+  static const std::string* const kSql = new std::string(
+      absl::StrCat("INSERT INTO samples(run_id, task_index, ",
+                   internal::ColumnList<sim::Sample>(internal::SampleColumns{}), ") VALUES (?, ?, ",
+                   internal::ColumnParameters<sim::Sample>(internal::SampleColumns{}),
+                   ") ON CONFLICT (run_id, point, tap) DO NOTHING"));
   return *kSql;
 }
 
@@ -175,24 +188,7 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
   {
     TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(SummaryUpsert()));
     q.BindAll(task.ref.run_id, s.point, task.ref.task_index);
-    int i = 4;
-    auto bind = [&](auto v) { q.Bind(i++, v); };
-    auto estimate = [&](const sim::Estimate& e) {
-      bind(e.mean);
-      bind(e.err);
-      bind(e.n);
-    };
-    estimate(s.epsilon);
-    bind(s.expansion);
-    bind(s.gamma);
-    estimate(s.phi);
-    estimate(s.phi_half);
-    estimate(s.arches);
-    estimate(s.mean_arch_size);
-    estimate(s.in_arches);
-    bind(s.samples);
-    bind(s.capped_taps);
-    bind(internal::FormatArchSizes(s.arch_sizes));
+    internal::BindColumns(q, 4, internal::SummaryColumns{}, s);
     TAPSIM_RETURN_IF_ERROR(q.Run());
     changed = db_->Changes() > 0;
   }
@@ -204,8 +200,7 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
     changed = changed || db_->Changes() > 0;
   }
   if (!changed) return absl::OkStatus();
-  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary,
-                  absl::StrCat("point=", s.point));
+  return AddEvent(task.ref.run_id, task.ref.task_index, EventKind::kSummary, "", s.point);
 }
 
 // --- The RunStore queue methods ------------------------------------------------------
@@ -223,9 +218,9 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q, db_->Prepare("SELECT t.run_id, t.task_index, t.attempt, t.taps_total, "
                                "t.checkpoint_taps_done, r.spec, r.state FROM tasks t "
-                               "JOIN runs r ON r.id = t.run_id WHERE t.state = 1 "
+                               "JOIN runs r ON r.id = t.run_id WHERE t.state = ? "
                                "ORDER BY t.run_id, t.task_index LIMIT 1"));
-      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, TaskState::kQueued).Step());
       if (!row) return absl::OkStatus();
       l.token = LeaseToken{q.Int(0), static_cast<int>(q.Int(1)), q.Int(2) + 1};
       l.taps_total = q.Int(3);
@@ -237,13 +232,13 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
     l.expires = now + ttl;
     {
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("UPDATE tasks SET state = 2, attempt = ?, lease_owner = ?, "
+          Stmt q, db_->Prepare("UPDATE tasks SET state = ?, attempt = ?, lease_owner = ?, "
                                "lease_ttl_us = ?, lease_expires_us = ?, last_heartbeat_us = ?, "
                                "cancel_requested = 0, taps_done = checkpoint_taps_done "
                                "WHERE run_id = ? AND task_index = ?"));
-      TAPSIM_RETURN_IF_ERROR(q.BindAll(l.token.attempt, l.worker, absl::ToInt64Microseconds(ttl),
-                                       ToMicros(l.expires), ToMicros(now), l.token.run_id,
-                                       l.token.task_index)
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(TaskState::kLeased, l.token.attempt, l.worker,
+                                       absl::ToInt64Microseconds(ttl), ToMicros(l.expires),
+                                       ToMicros(now), l.token.run_id, l.token.task_index)
                                  .Run());
     }
     {
@@ -303,18 +298,11 @@ absl::StatusOr<AppendResult> SqliteStore::AppendSamples(const LeaseToken& token,
   const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
     TAPSIM_ASSIGN_OR_RETURN(TaskRow t, CheckLease(token));
     {
-      TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("INSERT INTO samples(run_id, point, tap, task_index, epsilon, "
-                               "expansion, phi, phi_half, bed_height, cm_height, arches, "
-                               "mean_arch_size, in_arches, deposition_sweeps, capped) VALUES "
-                               "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
-                               "ON CONFLICT (run_id, point, tap) DO NOTHING"));
+      TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(SampleInsert()));
       for (const sim::Sample& s : samples) {
-        TAPSIM_RETURN_IF_ERROR(q.BindAll(t.ref.run_id, s.point, s.tap, t.ref.task_index, s.epsilon,
-                                         s.expansion, s.phi, s.phi_half, s.bed_height, s.cm_height,
-                                         s.arches, s.mean_arch_size, s.in_arches,
-                                         s.deposition_sweeps, s.capped)
-                                   .Run());
+        q.BindAll(t.ref.run_id, t.ref.task_index);
+        internal::BindColumns(q, 3, internal::SampleColumns{}, s);
+        TAPSIM_RETURN_IF_ERROR(q.Run());
         if (db_->Changes() > 0) {
           ++result.inserted;
         } else {
@@ -405,9 +393,9 @@ absl::StatusOr<std::vector<TaskRef>> SqliteStore::ExpireLeases(absl::Time now) {
     expired.clear();
     {
       TAPSIM_ASSIGN_OR_RETURN(
-          Stmt q, db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2 AND "
+          Stmt q, db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = ? AND "
                                "lease_expires_us <= ? ORDER BY run_id, task_index"));
-      q.Bind(1, ToMicros(now));
+      q.BindAll(TaskState::kLeased, ToMicros(now));
       while (true) {
         TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
         if (!row) break;

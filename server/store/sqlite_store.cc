@@ -13,47 +13,27 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "server/store/page_token.h"
+#include "server/store/record_columns.h"
 
 namespace tapsim::store {
 namespace {
 
-using internal::FromMicros;
 using internal::Stmt;
 using internal::ToMicros;
 
-// The columns of a RunRecord, read by RunFromRow, for "FROM runs r".
-constexpr char kRunColumns[] = R"sql(
-  SELECT r.id, r.spec, r.spec_hash, r.owner, r.label, r.request_id, r.code_version, r.state,
-         r.created_us, r.started_us, r.finished_us, r.error,
-         (SELECT COALESCE(SUM(taps_done), 0) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COALESCE(SUM(taps_total), 0) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id),
-         (SELECT COUNT(*) FROM tasks t WHERE t.run_id = r.id AND t.state = 3),
-         (SELECT COALESCE(MAX(seq), 0) FROM events e WHERE e.run_id = r.id),
-         r.model
-  FROM runs r)sql";
+// SELECT of a RunRecord's columns; a WHERE clause follows.
+const std::string& RunSelect() {
+  static const std::string* const kSql = new std::string(absl::StrCat(
+      "SELECT ", internal::ColumnList<RunRecord>(internal::RunColumns{}), " FROM runs r"));
+  return *kSql;
+}
 
-RunRecord RunFromRow(const Stmt& q) {
-  RunRecord r;
-  r.id = q.Int(0);
-  r.spec = q.Text(1);
-  r.spec_hash = q.Text(2);
-  r.owner = q.Text(3);
-  r.label = q.Text(4);
-  r.request_id = q.Text(5);
-  r.code_version = q.Text(6);
-  r.state = static_cast<RunState>(q.Int(7));
-  r.created = FromMicros(q.Int(8));
-  if (!q.IsNull(9)) r.started = FromMicros(q.Int(9));
-  if (!q.IsNull(10)) r.finished = FromMicros(q.Int(10));
-  r.error = q.Text(11);
-  r.taps_done = q.Int(12);
-  r.taps_total = q.Int(13);
-  r.tasks_total = static_cast<int>(q.Int(14));
-  r.tasks_succeeded = static_cast<int>(q.Int(15));
-  r.last_event_seq = q.Int(16);
-  r.model = q.Text(17);
-  return r;
+const std::string& TaskSelect() {
+  static const std::string* const kSql = new std::string(absl::StrCat(
+      "SELECT ", internal::ColumnList<TaskRecord>(internal::TaskColumns{}),
+      " FROM tasks t LEFT JOIN checkpoints c ON c.run_id = t.run_id AND c.task_index = "
+      "t.task_index WHERE t.run_id = ? ORDER BY t.task_index"));
+  return *kSql;
 }
 
 // 64-bit FNV-1a: a stable fingerprint of a filter, so that a page token is
@@ -158,11 +138,10 @@ int64_t SqliteStore::commits() const {
 // --- Shared helpers -----------------------------------------------------------
 
 absl::Status SqliteStore::AddEvent(int64_t run_id, int task_index, EventKind kind,
-                                   absl::string_view payload) {
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q,
-      db_->Prepare("INSERT INTO events(run_id, task_index, kind, payload) VALUES (?, ?, ?, ?)"));
-  return q.BindAll(run_id, task_index, static_cast<int>(kind), payload).Run();
+                                   absl::string_view payload, std::optional<int> point) {
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("INSERT INTO events(run_id, task_index, kind, "
+                                               "payload, point) VALUES (?, ?, ?, ?, ?)"));
+  return q.BindAll(run_id, task_index, kind, payload, point).Run();
 }
 
 absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
@@ -175,10 +154,10 @@ absl::Status SqliteStore::CheckRunExists(int64_t run_id) {
 absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
   RunRecord r;
   {
-    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(kRunColumns, " WHERE r.id = ?")));
+    TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(absl::StrCat(RunSelect(), " WHERE r.id = ?")));
     TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run_id).Step());
     if (!row) return absl::NotFoundError(absl::StrCat("run ", run_id, " not found"));
-    r = RunFromRow(q);
+    TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 0, internal::RunColumns{}, r));
   }
   TAPSIM_ASSIGN_OR_RETURN(Stmt t,
                           db_->Prepare("SELECT tag FROM run_tags WHERE run_id = ? ORDER BY tag"));
@@ -193,21 +172,20 @@ absl::StatusOr<RunRecord> SqliteStore::ReadRun(int64_t run_id) {
 
 absl::Status SqliteStore::SetRunState(int64_t run_id, RunState state, absl::Time now,
                                       absl::string_view error) {
-  const int s = static_cast<int>(state);
   if (IsFinished(state)) {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("UPDATE runs SET state = ?, finished_us = ?, error = ? WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, ToMicros(now), error, run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, ToMicros(now), error, run_id).Run());
   } else if (state == RunState::kRunning) {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("UPDATE runs SET state = 2, started_us = COALESCE(started_us, ?), "
+        Stmt q, db_->Prepare("UPDATE runs SET state = ?, started_us = COALESCE(started_us, ?), "
                              "finished_us = NULL, error = '' WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(ToMicros(now), run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, ToMicros(now), run_id).Run());
   } else {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q,
         db_->Prepare("UPDATE runs SET state = ?, finished_us = NULL, error = '' WHERE id = ?"));
-    TAPSIM_RETURN_IF_ERROR(q.BindAll(s, run_id).Run());
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(state, run_id).Run());
   }
   return AddEvent(run_id, -1, EventKind::kRunState, RunStateName(state));
 }
@@ -218,8 +196,8 @@ absl::Status SqliteStore::StopRun(int64_t run_id, RunState state, absl::Time now
   std::vector<int> queued;
   {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("SELECT task_index FROM tasks WHERE run_id = ? AND state = 1"));
-    q.Bind(1, run_id);
+        Stmt q, db_->Prepare("SELECT task_index FROM tasks WHERE run_id = ? AND state = ?"));
+    q.BindAll(run_id, TaskState::kQueued);
     while (true) {
       TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
       if (!row) break;
@@ -228,15 +206,15 @@ absl::Status SqliteStore::StopRun(int64_t run_id, RunState state, absl::Time now
   }
   {
     TAPSIM_ASSIGN_OR_RETURN(
-        Stmt q, db_->Prepare("UPDATE tasks SET state = 5 WHERE run_id = ? AND state = 1"));
-    TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+        Stmt q, db_->Prepare("UPDATE tasks SET state = ? WHERE run_id = ? AND state = ?"));
+    TAPSIM_RETURN_IF_ERROR(q.BindAll(TaskState::kCancelled, run_id, TaskState::kQueued).Run());
   }
   for (int task : queued) {
     TAPSIM_RETURN_IF_ERROR(AddEvent(run_id, task, EventKind::kTaskState, "state=CANCELLED"));
   }
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("UPDATE tasks SET cancel_requested = 1 WHERE run_id = ? AND state = 2"));
-  return q.Bind(1, run_id).Run();
+      Stmt q, db_->Prepare("UPDATE tasks SET cancel_requested = 1 WHERE run_id = ? AND state = ?"));
+  return q.BindAll(run_id, TaskState::kLeased).Run();
 }
 
 // --- Runs ----------------------------------------------------------------------
@@ -259,8 +237,10 @@ absl::StatusOr<std::optional<int64_t>> SqliteStore::FindExisting(
   }
   if (opt.force) return std::nullopt;
   TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT id FROM runs WHERE spec_hash = ? AND "
-                                               "state IN (1, 2, 3) ORDER BY id DESC LIMIT 1"));
-  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, run.spec_hash).Step());
+                                               "state IN (?, ?, ?) ORDER BY id DESC LIMIT 1"));
+  TAPSIM_ASSIGN_OR_RETURN(
+      bool row,
+      q.BindAll(run.spec_hash, RunState::kQueued, RunState::kRunning, RunState::kSucceeded).Step());
   if (!row) return std::nullopt;
   *outcome = CreateRunResult::Outcome::kSameSpec;
   return q.Int(0);
@@ -271,10 +251,10 @@ absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now
   {
     TAPSIM_ASSIGN_OR_RETURN(
         Stmt q, db_->Prepare("INSERT INTO runs(spec, spec_hash, owner, label, request_id, "
-                             "code_version, state, created_us, model) VALUES (?, ?, ?, ?, ?, ?, 1, "
+                             "code_version, state, created_us, model) VALUES (?, ?, ?, ?, ?, ?, ?, "
                              "?, ?)"));
     TAPSIM_RETURN_IF_ERROR(q.BindAll(run.spec, run.spec_hash, run.owner, run.label, run.request_id,
-                                     run.code_version, ToMicros(now), run.model)
+                                     run.code_version, RunState::kQueued, ToMicros(now), run.model)
                                .Run());
     id = db_->LastInsertRowId();
   }
@@ -288,9 +268,10 @@ absl::StatusOr<int64_t> SqliteStore::InsertRun(const NewRun& run, absl::Time now
   {
     TAPSIM_ASSIGN_OR_RETURN(Stmt q,
                             db_->Prepare("INSERT INTO tasks(run_id, task_index, state, taps_total) "
-                                         "VALUES (?, ?, 1, ?)"));
+                                         "VALUES (?, ?, ?, ?)"));
     for (size_t i = 0; i < run.taps_per_task.size(); ++i) {
-      TAPSIM_RETURN_IF_ERROR(q.BindAll(id, static_cast<int64_t>(i), run.taps_per_task[i]).Run());
+      TAPSIM_RETURN_IF_ERROR(
+          q.BindAll(id, static_cast<int64_t>(i), TaskState::kQueued, run.taps_per_task[i]).Run());
     }
   }
   TAPSIM_RETURN_IF_ERROR(AddEvent(id, -1, EventKind::kRunCreated, "state=QUEUED"));
@@ -334,7 +315,8 @@ absl::StatusOr<RunRecord> SqliteStore::GetRun(int64_t run_id) {
 absl::StatusOr<RunPage> SqliteStore::ListRuns(const RunFilter& filter, const PageRequest& page) {
   TAPSIM_ASSIGN_OR_RETURN(int size, internal::PageSize(page.page_size, kMaxRunPageSize));
   const uint64_t fp = Fingerprint(FilterKey(filter));
-  std::string sql = absl::StrCat(kRunColumns, " WHERE 1 = 1");
+  // Only the ids: each run of the page is read whole by ReadRun.
+  std::string sql = "SELECT r.id FROM runs r WHERE 1 = 1";
   std::vector<SqlValue> args;
   auto where = [&](absl::string_view cond, SqlValue v) {
     absl::StrAppend(&sql, " AND ", cond);
@@ -425,18 +407,19 @@ absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
       started = !q.IsNull(1);
     }
     {
-      TAPSIM_ASSIGN_OR_RETURN(Stmt q,
-                              db_->Prepare("UPDATE tasks SET state = 1, failures = 0, lease_losses = 0, "
-                                           "error = '', "
-                                           "cancel_requested = 0, taps_done = checkpoint_taps_done "
-                                           "WHERE run_id = ? AND state IN (4, 5)"));
-      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q, db_->Prepare("UPDATE tasks SET state = ?, failures = 0, lease_losses = 0, "
+                               "error = '', "
+                               "cancel_requested = 0, taps_done = checkpoint_taps_done "
+                               "WHERE run_id = ? AND state IN (?, ?)"));
+      TAPSIM_RETURN_IF_ERROR(
+          q.BindAll(TaskState::kQueued, run_id, TaskState::kFailed, TaskState::kCancelled).Run());
     }
     {
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q,
-          db_->Prepare("UPDATE tasks SET cancel_requested = 0 WHERE run_id = ? AND state = 2"));
-      TAPSIM_RETURN_IF_ERROR(q.Bind(1, run_id).Run());
+          db_->Prepare("UPDATE tasks SET cancel_requested = 0 WHERE run_id = ? AND state = ?"));
+      TAPSIM_RETURN_IF_ERROR(q.BindAll(run_id, TaskState::kLeased).Run());
     }
     return SetRunState(run_id, started ? RunState::kRunning : RunState::kQueued, now, "");
   });
@@ -445,37 +428,10 @@ absl::Status SqliteStore::RetryRun(int64_t run_id, absl::Time now) {
 absl::StatusOr<std::vector<TaskRecord>> SqliteStore::ListTasks(int64_t run_id) {
   absl::MutexLock lock(&mu_);
   TAPSIM_RETURN_IF_ERROR(CheckRunExists(run_id));
-  TAPSIM_ASSIGN_OR_RETURN(
-      Stmt q, db_->Prepare("SELECT t.task_index, t.state, t.attempt, t.failures, t.lease_owner, "
-                           "t.lease_expires_us, t.last_heartbeat_us, t.cancel_requested, "
-                           "COALESCE(LENGTH(c.blob), 0), t.checkpoint_taps_done, t.taps_done, "
-                           "t.taps_total, t.error, t.lease_losses FROM tasks t "
-                           "LEFT JOIN checkpoints c "
-                           "ON c.run_id = t.run_id AND c.task_index = t.task_index "
-                           "WHERE t.run_id = ? ORDER BY t.task_index"));
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare(TaskSelect()));
   q.Bind(1, run_id);
   std::vector<TaskRecord> out;
-  while (true) {
-    TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
-    if (!row) break;
-    TaskRecord t;
-    t.run_id = run_id;
-    t.task_index = static_cast<int>(q.Int(0));
-    t.state = static_cast<TaskState>(q.Int(1));
-    t.attempt = q.Int(2);
-    t.failures = static_cast<int>(q.Int(3));
-    t.lease_owner = q.Text(4);
-    if (!q.IsNull(5)) t.lease_expires = FromMicros(q.Int(5));
-    if (!q.IsNull(6)) t.last_heartbeat = FromMicros(q.Int(6));
-    t.cancel_requested = q.Int(7) != 0;
-    t.checkpoint_bytes = q.Int(8);
-    t.checkpoint_taps_done = q.Int(9);
-    t.taps_done = q.Int(10);
-    t.taps_total = q.Int(11);
-    t.error = q.Text(12);
-    t.lease_losses = static_cast<int>(q.Int(13));
-    out.push_back(std::move(t));
-  }
+  TAPSIM_RETURN_IF_ERROR(internal::ReadRows(q, internal::TaskColumns{}, out));
   return out;
 }
 
@@ -533,8 +489,8 @@ absl::Status SqliteStore::WriteError() {
 
 absl::StatusOr<int> SqliteStore::CountLeased() {
   absl::MutexLock lock(&mu_);
-  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE state = 2"));
-  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Step());
+  TAPSIM_ASSIGN_OR_RETURN(Stmt q, db_->Prepare("SELECT COUNT(*) FROM tasks WHERE state = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, TaskState::kLeased).Step());
   return row ? static_cast<int>(q.Int(0)) : 0;
 }
 
@@ -549,16 +505,18 @@ absl::StatusOr<QueueStats> SqliteStore::GetQueueStats() {
     stats.tasks[static_cast<TaskState>(by_state.Int(0))] = by_state.Int(1);
   }
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt workers,
-      db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, lease_expires_us - lease_ttl_us, 0)) FROM tasks "
-                   "WHERE state = 2 GROUP BY lease_owner ORDER BY lease_owner"));
+      Stmt workers, db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, "
+                                 "lease_expires_us - lease_ttl_us, 0)) FROM tasks "
+                                 "WHERE state = ? GROUP BY lease_owner ORDER BY lease_owner"));
+  workers.Bind(1, TaskState::kLeased);
   while (true) {
     TAPSIM_ASSIGN_OR_RETURN(bool row, workers.Step());
     if (!row) break;
     stats.workers.emplace_back(workers.Text(0), absl::FromUnixMicros(workers.Int(1)));
   }
   TAPSIM_ASSIGN_OR_RETURN(Stmt leased,
-                          db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = 2"));
+                          db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = ?"));
+  leased.Bind(1, TaskState::kLeased);
   while (true) {
     TAPSIM_ASSIGN_OR_RETURN(bool row, leased.Step());
     if (!row) break;

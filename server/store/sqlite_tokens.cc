@@ -1,4 +1,4 @@
-// SqliteStore's TokenStore: the `tokens` table (schema migration 5).
+// SqliteStore's TokenStore: the `tokens` table (schema migration 6).
 #include "absl/strings/str_cat.h"
 #include "server/store/sqlite_store.h"
 #include "util/status_macros.h"
