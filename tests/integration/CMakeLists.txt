@@ -20,13 +20,8 @@ add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
 # stopped mid-task, a corrupted checkpoint (issue 7).
 tapsim_cc_test(NAME tapsim_durability_test LABEL integration
   SRCS durability_test.cc
-  DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_wire tapsim_sim SQLite::SQLite3
     absl::strings absl::time)
-target_compile_definitions(tapsim_durability_test PRIVATE
-  TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
-  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-  TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
-add_dependencies(tapsim_durability_test tapsim tapsim-server tapsim-worker)
 
 # The REST/JSON face of tapsim-server (issue 8) against a real server.
 tapsim_cc_test(NAME tapsim_rest_test LABEL integration

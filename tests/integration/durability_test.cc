@@ -16,7 +16,6 @@
 
 #include <functional>
 #include <future>
-#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -24,29 +23,31 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/string_view.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
-#include "report/results_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/sweep/task_run.h"
 #include "tests/testing/child_process.h"
 #include "tests/testing/db_query.h"
 #include "tests/testing/health_check.h"
+#include "tests/testing/service_harness.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
 namespace {
 
 using ::tapsim::testing::ChildProcess;
+using ::tapsim::testing::DiskSweep;
 using ::tapsim::testing::HealthStatus;
-using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::ProcessResult;
 using ::tapsim::testing::Query;
+using ::tapsim::testing::QueryInt;
+using ::tapsim::testing::ReferenceInBackground;
 using ::tapsim::testing::RunProcess;
-using ::tapsim::testing::WaitForFile;
+using ::tapsim::testing::WaitUntil;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
@@ -58,55 +59,6 @@ constexpr char kCheckpointEvery[] = "0.2";
 // down: short, so that a restarted server is found at once.
 constexpr char kMaxBackoff[] = "0.2";
 
-// A small model-C sweep of disks: 40 in a box 6 wide.
-struct Sweep {
-  std::vector<double> eps = {1};
-  int average = 600;  // measured taps per point, a sample every 2: ~4 s of work
-  int seed = 21;
-
-  std::vector<std::string> Flags() const {
-    return {"--model",       "C",  "--particles", "40",
-            "--width",       "6",  "--eps",       absl::StrJoin(eps, ","),
-            "--equilibrate", "10", "--average",   std::to_string(average),
-            "--every",       "2",  "--seed",      std::to_string(seed)};
-  }
-  sim::SweepSpec Spec() const {
-    sim::SweepSpec s;
-    s.model = sim::ModelKind::kC;
-    s.container.dim = 2;
-    s.container.width = 6;
-    s.container.boundary = sim::Boundary::kWalls;
-    s.particles = 40;
-    s.intensities = eps;
-    s.equilibrate = 10;
-    s.average = average;
-    s.every = 2;
-    s.seed = seed;
-    return s;
-  }
-  int samples_per_point() const { return average / 2; }
-  // "point|samples|distinct taps" for each point, as the database should hold.
-  std::vector<std::string> ExpectedCounts() const {
-    std::vector<std::string> rows;
-    for (size_t p = 0; p < eps.size(); ++p) {
-      rows.push_back(absl::StrCat(p, "|", samples_per_point(), "|", samples_per_point()));
-    }
-    return rows;
-  }
-};
-
-// The samples of the sweep run by sim directly, in the contract's CSV (doubles
-// in shortest round-trip form: equal text is equal bits).
-std::string ReferenceSamplesCsv(const sim::SweepSpec& spec) {
-  std::vector<sim::Sample> samples;
-  for (int t = 0; t < sim::TaskCount(spec); ++t) {
-    EXPECT_TRUE(
-        sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
-  }
-  return report::SamplesCsv(samples);
-}
-
-// Computed on another thread while the service runs the same sweep.
 // The parts of a "a|b|c" row, as integers.
 std::vector<int64_t> Ints(const std::string& row) {
   std::vector<int64_t> out;
@@ -116,19 +68,6 @@ std::vector<int64_t> Ints(const std::string& row) {
     out.push_back(v);
   }
   return out;
-}
-
-std::shared_future<std::string> ReferenceInBackground(const Sweep& sweep) {
-  return std::async(std::launch::async, [spec = sweep.Spec()] { return ReferenceSamplesCsv(spec); })
-      .share();
-}
-
-// The single integer a query returns, or -1.
-int64_t QueryInt(const std::string& db_path, const std::string& sql) {
-  const std::vector<std::string> rows = Query(db_path, sql);
-  int64_t v = -1;
-  if (rows.size() != 1 || !absl::SimpleAtoi(rows[0], &v)) return -1;
-  return v;
 }
 
 // Replaces the blob of the one stored checkpoint by edit(blob). REQUIRES: the
@@ -155,113 +94,20 @@ void RewriteCheckpoint(const std::string& db_path,
   sqlite3_close(db);
 }
 
-// Polls `done` every 20 ms; whether it held within timeout_seconds.
-bool WaitUntil(const std::function<bool()>& done, double timeout_seconds) {
-  const absl::Time deadline = absl::Now() + absl::Seconds(timeout_seconds);
-  while (absl::Now() < deadline) {
-    if (done()) return true;
-    absl::SleepFor(absl::Milliseconds(20));
-  }
-  return done();
-}
-
-std::string LastLine(const std::string& text) {
-  std::vector<std::string> lines = absl::StrSplit(text, '\n', absl::SkipEmpty());
-  return lines.empty() ? "" : lines.back();
-}
-
-class DurabilityTest : public ::testing::Test {
+class DurabilityTest : public ::tapsim::testing::ServiceHarness {
  protected:
-  void SetUp() override {
-    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    db_ = dir_ + "/lab.db";
-  }
+  DurabilityTest()
+      : ServiceHarness(
+            {.server_flags = {"--lease-ttl", kLeaseTtl},
+             .worker_flags = {"--checkpoint-every", kCheckpointEvery, "--max-backoff", kMaxBackoff},
+             .start_timeout = 20,
+             .stop_timeout = 20,
+             .cli_timeout = 60}) {}
 
-  // Every process stopped (by pid); the directory removed unless the test failed.
+  // The files made immutable writable again, then every process stopped.
   void TearDown() override {
     SetImmutable(immutable_, false);
-    for (auto& w : workers_) {
-      if (w->running()) w->Signal(SIGKILL);
-    }
-    workers_.clear();
-    server_.reset();
-    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
-  }
-
-  // On the port of the previous start if there was one, so workers reconnect.
-  void StartServer(const std::vector<std::string>& extra = {}) {
-    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
-    std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
-                                     port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
-                                     "--port-file", port_file, "--lease-ttl", kLeaseTtl};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    server_ = ChildProcess::Start(argv, absl::StrCat(dir_, "/server", server_starts_));
-    ASSERT_NE(server_, nullptr);
-    const std::string port = WaitForFile(port_file, 20);
-    ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
-    ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &port_));
-    address_ = absl::StrCat("127.0.0.1:", port_);
-  }
-
-  void StopServer() {
-    ASSERT_TRUE(server_->Signal(SIGTERM));
-    EXPECT_EQ(server_->Wait(20), 0) << server_->err();
-  }
-
-  void KillServer() {
-    ASSERT_TRUE(server_->Signal(SIGKILL));
-    EXPECT_EQ(server_->Wait(10), -1);
-  }
-
-  ChildProcess* StartWorker(const std::string& id) {
-    auto w = ChildProcess::Start({TAPSIM_WORKER_BINARY, "--server", address_, "--slots", "1",
-                                  "--id", id, "--checkpoint-every", kCheckpointEvery,
-                                  "--max-backoff", kMaxBackoff},
-                                 absl::StrCat(dir_, "/", id));
-    EXPECT_NE(w, nullptr);
-    workers_.push_back(std::move(w));
-    return workers_.back().get();
-  }
-
-  // SIGTERM to every worker still running; each exits 0.
-  void StopWorkers() {
-    for (auto& w : workers_) {
-      if (w->running()) w->Signal(SIGTERM);
-    }
-    for (auto& w : workers_) {
-      const std::optional<int> code = w->Wait(20);
-      if (code != -1) {  // -1: one the test killed
-        EXPECT_EQ(code, 0) << w->err();
-      }
-    }
-  }
-
-  ProcessResult Cli(std::vector<std::string> args, int timeout = 60) {
-    args.insert(args.begin(), TAPSIM_BINARY);
-    args.push_back("--server");
-    args.push_back(address_);
-    return RunProcess(args, timeout);
-  }
-
-  std::string Submit(const Sweep& sweep) {
-    std::vector<std::string> args = sweep.Flags();
-    args.insert(args.begin(), "submit");
-    ProcessResult r = Cli(args);
-    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-    const std::string run = LastLine(r.out);
-    EXPECT_TRUE(absl::StartsWith(run, "runs/")) << r.out;
-    return run;
-  }
-
-  void WatchToTheEnd(const std::string& run) {
-    ProcessResult watch = Cli({"watch", run});
-    EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
-  }
-
-  std::string SamplesCsv(const std::string& run) {
-    ProcessResult r = Cli({"results", run, "--samples", "--format", "csv"});
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    return r.out;
+    ServiceHarness::TearDown();
   }
 
   // Waits for a checkpoint of task 0 of `run` past tap 20 and returns its
@@ -275,12 +121,20 @@ class DurabilityTest : public ::testing::Test {
     return taps >= 20 ? taps : -1;
   }
 
-  // The opening most tests share: the server, worker w1, and `sweep`
-  // submitted. Returns the run's name; *w1 is the worker.
-  std::string StartAndSubmit(const Sweep& sweep, ChildProcess** w1) {
+  // The opening most tests share: the reference of `sweep` set computing,
+  // the server, worker w1, and `sweep` submitted.
+  struct Opening {
+    std::shared_future<std::string> reference;  // ReferenceInBackground(sweep.Spec())
+    ChildProcess* w1 = nullptr;
+    std::string run;  // the run's name
+  };
+  Opening StartAndSubmit(const DiskSweep& sweep) {
+    Opening opening;
+    opening.reference = ReferenceInBackground(sweep.Spec());
     StartServer();
-    *w1 = StartWorker("w1");
-    return Submit(sweep);
+    opening.w1 = StartWorker("w1");
+    opening.run = Submit(sweep);
+    return opening;
   }
 
   // Task 0's state, attempt, failures, lease losses, checkpoint taps and
@@ -294,22 +148,55 @@ class DurabilityTest : public ::testing::Test {
     return Ints(rows[0]);
   }
 
-  // The end of a run whose one task was given back uncounted at
-  // `checkpoint` taps of `total`: it finishes bit-identical to `reference`,
-  // `resumer` resumed it as attempt 2 from that checkpoint, with no failure
-  // or lost lease counted, and every sample is stored once. Stops the
-  // workers and the server.
-  void FinishResumedOnce(const std::string& run, const Sweep& sweep, const std::string& reference,
-                         ChildProcess* resumer, int64_t checkpoint, int64_t total) {
-    WatchToTheEnd(run);
-    EXPECT_EQ(SamplesCsv(run), reference) << "resumed run and sweep runner differ";
-    StopWorkers();
-    StopServer();
-    EXPECT_THAT(resumer->err(),
-                HasSubstr(absl::StrCat("attempt 2: resumed at tap ", checkpoint, " of ", total)));
+  // Where task 0 was given back: its checkpoint's taps, and its taps in all.
+  struct Release {
+    int64_t checkpoint = 0, total = 0;
+  };
+  // Task 0 given back uncounted before its end, at *release: QUEUED again
+  // after one attempt, counted as neither a failure nor a lost lease, its
+  // checkpoint short of its total (`late` says so if not).
+  // REQUIRES: called in ASSERT_NO_FATAL_FAILURE; its ASSERTs end the test.
+  void ExpectReleasedUncounted(absl::string_view late, Release* release) {
+    // state, attempt, failures, lease losses, checkpoint, total
+    const std::vector<int64_t> t = TaskCounters();
+    ASSERT_EQ(t.size(), 6u) << "one task, six columns";
+    EXPECT_EQ(t[0], 1) << "the task should be QUEUED again";
+    EXPECT_EQ(t[1], 1);
+    EXPECT_EQ(t[2], 0) << "a release is not a failure";
+    EXPECT_EQ(t[3], 0) << "a release is not a lost lease";
+    ASSERT_LT(t[4], t[5]) << late << ": the task had finished";
+    *release = {.checkpoint = t[4], .total = t[5]};
+  }
+
+  // The end of a run whose one task was given back uncounted at `release`:
+  // it finishes bit-identical to `reference`, `resumer` resumed it as
+  // attempt 2 from that checkpoint, with no failure or lost lease counted,
+  // and every sample is stored once. Stops the workers and the server.
+  void FinishResumedOnce(const std::string& run, const DiskSweep& sweep,
+                         const std::string& reference, ChildProcess* resumer, Release release) {
+    FinishRun(run, reference, "resumed run and sweep runner differ");
+    EXPECT_THAT(resumer->err(), HasSubstr(absl::StrCat("attempt 2: resumed at tap ",
+                                                       release.checkpoint, " of ", release.total)));
     EXPECT_THAT(Query(db_, "SELECT state, attempt, failures, lease_losses FROM tasks"),
                 ElementsAre("3|2|0|0"));
     EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+  }
+
+  // The run finished: every sample of `sweep` stored once, the run SUCCEEDED.
+  void ExpectSucceededOnce(const DiskSweep& sweep) {
+    EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+    EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  }
+
+  // A submit (of another sweep) while the database cannot be written: it
+  // fails, naming the database.
+  ProcessResult ExpectSubmitRefused() {
+    DiskSweep other;
+    other.seed = 22;
+    const ProcessResult refused = TrySubmit(other);
+    EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
+    EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+    return refused;
   }
 
   // The checkpoint stored now, and task 0's state, taps done and total.
@@ -326,12 +213,6 @@ class DurabilityTest : public ::testing::Test {
                  "WHERE kind = 3 AND payload LIKE 'state=LEASED%' ORDER BY seq");
   }
 
-  std::vector<std::string> SampleCounts() {
-    return Query(db_,
-                 "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples "
-                 "GROUP BY point ORDER BY point");
-  }
-
   // chattr +i (or -i) on `files`; whether it worked. Files made immutable
   // are listed in immutable_, so that TearDown makes them writable again.
   bool SetImmutable(const std::vector<std::string>& files, bool on) {
@@ -344,21 +225,14 @@ class DurabilityTest : public ::testing::Test {
     return true;
   }
 
-  std::string dir_, db_, address_;
   std::vector<std::string> immutable_;
-  int port_ = 0, server_starts_ = 0;
-  std::unique_ptr<ChildProcess> server_;
-  std::vector<std::unique_ptr<ChildProcess>> workers_;
 };
 
 TEST_F(DurabilityTest, WorkerKilledMidTaskIsResumedFromItsCheckpointByAnother) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
-  ASSERT_TRUE(w1->Signal(SIGKILL));
-  ASSERT_EQ(w1->Wait(10), -1);
+  ASSERT_EQ(KillWorker(w1), -1);
   // Killed mid-task: still leased, a checkpoint stored, taps left to do.
   const std::vector<std::string> at_kill = Task0();
   ASSERT_EQ(at_kill.size(), 1u);
@@ -370,25 +244,19 @@ TEST_F(DurabilityTest, WorkerKilledMidTaskIsResumedFromItsCheckpointByAnother) {
   ASSERT_LT(checkpoint, total) << "the kill came too late: the task had finished";
 
   ChildProcess* w2 = StartWorker("w2");
-  WatchToTheEnd(run);
-  EXPECT_EQ(SamplesCsv(run), reference.get()) << "resumed run and sweep runner differ";
-  StopWorkers();
-  StopServer();
+  FinishRun(run, reference.get(), "resumed run and sweep runner differ");
 
   EXPECT_THAT(w2->err(),
               HasSubstr(absl::StrCat("attempt 2: resumed at tap ", checkpoint, " of ", total)));
   EXPECT_THAT(Leases(), ElementsAre("attempt=1 worker=w1/0", "attempt=2 worker=w2/0"));
   EXPECT_THAT(Query(db_, "SELECT state, attempt, taps_done, taps_total FROM tasks"),
               ElementsAre(absl::StrCat("3|2|", total, "|", total)));
-  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
-  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  ExpectSucceededOnce(sweep);
 }
 
 TEST_F(DurabilityTest, WorkerStoppedPastItsLeaseIsFencedOffWhenItComesBack) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
   ASSERT_TRUE(w1->Signal(SIGSTOP));
   ChildProcess* w2 = StartWorker("w2");
@@ -417,8 +285,7 @@ TEST_F(DurabilityTest, WorkerStoppedPastItsLeaseIsFencedOffWhenItComesBack) {
   EXPECT_EQ(Query(db_, "SELECT * FROM runs"), runs_done);
   EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM events"), events_done);
   EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM samples"), samples_done);
-  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
-  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  ExpectSucceededOnce(sweep);
   EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM events WHERE kind = 2 AND payload = 'SUCCEEDED'"),
               ElementsAre("1"));
 }
@@ -429,25 +296,17 @@ TEST_F(DurabilityTest, WorkerStoppedPastItsLeaseIsFencedOffWhenItComesBack) {
 class DurabilityCorruptCheckpointTest : public DurabilityTest {
  protected:
   std::string RunWithCorruptedCheckpoint(const std::function<std::string(std::string)>& corrupt) {
-    const Sweep sweep;
-    auto reference = ReferenceInBackground(sweep);
-    StartServer();
-    ChildProcess* w1 = StartWorker("w1");
-    const std::string run = Submit(sweep);
+    const DiskSweep sweep;
+    const auto [reference, w1, run] = StartAndSubmit(sweep);
     EXPECT_GE(WaitForCheckpoint(run), 20) << w1->err();
-    w1->Signal(SIGKILL);
-    w1->Wait(10);
+    KillWorker(w1);
     StopServer();
     RewriteCheckpoint(db_, corrupt);
     StartServer();
     ChildProcess* w2 = StartWorker("w2");
-    WatchToTheEnd(run);
-    EXPECT_EQ(SamplesCsv(run), reference.get()) << "a corrupted checkpoint changed the samples";
-    StopWorkers();
-    StopServer();
-    EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+    FinishRun(run, reference.get(), "a corrupted checkpoint changed the samples");
     EXPECT_THAT(Query(db_, "SELECT state, attempt FROM tasks"), ElementsAre("3|2"));
-    EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+    ExpectSucceededOnce(sweep);
     return w2->err();
   }
 };
@@ -506,7 +365,7 @@ TEST_F(DurabilityCorruptCheckpointTest, FlippedSampleInACheckpointIsRefusedAndTh
   });
   sim::PointSummary reference;
   ASSERT_TRUE(
-      sim::RunTask(Sweep().Spec(), 0, {{}, [&](const sim::PointSummary& p) { reference = p; }})
+      sim::RunTask(DiskSweep().Spec(), 0, {{}, [&](const sim::PointSummary& p) { reference = p; }})
           .ok());
   const std::vector<std::string> phi = Query(db_, "SELECT phi_mean FROM summaries");
   double stored_phi = 0;
@@ -522,11 +381,11 @@ TEST_F(DurabilityCorruptCheckpointTest, FlippedSampleInACheckpointIsRefusedAndTh
 // port. The workers reconnect; the run finishes; nothing lost or duplicated.
 TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
   constexpr int kTrials = 10;
-  Sweep sweep;
+  DiskSweep sweep;
   sweep.eps = {0.5, 1, 2};
   sweep.average = 80;
   sweep.seed = 13;
-  auto reference = ReferenceInBackground(sweep);
+  auto reference = ReferenceInBackground(sweep.Spec());
   std::mt19937 rng(20261213);
   std::uniform_int_distribution<int> delay_ms(0, 1500);
   for (int trial = 0; trial < kTrials; ++trial) {
@@ -542,11 +401,8 @@ TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
     const int64_t stored_before = QueryInt(db_, "SELECT COUNT(*) FROM samples");
     KillServer();
     StartServer();
-    WatchToTheEnd(run);
-    EXPECT_EQ(SamplesCsv(run), reference.get()) << "killed after " << delay << " ms";
-    StopWorkers();
+    FinishRun(run, reference.get(), absl::StrCat("killed after ", delay, " ms"));
     workers_.clear();
-    StopServer();
     EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()))
         << "killed after " << delay << " ms, " << stored_before << " samples stored";
     EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
@@ -559,31 +415,23 @@ TEST_F(DurabilityTest, ServerKilledAtRandomMomentsLosesNothing) {
 // The task is queued again at once, counted as neither a failure nor a lost
 // lease, and another worker resumes it from that checkpoint, bit-identically.
 TEST_F(DurabilityTest, WorkerPreemptedWithSigusr1ReleasesItsTaskToAnother) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
   ASSERT_TRUE(w1->Signal(SIGUSR1));
   ASSERT_EQ(w1->Wait(10), 0) << w1->err();  // a bound for safety: it takes a fraction of that
   EXPECT_THAT(w1->err(), HasSubstr("User defined signal 1: releasing the running tasks"));
   EXPECT_THAT(w1->err(), HasSubstr("0 tasks completed, 1 released, 0 failed, 0 cancelled, "
                                    "0 abandoned"));
-  // state, attempt, failures, lease losses, checkpoint, total
-  const std::vector<int64_t> t = TaskCounters();
-  ASSERT_EQ(t.size(), 6u) << "one task, six columns";
-  EXPECT_EQ(t[0], 1) << "the task should be QUEUED again";
-  EXPECT_EQ(t[1], 1);
-  EXPECT_EQ(t[2], 0) << "a release is not a failure";
-  EXPECT_EQ(t[3], 0) << "a release is not a lost lease";
-  ASSERT_LT(t[4], t[5]) << "the signal came too late: the task had finished";
+  Release release;
+  ASSERT_NO_FATAL_FAILURE(ExpectReleasedUncounted("the signal came too late", &release));
   // The checkpoint stored is the one taken at the release, after the last tap.
   EXPECT_THAT(w1->err(),
-              HasSubstr(absl::StrCat("attempt 1: released (worker shutting down, at tap ", t[4],
-                                     "), requeued")));
+              HasSubstr(absl::StrCat("attempt 1: released (worker shutting down, at tap ",
+                                     release.checkpoint, "), requeued")));
 
   ChildProcess* w2 = StartWorker("w2");
-  FinishResumedOnce(run, sweep, reference.get(), w2, t[4], t[5]);
+  FinishResumedOnce(run, sweep, reference.get(), w2, release);
 }
 
 // The server drained (SIGTERM) with a task running on a remote worker: the
@@ -592,26 +440,19 @@ TEST_F(DurabilityTest, WorkerPreemptedWithSigusr1ReleasesItsTaskToAnother) {
 // out again to the same worker, which resumes it; the release counted as
 // nothing.
 TEST_F(DurabilityTest, ServerDrainGetsRunningTasksBackCheckpointedAndUncounted) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
   StopServer();  // exits 0
   EXPECT_THAT(server_->err(), HasSubstr("waiting for 1 leased tasks to be checkpointed and "
                                         "released"));
   EXPECT_THAT(w1->err(), HasSubstr("attempt 1: released (the server is shutting down, at tap "));
-  // state, attempt, failures, lease losses, checkpoint, total
-  const std::vector<int64_t> t = TaskCounters();
-  ASSERT_EQ(t.size(), 6u) << "one task, six columns";
-  EXPECT_EQ(t[0], 1) << "the task should be QUEUED again";
-  EXPECT_EQ(t[2], 0);
-  EXPECT_EQ(t[3], 0);
-  ASSERT_LT(t[4], t[5]) << "the drain came too late: the task had finished";
+  Release release;
+  ASSERT_NO_FATAL_FAILURE(ExpectReleasedUncounted("the drain came too late", &release));
   EXPECT_TRUE(w1->running()) << "a worker outlives its server: " << w1->err();
 
   StartServer();
-  FinishResumedOnce(run, sweep, reference.get(), w1, t[4], t[5]);
+  FinishResumedOnce(run, sweep, reference.get(), w1, release);
 }
 
 // Another process opens the database and holds its write lock (BEGIN
@@ -620,10 +461,8 @@ TEST_F(DurabilityTest, ServerDrainGetsRunningTasksBackCheckpointedAndUncounted) 
 // stored meanwhile and nothing stored is lost. Once the lock is let go the
 // server is SERVING again and the run completes, bit-identical.
 TEST_F(DurabilityTest, DatabaseLockedByAnotherProcessIsNotServingUntilItLetsGo) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
   EXPECT_EQ(HealthStatus(address_), "SERVING");
 
@@ -633,34 +472,21 @@ TEST_F(DurabilityTest, DatabaseLockedByAnotherProcessIsNotServingUntilItLetsGo) 
   ASSERT_EQ(sqlite3_exec(locker, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK)
       << sqlite3_errmsg(locker);
   const int64_t stored_at_lock = QueryInt(db_, "SELECT COUNT(*) FROM samples");
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 20))
-      << HealthStatus(address_) << "\n" << server_->err();
+  EXPECT_TRUE(AwaitHealth("NOT_SERVING", 20)) << HealthStatus(address_) << "\n" << server_->err();
 
-  Sweep other;
-  other.seed = 22;
-  std::vector<std::string> args = other.Flags();
-  args.insert(args.begin(), "submit");
-  const ProcessResult refused = Cli(args);
-  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
-  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
-  EXPECT_THAT(refused.err, HasSubstr("database is locked"));
+  EXPECT_THAT(ExpectSubmitRefused().err, HasSubstr("database is locked"));
   EXPECT_EQ(HealthStatus(address_), "NOT_SERVING");
   EXPECT_EQ(QueryInt(db_, "SELECT COUNT(*) FROM samples"), stored_at_lock);
 
   ASSERT_EQ(sqlite3_exec(locker, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(locker);
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20))
-      << HealthStatus(address_) << "\n" << server_->err();
-  WatchToTheEnd(run);
-  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the lock cost samples";
-  StopWorkers();
-  StopServer();
+  EXPECT_TRUE(AwaitHealth("SERVING", 20)) << HealthStatus(address_) << "\n" << server_->err();
+  FinishRun(run, reference.get(), "the lock cost samples");
   EXPECT_THAT(server_->err(), HasSubstr(absl::StrCat("health: NOT_SERVING: database ", db_)));
   EXPECT_THAT(server_->err(), HasSubstr("health: SERVING again"));
   EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"))
       << "the refused submit stored a run";
-  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
-  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  ExpectSucceededOnce(sweep);
 }
 
 // The database reaches its size limit (--db-max-size, as a lab quota or a
@@ -671,22 +497,15 @@ TEST_F(DurabilityTest, DatabaseLockedByAnotherProcessIsNotServingUntilItLetsGo) 
 // SERVING, the run completes, and nothing that was acknowledged is lost or
 // duplicated.
 TEST_F(DurabilityTest, DatabaseFullIsNotServingAndLosesNothingOnceThereIsRoom) {
-  const Sweep sweep;  // its samples and checkpoints need ~150 KiB
-  auto reference = ReferenceInBackground(sweep);
+  const DiskSweep sweep;  // its samples and checkpoints need ~150 KiB
+  auto reference = ReferenceInBackground(sweep.Spec());
   StartServer({"--db-max-size", "128K", "--drain-timeout", "3"});
   ChildProcess* w1 = StartWorker("w1");
   const std::string run = Submit(sweep);
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 60))
-      << HealthStatus(address_) << "\n" << server_->err() << w1->err();
+  EXPECT_TRUE(AwaitHealth("NOT_SERVING", 60)) << HealthStatus(address_) << "\n"
+                                              << server_->err() << w1->err();
 
-  Sweep other;
-  other.seed = 22;
-  std::vector<std::string> args = other.Flags();
-  args.insert(args.begin(), "submit");
-  const ProcessResult refused = Cli(args);
-  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
-  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
-  EXPECT_THAT(refused.err, HasSubstr("database or disk is full"));
+  EXPECT_THAT(ExpectSubmitRefused().err, HasSubstr("database or disk is full"));
   const ProcessResult status = Cli({"status", run});
   EXPECT_EQ(status.exit_code, 0) << status.err;
   EXPECT_THAT(status.out, HasSubstr(absl::StrCat(run, ": RUNNING")))
@@ -700,14 +519,10 @@ TEST_F(DurabilityTest, DatabaseFullIsNotServingAndLosesNothingOnceThereIsRoom) {
   EXPECT_LT(stored, sweep.samples_per_point()) << "the limit came too late";
 
   StartServer();  // no limit now
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20));
-  WatchToTheEnd(run);
-  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the full database cost samples";
-  StopWorkers();
-  StopServer();
+  EXPECT_TRUE(AwaitHealth("SERVING", 20));
+  FinishRun(run, reference.get(), "the full database cost samples");
   EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"));
-  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
-  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  ExpectSucceededOnce(sweep);
 }
 
 // The database's files made unwritable mid-run, even for root (chattr +i:
@@ -716,10 +531,8 @@ TEST_F(DurabilityTest, DatabaseFullIsNotServingAndLosesNothingOnceThereIsRoom) {
 // run waits. Writable again, the server is SERVING within seconds and the
 // run completes, bit-identical, nothing lost or duplicated.
 TEST_F(DurabilityTest, DatabaseThatCannotBeWrittenIsNotServingUntilItCanBe) {
-  const Sweep sweep;
-  auto reference = ReferenceInBackground(sweep);
-  ChildProcess* w1 = nullptr;
-  const std::string run = StartAndSubmit(sweep, &w1);
+  const DiskSweep sweep;
+  const auto [reference, w1, run] = StartAndSubmit(sweep);
   ASSERT_GE(WaitForCheckpoint(run), 20) << w1->err();
   // The database and its log; not the shared-memory index, which SQLite maps
   // into memory (a store to a mapped immutable page is a SIGBUS, not an error).
@@ -727,30 +540,19 @@ TEST_F(DurabilityTest, DatabaseThatCannotBeWrittenIsNotServingUntilItCanBe) {
     GTEST_SKIP() << "chattr +i does not work here (it needs root and a file system with the "
                     "immutable attribute, such as ext4)";
   }
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "NOT_SERVING"; }, 20))
-      << HealthStatus(address_) << "\n" << server_->err() << w1->err();
-  Sweep other;
-  other.seed = 22;
-  std::vector<std::string> args = other.Flags();
-  args.insert(args.begin(), "submit");
-  const ProcessResult refused = Cli(args);
-  EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
-  EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+  EXPECT_TRUE(AwaitHealth("NOT_SERVING", 20)) << HealthStatus(address_) << "\n"
+                                              << server_->err() << w1->err();
+  ExpectSubmitRefused();
   const ProcessResult status = Cli({"status", run});
   EXPECT_THAT(status.out, HasSubstr(absl::StrCat(run, ": RUNNING"))) << status.err;
 
   ASSERT_TRUE(SetImmutable(immutable_, false));
-  EXPECT_TRUE(WaitUntil([&] { return HealthStatus(address_) == "SERVING"; }, 20))
-      << HealthStatus(address_) << "\n" << server_->err();
-  WatchToTheEnd(run);
-  EXPECT_EQ(SamplesCsv(run), reference.get()) << "the unwritable database cost samples";
-  StopWorkers();
-  StopServer();
+  EXPECT_TRUE(AwaitHealth("SERVING", 20)) << HealthStatus(address_) << "\n" << server_->err();
+  FinishRun(run, reference.get(), "the unwritable database cost samples");
   EXPECT_THAT(server_->err(), HasSubstr(absl::StrCat("health: NOT_SERVING: database ", db_)));
   EXPECT_THAT(server_->err(), HasSubstr("health: SERVING again"));
   EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM runs"), ElementsAre("1"));
-  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
-  EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ElementsAre("3"));
+  ExpectSucceededOnce(sweep);
 }
 
 }  // namespace

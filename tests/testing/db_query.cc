@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "gtest/gtest.h"
 
@@ -30,6 +31,13 @@ std::vector<std::string> Query(const std::string& db_path, const std::string& sq
   sqlite3_finalize(stmt);
   sqlite3_close(db);
   return rows;
+}
+
+int64_t QueryInt(const std::string& db_path, const std::string& sql) {
+  const std::vector<std::string> rows = Query(db_path, sql);
+  int64_t v = -1;
+  if (rows.size() != 1 || !absl::SimpleAtoi(rows[0], &v)) return -1;
+  return v;
 }
 
 }  // namespace tapsim::testing

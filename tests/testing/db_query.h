@@ -3,6 +3,7 @@
 #ifndef TAPSIM_TESTS_TESTING_DB_QUERY_H_
 #define TAPSIM_TESTS_TESTING_DB_QUERY_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,10 @@ namespace tapsim::testing {
 // A file that cannot be opened or a query that does not prepare is a test
 // failure (ADD_FAILURE / EXPECT) and gives no rows.
 std::vector<std::string> Query(const std::string& db_path, const std::string& sql);
+
+// The single integer `sql` returns, or -1 (no row, more than one, not an
+// integer).
+int64_t QueryInt(const std::string& db_path, const std::string& sql);
 
 }  // namespace tapsim::testing
 
