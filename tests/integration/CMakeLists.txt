@@ -5,16 +5,13 @@ target_compile_definitions(tapsim_integration_test PRIVATE TAPSIM_BINARY="$<TARG
 add_dependencies(tapsim_integration_test tapsim)
 
 # The service end to end: tapsim-server, tapsim-worker and the CLI as
-# separate processes on 127.0.0.1.
+# separate processes on 127.0.0.1, started by the service harness
+# (tests/testing/service_harness.h, which has them built first).
 tapsim_cc_test(NAME tapsim_service_e2e_test LABEL integration
   SRCS service_test.cc
-  DEPS tapsim_testing tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3 protobuf::libprotobuf
-    absl::strings absl::time)
-target_compile_definitions(tapsim_service_e2e_test PRIVATE
-  TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
-  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-  TAPSIM_WORKER_BINARY="$<TARGET_FILE:tapsim-worker>")
-add_dependencies(tapsim_service_e2e_test tapsim tapsim-server tapsim-worker)
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3
+    protobuf::libprotobuf absl::strings absl::time)
+target_compile_definitions(tapsim_service_e2e_test PRIVATE TAPSIM_BINARY="$<TARGET_FILE:tapsim>")
 
 # Faults injected into that service: workers and the server killed or
 # stopped mid-task, a corrupted checkpoint (issue 7).

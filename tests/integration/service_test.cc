@@ -1,146 +1,48 @@
 // End to end: a real tapsim-server on 127.0.0.1 (an OS-chosen port, a
 // temporary database), real tapsim-worker processes and the real tapsim CLI.
 // Every process is stopped by its pid.
-#include <signal.h>
-
 #include <fstream>
 #include <iterator>
-#include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "absl/strings/match.h"
-#include "absl/time/clock.h"
 #include "absl/strings/str_split.h"
-#include "absl/strings/strip.h"
-#include "report/results_format.h"
+#include "absl/time/clock.h"
 #include "client/packing_file.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
+#include "report/results_format.h"
 #include "sim/sweep/task_run.h"
-#include "tests/testing/child_process.h"
 #include "tests/testing/db_query.h"
+#include "tests/testing/service_harness.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
 namespace {
 
-using ::tapsim::testing::ChildProcess;
-using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::ProcessResult;
 using ::tapsim::testing::Query;
-using ::tapsim::testing::RunProcess;
-using ::tapsim::testing::WaitForFile;
 using ::testing::HasSubstr;
 
 // A 4-point model-C sweep, a few seconds of work in all (with average 40).
-std::vector<std::string> SweepFlags(int average = 40, int seed = 11) {
-  return {"--model",       "C",  "--particles", "40", "--width", "6", "--eps", "0.5,1,1.5,2",
-          "--equilibrate", "10", "--average",   std::to_string(average),   "--every", "2",
-          "--seed",        std::to_string(seed)};
+::tapsim::testing::DiskSweep FourPoints(int average = 40, int seed = 11) {
+  return {.eps = {0.5, 1, 1.5, 2}, .average = average, .seed = seed};
 }
 
-sim::SweepSpec SweepSpecOfFlags() {
-  sim::SweepSpec s;
-  s.model = sim::ModelKind::kC;
-  s.container.dim = 2;
-  s.container.width = 6;
-  s.container.boundary = sim::Boundary::kWalls;
-  s.particles = 40;
-  s.intensities = {0.5, 1, 1.5, 2};
-  s.equilibrate = 10;
-  s.average = 40;
-  s.every = 2;
-  s.seed = 11;
-  return s;
-}
-
-std::string LastLine(const std::string& text) {
-  std::vector<std::string> lines = absl::StrSplit(text, '\n', absl::SkipEmpty());
-  return lines.empty() ? "" : lines.back();
-}
-
-class ServiceTest : public ::testing::Test {
+class ServiceTest : public ::tapsim::testing::ServiceHarness {
  protected:
-  void SetUp() override {
-    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    db_ = dir_ + "/lab.db";
-  }
-
-  // Every process stopped (by pid), then the directory removed unless the
-  // test failed.
-  void TearDown() override {
-    workers_.clear();
-    server_.reset();
-    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
-  }
-
-  void StartServer(std::vector<std::string> extra = {}) {
-    const std::string port_file = absl::StrCat(dir_, "/port", ++server_starts_);
-    std::vector<std::string> argv = {TAPSIM_SERVER_BINARY, "--db", db_, "--listen",
-                                      port_ == 0 ? "127.0.0.1:0" : absl::StrCat("127.0.0.1:", port_),
-                                      "--port-file", port_file, "--lease-ttl", "3"};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    server_ = ChildProcess::Start(argv, absl::StrCat(dir_, "/server", server_starts_));
-    ASSERT_NE(server_, nullptr);
-    const std::string port = WaitForFile(port_file, 30);
-    ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
-    ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &port_));
-    address_ = absl::StrCat("127.0.0.1:", port_);
-  }
-
-  void StopServer() {
-    ASSERT_TRUE(server_->Signal(SIGTERM));
-    EXPECT_EQ(server_->Wait(30), 0) << server_->err();
-  }
-
-  void StartWorker(const std::string& id) {
-    auto w = ChildProcess::Start({TAPSIM_WORKER_BINARY, "--server", address_, "--slots", "1",
-                                  "--id", id},
-                                 absl::StrCat(dir_, "/", id));
-    ASSERT_NE(w, nullptr);
-    workers_.push_back(std::move(w));
-  }
-
-  void StopWorkers() {
-    for (auto& w : workers_) w->Signal(SIGTERM);
-    for (auto& w : workers_) EXPECT_EQ(w->Wait(30), 0) << w->err();
-  }
-
-  ProcessResult Cli(std::vector<std::string> args, int timeout = 120) {
-    args.insert(args.begin(), TAPSIM_BINARY);
-    args.push_back("--server");
-    args.push_back(address_);
-    return RunProcess(args, timeout);
-  }
-
-  std::string Submit(std::vector<std::string> extra = {}, int average = 40, int seed = 11) {
-    std::vector<std::string> args = {"submit"};
-    const std::vector<std::string> sweep = SweepFlags(average, seed);
-    args.insert(args.end(), sweep.begin(), sweep.end());
-    args.insert(args.end(), extra.begin(), extra.end());
-    ProcessResult r = Cli(args);
-    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-    const std::string run = LastLine(r.out);
-    EXPECT_TRUE(absl::StartsWith(run, "runs/")) << r.out;
-    return run;
-  }
-
-  std::string dir_, db_, address_;
-  int port_ = 0, server_starts_ = 0;
-  std::unique_ptr<ChildProcess> server_;
-  std::vector<std::unique_ptr<ChildProcess>> workers_;
+  ServiceTest() : ServiceHarness({.server_flags = {"--lease-ttl", "3"}}) {}
 };
 
 // The final packing of one point of the sweep run by sim directly.
 std::string DirectPacking(int point) {
-  const sim::SweepSpec spec = SweepSpecOfFlags();
+  const sim::SweepSpec spec = FourPoints().Spec();
   std::string packing;
   EXPECT_TRUE(sim::RunTask(spec, point,
                            {{}, [&](const sim::PointSummary& p) { packing = p.final_packing; }})
@@ -153,26 +55,14 @@ std::string ReadText(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// The samples of the sweep run by sim directly, in the contract's CSV.
-std::string DirectSamplesCsv() {
-  const sim::SweepSpec spec = SweepSpecOfFlags();
-  std::vector<sim::Sample> samples;
-  for (int t = 0; t < sim::TaskCount(spec); ++t) {
-    EXPECT_TRUE(sim::RunTask(spec, t, {[&](const sim::Sample& s) { samples.push_back(s); }, {}}).ok());
-  }
-  return report::SamplesCsv(samples);
-}
-
 TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
   StartServer();
   StartWorker("w1");
   StartWorker("w2");
   // Both workers long-poll before the submit, so both get work.
   absl::SleepFor(absl::Seconds(1));
-  const std::string run = Submit({"--label", "e2e", "--tag", "ci"});
-
-  ProcessResult watch = Cli({"watch", run});
-  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  const std::string run = Submit(FourPoints(), {"--label", "e2e", "--tag", "ci"});
+  WatchToTheEnd(run);
 
   ProcessResult summary = Cli({"results", run, "--format", "csv"});
   ASSERT_EQ(summary.exit_code, 0) << summary.err;
@@ -187,7 +77,8 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
 
   ProcessResult samples = Cli({"results", run, "--samples", "--format", "csv"});
   ASSERT_EQ(samples.exit_code, 0) << samples.err;
-  EXPECT_EQ(samples.out, DirectSamplesCsv()) << "service and sweep runner differ";
+  EXPECT_EQ(samples.out, ::tapsim::testing::ReferenceSamplesCsv(FourPoints().Spec()))
+      << "service and sweep runner differ";
 
   ProcessResult json = Cli({"results", run, "--format", "json"});
   ASSERT_EQ(json.exit_code, 0) << json.err;
@@ -208,7 +99,8 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
   EXPECT_EQ(read->pos.size(), 40u);
   EXPECT_EQ(read->dim, 2);
   EXPECT_EQ(read->lattice_width, 6.0);
-  ProcessResult arches = RunProcess({TAPSIM_BINARY, "arches", xyz, "--format", "csv"}, 60);
+  ProcessResult arches =
+      ::tapsim::testing::RunProcess({TAPSIM_BINARY, "arches", xyz, "--format", "csv"}, 60);
   EXPECT_EQ(arches.exit_code, 0) << arches.err;
   EXPECT_THAT(arches.out, HasSubstr("\n40,"));
   ProcessResult all = Cli({"packing", run, "--dir", dir_ + "/beds"});
@@ -223,8 +115,7 @@ TEST_F(ServiceTest, SweepThroughServerAndTwoWorkersMatchesTheDirectRunner) {
   StopWorkers();
   StopServer();
   // The database agrees: 20 samples per point, each once; both workers leased.
-  EXPECT_THAT(Query(db_, "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples GROUP BY point"),
-              ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
   const std::vector<std::string> phis = Query(db_, "SELECT phi_mean FROM summaries ORDER BY point");
   ASSERT_EQ(phis.size(), 4u);
   for (int p = 0; p < 4; ++p) {
@@ -262,7 +153,7 @@ TEST_F(ServiceTest, CancelStopsARunningSweepWithinTwoSeconds) {
   StartServer();
   StartWorker("w1");
   // Long enough to be running when cancelled: 4 points of 2000 taps.
-  const std::string run = Submit({}, 2000, 12);
+  const std::string run = Submit(FourPoints(2000, 12));
   for (int i = 0; i < 100; ++i) {
     ProcessResult s = Cli({"status", run, "--format", "json"});
     if (s.out.find("RUNNING") != std::string::npos) break;
@@ -292,7 +183,7 @@ TEST_F(ServiceTest, CancelStopsARunningSweepWithinTwoSeconds) {
 // end: every point, every sample, the same bytes as sim's own runner.
 TEST_F(ServiceTest, RetryOfACancelledRunCompletesIt) {
   StartServer();
-  const std::string run = Submit();
+  const std::string run = Submit(FourPoints());
   ProcessResult cancel = Cli({"cancel", run});
   ASSERT_EQ(cancel.exit_code, 0) << cancel.out << cancel.err;
   EXPECT_THAT(cancel.out, HasSubstr(": CANCELLED"));
@@ -305,25 +196,23 @@ TEST_F(ServiceTest, RetryOfACancelledRunCompletesIt) {
   EXPECT_EQ(Cli({"retry", "runs/999"}).exit_code, 1);  // not found
 
   StartWorker("w1");
-  ProcessResult watch = Cli({"watch", run});
-  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  WatchToTheEnd(run);
   ProcessResult samples = Cli({"results", run, "--samples", "--format", "csv"});
   ASSERT_EQ(samples.exit_code, 0) << samples.err;
-  EXPECT_EQ(samples.out, DirectSamplesCsv());
+  EXPECT_EQ(samples.out, ::tapsim::testing::ReferenceSamplesCsv(FourPoints().Spec()));
   ProcessResult done = Cli({"retry", run});
   EXPECT_EQ(done.exit_code, 1) << "a succeeded run cannot be retried";
   StopWorkers();
   StopServer();
   EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ::testing::ElementsAre("3"));
-  EXPECT_THAT(Query(db_, "SELECT point, COUNT(*), COUNT(DISTINCT tap) FROM samples GROUP BY point"),
-              ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
 }
 
 TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
   StartServer();
   StartWorker("w1");
   StartWorker("w2");
-  const std::string run = Submit({}, 400);
+  const std::string run = Submit(FourPoints(400));
   for (int i = 0; i < 200; ++i) {
     if (!Query(db_, "SELECT 1 FROM samples LIMIT 1").empty()) break;
     absl::SleepFor(absl::Milliseconds(50));
