@@ -23,8 +23,6 @@ tapsim_cc_test(NAME tapsim_durability_test LABEL integration
 # The REST/JSON face of tapsim-server (issue 8) against a real server.
 tapsim_cc_test(NAME tapsim_rest_test LABEL integration
   SRCS rest_test.cc
-  DEPS tapsim_testing tapsim_report PkgConfig::HTTPLIB protobuf::libprotobuf absl::strings)
-target_compile_definitions(tapsim_rest_test PRIVATE
-  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>"
-  TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(tapsim_rest_test tapsim-server)
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_report PkgConfig::HTTPLIB protobuf::libprotobuf
+    absl::strings)
+target_compile_definitions(tapsim_rest_test PRIVATE TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

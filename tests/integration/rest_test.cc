@@ -17,12 +17,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
-#include "report/results_format.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
+#include "report/results_format.h"
 #include "tests/testing/child_process.h"
+#include "tests/testing/service_harness.h"
 #include "tests/testing/subprocess.h"
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
@@ -30,8 +31,6 @@
 namespace tapsim {
 namespace {
 
-using ::tapsim::testing::ChildProcess;
-using ::tapsim::testing::MakeTempDir;
 using ::tapsim::testing::WaitForFile;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
@@ -69,33 +68,27 @@ struct Event {
   google::protobuf::Struct data;
 };
 
-class RestTest : public ::testing::Test {
+class RestTest : public ::tapsim::testing::ServiceHarness {
  protected:
-  void SetUp() override {
-    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-
+  // The server stopped as an operator would: it must exit 0.
   void TearDown() override {
     if (server_ != nullptr) {
       server_->Signal(SIGTERM);
       EXPECT_EQ(server_->Wait(30), 0) << server_->err();
     }
-    server_.reset();
-    ::tapsim::testing::ScopedTempDir::RemoveUnlessFailed(dir_);
+    ServiceHarness::TearDown();
   }
 
+  // The server with its REST face on 127.0.0.1 too (an OS-chosen port) and
+  // `workers` embedded workers.
   void StartServer(int workers) {
-    server_ = ChildProcess::Start(
-        {TAPSIM_SERVER_BINARY, "--db", dir_ + "/lab.db", "--listen", "127.0.0.1:0", "--port-file",
-         dir_ + "/port", "--http", "127.0.0.1:0", "--http-port-file", dir_ + "/http-port",
-         "--embedded-workers", std::to_string(workers)},
-        dir_ + "/server");
-    ASSERT_NE(server_, nullptr);
+    ServiceHarness::StartServer({"--http", "127.0.0.1:0", "--http-port-file", dir_ + "/http-port",
+                                 "--embedded-workers", std::to_string(workers)});
+    if (HasFatalFailure()) return;
     const std::string port = WaitForFile(dir_ + "/http-port", 30);
     ASSERT_FALSE(port.empty()) << "server did not start: " << server_->err();
     ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(port), &http_port_));
     ASSERT_GT(http_port_, 0);
-    grpc_port_ = std::string(absl::StripAsciiWhitespace(WaitForFile(dir_ + "/port", 30)));
   }
 
   std::unique_ptr<httplib::Client> Client() {
@@ -187,10 +180,7 @@ class RestTest : public ::testing::Test {
     EXPECT_THAT(Str(error, "message"), HasSubstr(message_part));
   }
 
-  std::string dir_;
-  std::unique_ptr<ChildProcess> server_;
   int http_port_ = 0;
-  std::string grpc_port_;
 };
 
 TEST_F(RestTest, SubmitWatchUntilDoneAndFetchEverything) {
