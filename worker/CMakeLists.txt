@@ -16,6 +16,6 @@ tapsim_apply_flags(tapsim-worker)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_worker_test
-    SRCS testing/fake_worker_queue.cc worker_test.cc worker_fault_test.cc
+    SRCS testing/fake_worker_queue.cc testing/worker_fixture.cc worker_test.cc worker_fault_test.cc
     DEPS tapsim_worker tapsim_wire)
 endif()

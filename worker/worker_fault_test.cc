@@ -9,70 +9,42 @@
 #include "sim/sweep/task_run.h"
 #include "worker/testing/fake_worker_queue.h"
 #include "worker/testing/test_util.h"
+#include "worker/testing/worker_fixture.h"
 #include "worker/worker.h"
 
-namespace tapsim::worker {
+// In the namespace of the test helpers (test_util.h, the fake, the fixture),
+// which these tests use throughout.
+namespace tapsim::worker::testing {
 namespace {
 
-namespace v1 = ::tapsim::v1;
-using ::tapsim::worker::testing::EndlessSpec;
-using ::tapsim::worker::testing::ExpectSameBits;
-using ::tapsim::worker::testing::FakeServer;
-using ::tapsim::worker::testing::FakeWorkerQueue;
-using ::tapsim::worker::testing::FreePort;
-using ::tapsim::worker::testing::kPatience;
-using ::tapsim::worker::testing::LeaseFor;
-using ::tapsim::worker::testing::LogLines;
-using ::tapsim::worker::testing::RunLocally;
-using ::tapsim::worker::testing::TaskName;
-using ::tapsim::worker::testing::TestOptions;
-using ::tapsim::worker::testing::TinySpec;
 using State = FakeWorkerQueue::State;
 
 TEST(WorkerFaultTest, ACancelStopsTheTaskWithoutCompletingIt) {
-  FakeWorkerQueue::Options fake_options;
-  fake_options.cancel_on_heartbeat = true;
-  FakeWorkerQueue fake(fake_options);
-  fake.AddTask(LeaseFor(EndlessSpec(), 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await(
-      [](const State& s) { return s.stream_ended_after_cancel != absl::InfiniteFuture(); },
-      kPatience))
-      << log.All();
-  ASSERT_TRUE(log.Await("cancelled by the server (run cancelled by a test)", kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
+  WorkerFixture f({.cancel_on_heartbeat = true});
+  f.Start({LeaseFor(EndlessSpec(), 0)});
+  ASSERT_TRUE(f.Await([](const State& s) {
+    return s.stream_ended_after_cancel != absl::InfiniteFuture();
+  })) << f.log().All();
+  ASSERT_TRUE(f.log().Await("cancelled by the server (run cancelled by a test)", kPatience))
+      << f.log().All();
 
-  const State state = fake.Snapshot();
+  const State state = f.Stop();
   // The task stops at the end of the tap in progress (a millisecond here).
   EXPECT_LT(state.stream_ended_after_cancel - state.cancel_sent, absl::Seconds(2));
   EXPECT_TRUE(state.completed.empty());
   EXPECT_TRUE(state.failed.empty());
-  EXPECT_EQ(worker.stats().tasks_cancelled, 1);
-  EXPECT_EQ(worker.stats().tasks_released, 0);
+  EXPECT_EQ(f.worker().stats().tasks_cancelled, 1);
+  EXPECT_EQ(f.worker().stats().tasks_released, 0);
 }
 
 TEST(WorkerFaultTest, AnAbortedStreamAbandonsTheTaskAndTheWorkerLeasesAgain) {
-  sim::SweepSpec spec = TinySpec();
-  spec.intensities = {0.5};
-  FakeWorkerQueue::Options fake_options;
-  fake_options.abort_first_stream_after = 1;  // after the first message (a batch, or a heartbeat)
-  FakeWorkerQueue fake(fake_options);
-  fake.AddTask(LeaseFor(spec, 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
+  const sim::SweepSpec spec = OnePointSpec();
+  // The first stream ends after its first message (a batch, or a heartbeat).
+  WorkerFixture f({.abort_first_stream_after = 1});
+  f.Start({LeaseFor(spec, 0)});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
 
-  const State state = fake.Snapshot();
+  const State state = f.Stop();
   EXPECT_EQ(state.completed.at(TaskName(0)).attempt(), 2);
   EXPECT_TRUE(state.failed.empty());
   const std::vector<std::string> want = {"lease runs/1/tasks/0 1", "abort runs/1/tasks/0 1",
@@ -82,9 +54,10 @@ TEST(WorkerFaultTest, AnAbortedStreamAbandonsTheTaskAndTheWorkerLeasesAgain) {
     if (!absl::StartsWith(e, "checkpoint")) got.push_back(e);
   }
   EXPECT_EQ(got, want);
-  ExpectSameBits(fake.Samples(TaskName(0)), RunLocally(spec, 0).samples);
-  EXPECT_EQ(log.Count("lease lost (ABORTED: lease expired): abandoning the task"), 1) << log.All();
-  const Worker::Stats stats = worker.stats();
+  ExpectSameBits(f.fake().Samples(TaskName(0)), RunLocally(spec, 0).samples);
+  EXPECT_EQ(f.log().Count("lease lost (ABORTED: lease expired): abandoning the task"), 1)
+      << f.log().All();
+  const Worker::Stats stats = f.worker().stats();
   EXPECT_EQ(stats.tasks_abandoned, 1);
   EXPECT_EQ(stats.tasks_completed, 1);
   EXPECT_EQ(stats.leases, 2);
@@ -92,19 +65,12 @@ TEST(WorkerFaultTest, AnAbortedStreamAbandonsTheTaskAndTheWorkerLeasesAgain) {
 
 TEST(WorkerFaultTest, ShutdownMidTaskUploadsACheckpointThenReleasesTheTask) {
   const sim::SweepSpec spec = EndlessSpec();
-  FakeWorkerQueue fake;
-  fake.AddTask(LeaseFor(spec, 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(
-      fake.Await([](const State& s) { return s.batches >= 3 && s.heartbeats >= 2; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
+  WorkerFixture f;
+  f.Start({LeaseFor(spec, 0)});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.batches >= 3 && s.heartbeats >= 2; }))
+      << f.log().All();
 
-  const State state = fake.Snapshot();
+  const State state = f.Stop();
   EXPECT_GT(state.last_heartbeat.taps_done(), 0);
   EXPECT_EQ(state.last_heartbeat.current_point(), 0);
   EXPECT_GT(state.last_heartbeat.taps_per_second(), 0);
@@ -122,27 +88,23 @@ TEST(WorkerFaultTest, ShutdownMidTaskUploadsACheckpointThenReleasesTheTask) {
   absl::StatusOr<sim::TaskRun> run = sim::TaskRun::Resume(spec, 0, saved.run_state());
   ASSERT_TRUE(run.ok()) << run.status();
   EXPECT_EQ(run->taps_done(), checkpoint.taps_done());
-  EXPECT_EQ(static_cast<int64_t>(fake.Samples(TaskName(0)).size()),
+  EXPECT_EQ(static_cast<int64_t>(f.fake().Samples(TaskName(0)).size()),
             checkpoint.taps_done() - spec.equilibrate);
-  const Worker::Stats stats = worker.stats();
+  const Worker::Stats stats = f.worker().stats();
   EXPECT_EQ(stats.tasks_released, 1);
   EXPECT_EQ(stats.samples_sent, checkpoint.taps_done() - spec.equilibrate);
 }
 
 TEST(WorkerFaultTest, ShutdownWhileLeasingReturnsAtOnce) {
-  FakeWorkerQueue fake;  // no tasks: LeaseTask waits its whole wait
-  FakeServer server(&fake);
-  LogLines log;
-  WorkerOptions options = TestOptions(log);
+  WorkerFixture f;  // no tasks: LeaseTask waits its whole wait
+  WorkerOptions options = f.Options();
   options.lease_wait = absl::Seconds(30);
-  Worker worker(MakeWorkerChannel(server.address()), options);
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.lease_calls >= 1; }, kPatience));
+  f.Start({}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.lease_calls >= 1; }));
   const absl::Time start = absl::Now();
-  worker.Shutdown();
-  worker.Wait();
+  f.Stop();
   EXPECT_LT(absl::Now() - start, absl::Seconds(10));  // far less than the 30 s wait
-  EXPECT_EQ(worker.stats().leases, 0);
+  EXPECT_EQ(f.worker().stats().leases, 0);
 }
 
 TEST(WorkerFaultTest, RetriesWhileTheServerIsAwayAndWorksWhenItComesBack) {
@@ -183,77 +145,50 @@ TEST(WorkerFaultTest, ShutdownIsPromptWhileBackingOff) {
 // (its database is full): the worker reports the attempt failed, with the
 // server's message, instead of leaving the lease to expire.
 TEST(WorkerFaultTest, ARefusedCompleteTaskIsReportedWithTheServersError) {
-  FakeWorkerQueue::Options fake_options;
-  fake_options.refuse_first_complete = grpc::StatusCode::RESOURCE_EXHAUSTED;
-  FakeWorkerQueue fake(fake_options);
-  fake.AddTask(LeaseFor(TinySpec(), 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
-  const State state = fake.Snapshot();
+  WorkerFixture f({.refuse_first_complete = grpc::StatusCode::RESOURCE_EXHAUSTED});
+  f.Start({LeaseFor(TinySpec(), 0)});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.failed.size() == 1; })) << f.log().All();
+  const State state = f.Stop();
   EXPECT_TRUE(state.completed.empty());
   EXPECT_EQ(state.failed[0].kind(), v1::FailTaskRequest::TRANSIENT);
   EXPECT_EQ(state.failed[0].attempt(), 1);
   EXPECT_EQ(state.failed[0].error(),
             "CompleteTask refused: RESOURCE_EXHAUSTED: database fake.db: the disk is full");
-  EXPECT_EQ(worker.stats().tasks_failed, 1);
-  EXPECT_EQ(worker.stats().tasks_abandoned, 0);
+  EXPECT_EQ(f.worker().stats().tasks_failed, 1);
+  EXPECT_EQ(f.worker().stats().tasks_abandoned, 0);
 }
 
 // ABORTED is the one refusal that means "not yours any more": abandon, send
 // nothing (another attempt holds the task).
 TEST(WorkerFaultTest, ACompleteTaskRefusedAsStaleIsAbandoned) {
-  FakeWorkerQueue::Options fake_options;
-  fake_options.refuse_first_complete = grpc::StatusCode::ABORTED;
-  FakeWorkerQueue fake(fake_options);
-  fake.AddTask(LeaseFor(TinySpec(), 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(log.Await("abandoning the task", kPatience)) << log.All();
-  worker.Shutdown();
-  worker.Wait();
-  const State state = fake.Snapshot();
+  WorkerFixture f({.refuse_first_complete = grpc::StatusCode::ABORTED});
+  f.Start({LeaseFor(TinySpec(), 0)});
+  ASSERT_TRUE(f.log().Await("abandoning the task", kPatience)) << f.log().All();
+  const State state = f.Stop();
+  EXPECT_EQ(f.worker().stats().tasks_abandoned, 1);
+  EXPECT_EQ(f.worker().stats().tasks_failed, 0);
   EXPECT_TRUE(state.completed.empty());
   EXPECT_TRUE(state.failed.empty());
-  EXPECT_EQ(worker.stats().tasks_abandoned, 1);
-  EXPECT_EQ(worker.stats().tasks_failed, 0);
 }
 
 // A sample batch refused (the stream ended with RESOURCE_EXHAUSTED): the
 // same, with the tap it had reached.
 TEST(WorkerFaultTest, AStreamEndedByARefusedWriteIsReportedWithTheServersError) {
-  sim::SweepSpec spec = TinySpec();
-  spec.intensities = {0.5};
-  FakeWorkerQueue::Options fake_options;
-  fake_options.abort_first_stream_after = 1;
-  fake_options.abort_code = grpc::StatusCode::RESOURCE_EXHAUSTED;
-  FakeWorkerQueue fake(fake_options);
-  fake.AddTask(LeaseFor(spec, 0));
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
-  const State state = fake.Snapshot();
+  const sim::SweepSpec spec = OnePointSpec();
+  WorkerFixture f(
+      {.abort_first_stream_after = 1, .abort_code = grpc::StatusCode::RESOURCE_EXHAUSTED});
+  f.Start({LeaseFor(spec, 0)});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.failed.size() == 1; })) << f.log().All();
+  const State state = f.Stop();
   EXPECT_EQ(state.failed[0].kind(), v1::FailTaskRequest::TRANSIENT);
   EXPECT_TRUE(absl::StrContains(state.failed[0].error(),
                                 "the server refused a write: RESOURCE_EXHAUSTED: database "
                                 "fake.db: the disk is full"))
       << state.failed[0].error();
   EXPECT_TRUE(absl::StartsWith(state.failed[0].error(), "at tap ")) << state.failed[0].error();
-  EXPECT_EQ(worker.stats().tasks_failed, 1);
-  EXPECT_EQ(worker.stats().tasks_abandoned, 0);
+  EXPECT_EQ(f.worker().stats().tasks_failed, 1);
+  EXPECT_EQ(f.worker().stats().tasks_abandoned, 0);
 }
 
 }  // namespace
-}  // namespace tapsim::worker
+}  // namespace tapsim::worker::testing

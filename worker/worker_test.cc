@@ -11,49 +11,31 @@
 #include "sim/sweep/task_run.h"
 #include "worker/testing/fake_worker_queue.h"
 #include "worker/testing/test_util.h"
+#include "worker/testing/worker_fixture.h"
 
-namespace tapsim::worker {
+// In the namespace of the test helpers (test_util.h, the fake, the fixture),
+// which these tests use throughout.
+namespace tapsim::worker::testing {
 namespace {
 
-namespace v1 = ::tapsim::v1;
-using ::tapsim::worker::testing::ExpectSameBits;
-using ::tapsim::worker::testing::FakeServer;
-using ::tapsim::worker::testing::FakeWorkerQueue;
-using ::tapsim::worker::testing::kPatience;
-using ::tapsim::worker::testing::LeaseFor;
-using ::tapsim::worker::testing::LogLines;
-using ::tapsim::worker::testing::Measured;
-using ::tapsim::worker::testing::RunLocally;
-using ::tapsim::worker::testing::TaskName;
-using ::tapsim::worker::testing::TestOptions;
-using ::tapsim::worker::testing::TinySpec;
-using ::tapsim::worker::testing::Vec;
 using State = FakeWorkerQueue::State;
 
 TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
   const sim::SweepSpec spec = TinySpec();
   ASSERT_TRUE(sim::Validate(spec).ok());
-  FakeWorkerQueue fake;
-  fake.AddTask(LeaseFor(spec, 0));
-  fake.AddTask(LeaseFor(spec, 1));
-  FakeServer server(&fake);
-  LogLines log;
-  WorkerOptions options = TestOptions(log);
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
   options.slots = 2;
   options.checkpoint_interval = absl::ZeroDuration();  // one after every tap
-  Worker worker(MakeWorkerChannel(server.address()), options);
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 2; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
+  f.Start({LeaseFor(spec, 0), LeaseFor(spec, 1)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 2; })) << f.log().All();
 
-  const State state = fake.Snapshot();
+  const State state = f.Stop();
   int64_t samples = 0;
   for (int task = 0; task < 2; ++task) {
     SCOPED_TRACE(task);
     const Measured want = RunLocally(spec, task);
-    ExpectSameBits(fake.Samples(TaskName(task)), want.samples);
+    ExpectSameBits(f.fake().Samples(TaskName(task)), want.samples);
     const v1::CompleteTaskRequest& done = state.completed.at(TaskName(task));
     ExpectSameBits(Vec(done.summaries()), want.summaries);
     EXPECT_EQ(done.attempt(), 1);
@@ -72,11 +54,11 @@ TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
   EXPECT_EQ(state.duplicates, 0);
   EXPECT_TRUE(state.ids_increasing);
   EXPECT_TRUE(state.failed.empty());
-  const Worker::Stats stats = worker.stats();
+  const Worker::Stats stats = f.worker().stats();
   EXPECT_EQ(stats.tasks_completed, 2);
   EXPECT_EQ(stats.leases, 2);
   EXPECT_EQ(stats.samples_sent, samples);  // every batch was acked
-  EXPECT_EQ(log.Count("runs/1/tasks/1 attempt 1: done"), 1) << log.All();
+  EXPECT_EQ(f.log().Count("runs/1/tasks/1 attempt 1: done"), 1) << f.log().All();
 }
 
 TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
@@ -97,26 +79,21 @@ TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
   lease.mutable_checkpoint()->set_taps_done(9);
   lease.mutable_checkpoint()->set_state(state.SerializeAsString());
 
-  FakeWorkerQueue fake;
-  fake.SetAttempts(TaskName(0), 1);
-  fake.StoreSamples(TaskName(0), before.samples);
-  fake.StorePoint(TaskName(0), before.Finished(0));  // the earlier attempt sent point 0
-  fake.AddTask(lease);
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
-      << log.All();
-  const v1::CompleteTaskRequest done = fake.Snapshot().completed.at(TaskName(0));
+  WorkerFixture f;
+  f.fake().SetAttempts(TaskName(0), 1);
+  f.fake().StoreSamples(TaskName(0), before.samples);
+  f.fake().StorePoint(TaskName(0), before.Finished(0));  // the earlier attempt sent point 0
+  f.Start({lease});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  const v1::CompleteTaskRequest done = f.fake().Snapshot().completed.at(TaskName(0));
   EXPECT_EQ(done.attempt(), 2);
   EXPECT_EQ(done.taps_done(), 14);
-  ExpectSameBits(fake.Samples(TaskName(0)), want.samples);
+  ExpectSameBits(f.fake().Samples(TaskName(0)), want.samples);
   ExpectSameBits(Vec(done.summaries()), want.summaries);
-  EXPECT_EQ(log.Count("resumed at tap 9 of 14"), 1) << log.All();
+  EXPECT_EQ(f.log().Count("resumed at tap 9 of 14"), 1) << f.log().All();
   // The checkpoint carried point 0's summary but not its packing; the resumed
   // attempt sent only point 1, whose packing is the uninterrupted run's.
-  const State after = fake.Snapshot();
+  const State after = f.fake().Snapshot();
   const auto& sent = after.point_messages.at(TaskName(0));
   EXPECT_EQ(sent.count(0), 0u);
   EXPECT_EQ(sent.at(1), 1);
@@ -131,19 +108,12 @@ TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {
 TEST(WorkerTest, AnnealingSendsEachFinishedPointBeforeTheCheckpointsAfterIt) {
   const sim::SweepSpec spec = TinySpec(sim::Protocol::kAnnealing);
   const Measured want = RunLocally(spec, 0);
-  FakeWorkerQueue fake;
-  fake.AddTask(LeaseFor(spec, 0));
-  FakeServer server(&fake);
-  LogLines log;
-  WorkerOptions options = TestOptions(log);
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
   options.checkpoint_interval = absl::ZeroDuration();  // one after every tap
-  Worker worker(MakeWorkerChannel(server.address()), options);
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
-      << log.All();
-  worker.Shutdown();
-  worker.Wait();
-  const State state = fake.Snapshot();
+  f.Start({LeaseFor(spec, 0)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  const State state = f.Stop();
   const auto& points = state.points.at(TaskName(0));
   ASSERT_EQ(points.size(), 2u);
   ExpectSameBits(std::vector<v1::PointFinished>{points.at(0), points.at(1)},
@@ -163,38 +133,27 @@ TEST(WorkerTest, ACorruptCheckpointStartsFromScratch) {
   v1::Lease lease = LeaseFor(spec, 1);
   lease.mutable_checkpoint()->set_taps_done(3);
   lease.mutable_checkpoint()->set_state("not a checkpoint");
-  FakeWorkerQueue fake;
-  fake.AddTask(lease);
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.completed.size() == 1; }, kPatience))
-      << log.All();
-  ExpectSameBits(fake.Samples(TaskName(1)), RunLocally(spec, 1).samples);
-  EXPECT_EQ(log.Count("checkpoint unusable"), 1) << log.All();
+  WorkerFixture f;
+  f.Start({lease});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  ExpectSameBits(f.fake().Samples(TaskName(1)), RunLocally(spec, 1).samples);
+  EXPECT_EQ(f.log().Count("checkpoint unusable"), 1) << f.log().All();
 }
 
 TEST(WorkerTest, ABadSpecFailsPermanently) {
   sim::SweepSpec spec = TinySpec();
   v1::Lease lease = LeaseFor(spec, 0);
   lease.mutable_spec()->set_particles(0);
-  FakeWorkerQueue fake;
-  fake.AddTask(lease);
-  FakeServer server(&fake);
-  LogLines log;
-  Worker worker(MakeWorkerChannel(server.address()), TestOptions(log));
-  worker.Start();
-  ASSERT_TRUE(fake.Await([](const State& s) { return s.failed.size() == 1; }, kPatience))
-      << log.All();
-  const v1::FailTaskRequest failed = fake.Snapshot().failed[0];
+  WorkerFixture f;
+  f.Start({lease});
+  ASSERT_TRUE(f.Await([](const State& s) { return s.failed.size() == 1; })) << f.log().All();
+  const v1::FailTaskRequest failed = f.fake().Snapshot().failed[0];
   EXPECT_EQ(failed.kind(), v1::FailTaskRequest::PERMANENT);
   EXPECT_TRUE(absl::StrContains(failed.error(), "particles")) << failed.error();
-  EXPECT_EQ(fake.Snapshot().streams, 0);
-  worker.Shutdown();
-  worker.Wait();
-  EXPECT_EQ(worker.stats().tasks_failed, 1);
+  EXPECT_EQ(f.fake().Snapshot().streams, 0);
+  f.Stop();
+  EXPECT_EQ(f.worker().stats().tasks_failed, 1);
 }
 
 }  // namespace
-}  // namespace tapsim::worker
+}  // namespace tapsim::worker::testing

@@ -49,12 +49,15 @@ inline sim::SweepSpec TinySpec(sim::Protocol protocol = sim::Protocol::kIndepend
   return s;
 }
 
-// Long enough that a test stops it midway.
-inline sim::SweepSpec EndlessSpec() {
-  sim::SweepSpec s = TinySpec(sim::Protocol::kIndependent, 10000000);
+// TinySpec() at its first intensity alone: one task.
+inline sim::SweepSpec OnePointSpec(int average = 5) {
+  sim::SweepSpec s = TinySpec(sim::Protocol::kIndependent, average);
   s.intensities = {0.5};
   return s;
 }
+
+// Long enough that a test stops it midway.
+inline sim::SweepSpec EndlessSpec() { return OnePointSpec(10000000); }
 
 inline std::string TaskName(int index) { return absl::StrCat("runs/1/tasks/", index); }
 
