@@ -14,6 +14,7 @@
 #include "proto/tapsim/v1/tapsim.pb.h"
 #include "sim/sweep/presets.h"
 #include "sim/sweep/spec_hash.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::wire {
 namespace {
@@ -43,20 +44,8 @@ void ExpectSameSpec(const sim::SweepSpec& a, const sim::SweepSpec& b) {
   EXPECT_EQ(a.preset, b.preset);
 }
 
-// The same spec as sim/sweep/spec_hash_test.cc's Small().
-sim::SweepSpec Small() {
-  sim::SweepSpec s;
-  s.model = sim::ModelKind::kC;
-  s.container = sim::Container{2, 6.5, 0, sim::Boundary::kWalls};
-  s.particles = 30;
-  s.intensities = {0.1, 0.5, 2};
-  s.equilibrate = 2;
-  s.average = 4;
-  s.every = 2;
-  s.seed = 42;
-  s.params = {{"step_xy", 0.02}};
-  return s;
-}
+// The same spec as sim/sweep/spec_hash_test.cc's.
+sim::SweepSpec Small() { return sim::PinnedSmallSpec(); }
 
 sim::SweepSpec ThreeDAnnealing() {
   sim::SweepSpec s;

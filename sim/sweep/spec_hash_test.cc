@@ -7,25 +7,14 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/sweep/presets.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim {
 namespace {
 
 using ::testing::HasSubstr;
 
-SweepSpec Small() {
-  SweepSpec s;
-  s.model = ModelKind::kC;
-  s.container = Container{2, 6.5, 0, Boundary::kWalls};
-  s.particles = 30;
-  s.intensities = {0.1, 0.5, 2};
-  s.equilibrate = 2;
-  s.average = 4;
-  s.every = 2;
-  s.seed = 42;
-  s.params = {{"step_xy", 0.02}};
-  return s;
-}
+SweepSpec Small() { return PinnedSmallSpec(); }
 
 // Pinned: a change here changes every stored hash (see spec_hash.h).
 TEST(SpecHashTest, CanonicalTextIsPinned) {

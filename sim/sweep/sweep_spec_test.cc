@@ -5,6 +5,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/sweep/presets.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim {
 namespace {
@@ -12,15 +13,8 @@ namespace {
 using ::testing::HasSubstr;
 
 SweepSpec Small() {
-  SweepSpec s;
-  s.model = ModelKind::kC;
-  s.container = Container{2, 6, 0, Boundary::kWalls};
-  s.particles = 30;
-  s.intensities = {0.5, 2};
-  s.equilibrate = 2;
-  s.average = 4;
-  s.every = 2;
-  return s;
+  return SmallSweep(ModelKind::kC, {2, 6, 0, Boundary::kWalls}, 30, {0.5, 2},
+                    {.equilibrate = 2, .average = 4, .every = 2});
 }
 
 TEST(SweepSpecTest, ValidSpecPasses) { EXPECT_TRUE(Validate(Small()).ok()); }

@@ -6,21 +6,16 @@
 #include "absl/strings/match.h"
 #include "gtest/gtest.h"
 #include "sim/analysis/packing_xyz.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim {
 namespace {
 
 SweepSpec Small(Protocol protocol, int dim) {
-  SweepSpec s;
-  s.model = ModelKind::kC;
-  s.container =
-      dim == 2 ? Container{2, 5, 0, Boundary::kWalls} : Container{3, 3.5, 3.5, Boundary::kPeriodic};
-  s.particles = 30;
-  s.intensities = {0.5, 1.5};
-  s.equilibrate = 2;
-  s.average = 4;
-  s.every = 2;
-  s.seed = 77;
+  SweepSpec s = SmallSweep(
+      ModelKind::kC,
+      dim == 2 ? Container{2, 5, 0, Boundary::kWalls} : Container{3, 3.5, 3.5, Boundary::kPeriodic},
+      30, {0.5, 1.5}, {.equilibrate = 2, .average = 4, .every = 2}, 77);
   s.protocol = protocol;
   return s;
 }

@@ -7,18 +7,13 @@
 #include "sim/analysis/packing_fraction.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 #include "sim/sweep/task_run.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim {
 namespace {
 
 SweepSpec Bed2D() {
-  SweepSpec s;
-  s.model = ModelKind::kC;
-  s.container = Container{2, 8, 0, Boundary::kWalls};
-  s.particles = 150;
-  s.intensities = {0.5};
-  s.seed = 21;
-  return s;
+  return SmallSweep(ModelKind::kC, {2, 8, 0, Boundary::kWalls}, 150, {0.5}, {}, 21);
 }
 
 SweepSpec Bed3D() {

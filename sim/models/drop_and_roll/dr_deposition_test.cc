@@ -15,8 +15,9 @@
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
 #include "sim/rng/stream_ids.h"
-#include "sim/testing/resume_testing.h"
 #include "sim/sweep/task_run.h"
+#include "sim/testing/resume_testing.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim::drop_and_roll {
 namespace {
@@ -272,16 +273,8 @@ TEST(DrDepositionTest, EverySequentialDepositOfARandomColumnIsValidAndRepeatable
 // ---- The TappingModel ----
 
 SweepSpec SmallA() {
-  SweepSpec s;
-  s.model = ModelKind::kA;
-  s.container = {3, 4, 4, Boundary::kPeriodic};
-  s.particles = 80;
-  s.intensities = {1, 2};
-  s.equilibrate = 1;
-  s.average = 2;
-  s.every = 1;
-  s.seed = 11;
-  return s;
+  return SmallSweep(ModelKind::kA, {3, 4, 4, Boundary::kPeriodic}, 80, {1, 2},
+                    {.equilibrate = 1, .average = 2, .every = 1}, 11);
 }
 
 TEST(HybridModelTest, EveryTapGivesAValidDepositWithArches) {

@@ -7,6 +7,7 @@
 #include "gtest/gtest.h"
 #include "sim/analysis/supports.h"
 #include "sim/models/granular_dynamics/history_supports.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim {
 namespace {
@@ -17,15 +18,9 @@ using granular_dynamics::SupportCandidate;
 
 // A small bed: 48 disks in W = 6, soft walls.
 SweepSpec SmallSpec(uint64_t seed = 7) {
-  SweepSpec spec;
-  spec.model = ModelKind::kD;
-  spec.container.dim = 2;
-  spec.container.width = 6.0;
-  spec.container.boundary = Boundary::kSoftWalls;
-  spec.particles = 48;
-  spec.seed = seed;
+  SweepSpec spec =
+      SmallSweep(ModelKind::kD, {2, 6.0, 0, Boundary::kSoftWalls}, 48, {5.0}, {}, seed);
   spec.intensity_kind = IntensityKind::kGamma;
-  spec.intensities = {5.0};
   return spec;
 }
 

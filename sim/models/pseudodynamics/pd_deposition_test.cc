@@ -12,8 +12,9 @@
 #include "sim/models/pseudodynamics/deposit_check.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
 #include "sim/rng/stream_ids.h"
-#include "sim/testing/resume_testing.h"
 #include "sim/sweep/task_run.h"
+#include "sim/testing/resume_testing.h"
+#include "sim/testing/small_specs.h"
 
 namespace tapsim::sim::pseudodynamics {
 namespace {
@@ -198,16 +199,8 @@ TEST(ExpandTest, HomogeneousAndQuadraticLaws) {
 }
 
 SweepSpec SmallB(Boundary boundary) {
-  SweepSpec s;
-  s.model = ModelKind::kB;
-  s.container = {2, 6, 0, boundary};
-  s.particles = 60;
-  s.intensities = {0.5, 2};
-  s.equilibrate = 1;
-  s.average = 2;
-  s.every = 1;
-  s.seed = 11;
-  return s;
+  return SmallSweep(ModelKind::kB, {2, 6, 0, boundary}, 60, {0.5, 2},
+                    {.equilibrate = 1, .average = 2, .every = 1}, 11);
 }
 
 TEST(PseudodynamicsModelTest, EveryDepositIsValidWithWallsAndPeriodic) {
