@@ -241,6 +241,8 @@ absl::Status ServePacking(ServiceCore& core, const Principal& who, const httplib
 absl::Status ServePlot(ServiceCore& core, const Principal& who, const httplib::Request& req,
                        httplib::Response& res) {
   TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  // It reads the core directly, not through api::: the same right as GetResults.
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetResults));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
   TAPSIM_ASSIGN_OR_RETURN(store::RunRecord run, core.GetRun(id));
   TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core.SpecOf(run));

@@ -12,6 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "gmock/gmock.h"
+#include "google/protobuf/descriptor.h"
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
@@ -310,7 +311,7 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
     http_row("GET /v1/runs/{id}/samples", Kind::kRead, http_->Get(base + "/samples", h));
     http_row("GET /v1/runs/{id}/packings/{point}", Kind::kRead,
              http_->Get(base + "/packings/0", h));
-    http_row("GET /v1/runs/{id}/plot", Kind::kRead, http_->Get(base + "/plot", h));
+    http_row("GET /v1/runs/{id}/plot.png", Kind::kRead, http_->Get(base + "/plot.png", h));
     {
       httplib::Client watcher("127.0.0.1", server_->http_port());
       watcher.set_read_timeout(1, 0);
@@ -326,7 +327,10 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
   }
 
   // Every method of both services has its rows.
-  for (const auto* service : {pb::TapSim::descriptor(), pb::WorkerQueue::descriptor()}) {
+  for (const char* full_name : {"tapsim.v1.TapSim", "tapsim.v1.WorkerQueue"}) {
+    const google::protobuf::ServiceDescriptor* service =
+        google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(full_name);
+    ASSERT_NE(service, nullptr) << full_name;
     for (int i = 0; i < service->method_count(); ++i) {
       const std::string name = absl::StrCat(service->name(), ".", service->method(i)->name());
       EXPECT_TRUE(covered.count(name)) << name << " has no row in the role x method table";
