@@ -70,7 +70,7 @@ TEST(RunFormatTest, DetailsNameEverything) {
 // a single control character (C0, DEL, C1) or invalid UTF-8 byte.
 TEST(RunFormatTest, ServerStringsReachTheTerminalWithoutControlCharacters) {
   v1::Run run = MakeRun(3, v1::Run::FAILED);
-  const std::string osc52 = "a\x1b]52;c;aGVsbG8=\x07b";
+  const std::string osc52 = "a\x1b]52;c;aGVsbG8=\x07" "b";
   run.set_label(osc52);
   run.set_owner("eve\x1b[2J");
   run.add_tags("t\xC2\x9B" "31m");
