@@ -378,6 +378,11 @@ void AddArches(CLI::App& app, ArchesOptions& o) {
                   absl::StrCat("contact when the surface gap is at most T mean diameters (default ",
                                ShortestDouble(o.tolerance), "); geometric supports only"))
       ->type_name("T");
+  cmd->add_option("--max-overlap", o.max_overlap,
+                  absl::StrCat("refuse the packing (exit 2, naming both lines) if two particles\n"
+                               "overlap by more than F of the smaller diameter (default ",
+                               ShortestDouble(o.max_overlap), ")"))
+      ->type_name("F");
   cmd->add_option("--supports", o.supports,
                   "recorded: the file's support columns (exit 2 when it has none); geometric:\n"
                   "the rule, from the geometry; both: each, side by side (csv/json: a row each,\n"

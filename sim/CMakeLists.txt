@@ -7,12 +7,14 @@ tapsim_cc_library(NAME tapsim_sim
   SRCS
     bed.cc
     checkpoint.cc
+    checkpoint_fields.cc
     geometry/container.cc
     rng/philox.cc
     spatial/cell_list.cc
     analysis/packing_fraction.cc
     analysis/supports.cc
     analysis/arches.cc
+    analysis/overlaps.cc
     analysis/packing_xyz.cc
     models/initial_column.cc
     models/model_params.cc
@@ -48,6 +50,7 @@ if(TAPSIM_BUILD_TESTS)
       analysis/packing_fraction_test.cc
       analysis/supports_test.cc
       analysis/arches_test.cc
+      analysis/overlaps_test.cc
       analysis/packing_xyz_test.cc
       models/monte_carlo/mc_deposition_test.cc
       models/pseudodynamics/contact_geometry_test.cc

@@ -67,6 +67,8 @@ class ByteReader {
   absl::StatusOr<Supports> ReadSupports(int particles, int dim);
 
   bool done() const { return pos_ == in_.size(); }
+  // Bytes not read yet: a bound on how many records a count may announce.
+  size_t remaining() const { return in_.size() - pos_; }
 
  private:
   absl::Status Need(size_t n);

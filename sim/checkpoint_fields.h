@@ -26,8 +26,24 @@
 #include "sim/analysis/supports.h"
 #include "sim/bed.h"
 #include "sim/checkpoint.h"
+#include "sim/geometry/container.h"
 
 namespace tapsim::sim {
+
+// Whether two containers are the same box (depth counts in 3D only).
+bool SameContainer(const Container& a, const Container& b);
+
+// The overlap a restored hard-particle bed may hold, as a fraction of the
+// smaller diameter: a finished deposit of models A, B and C has none beyond
+// 1e-9 d (MODELS.md), so 1e-6 leaves a margin of 1000 and still refuses any
+// bed a deposit cannot have made.
+inline constexpr double kRestoredMaxOverlap = 1e-6;
+// INVALID_ARGUMENT naming the particle(s) unless every coordinate is finite
+// and within kMaxCoordinate (sim/analysis/overlaps.h), every particle is
+// above the floor and inside side walls, and no two overlap, each to within
+// `max_overlap` (a fraction of the smaller diameter; of d for the floor and
+// walls). Linear time and memory.
+absl::Status CheckRestoredBed(const sim::Bed& bed, double max_overlap = kRestoredMaxOverlap);
 
 // The saving direction: each field appended to a ByteWriter.
 class FieldWriter {
@@ -40,9 +56,10 @@ class FieldWriter {
   void I64(int64_t v) { w_.I64(v); }
   void Bool(bool v) { w_.U8(v ? 1 : 0); }                // one byte
   void U32(int v) { w_.U32(static_cast<uint32_t>(v)); }  // an int as four bytes
-  // `particles` and `dim` are what a reader requires of the bed and the
-  // supports.
-  void Bed(const sim::Bed& bed, int /*particles*/, int /*dim*/) { w_.WriteBed(bed); }
+  // `container` and `particles` are what a reader requires of the bed.
+  void Bed(const sim::Bed& bed, const Container& /*container*/, int /*particles*/) {
+    w_.WriteBed(bed);
+  }
   void Supports(const sim::Supports& supports, int /*particles*/, int /*dim*/) {
     w_.WriteSupports(supports);
   }
@@ -82,12 +99,15 @@ class FieldReader {
     uint32_t word = 0;
     if (status_.ok() && Take(r_.U32(), word)) v = static_cast<int>(word);
   }
-  // INVALID_ARGUMENT for a bed of other than `particles` particles in `dim`
-  // dimensions: it does not fit the model.
-  void Bed(sim::Bed& bed, int particles, int dim) {
+  // INVALID_ARGUMENT for a bed of other than `particles` particles in another
+  // container: it does not fit the model. The same for a bed that no
+  // deposit can have left (CheckRestoredBed): the bytes came from outside
+  // (a worker's checkpoint), so what they hold is checked like input.
+  void Bed(sim::Bed& bed, const Container& container, int particles) {
     if (status_.ok()) Take(r_.ReadBed(), bed);
-    Check([&] { return bed.size() == particles && bed.container.dim == dim; },
+    Check([&] { return bed.size() == particles && SameContainer(bed.container, container); },
           "checkpoint: bed does not match the spec");
+    if (status_.ok()) status_ = CheckRestoredBed(bed);
   }
   // DATA_LOSS as well for supports that break ValidateSupports.
   void Supports(sim::Supports& supports, int particles, int dim) {

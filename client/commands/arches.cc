@@ -1,6 +1,7 @@
 #include "client/commands/arches.h"
 
 #include <cmath>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "report/packing_picture.h"
 #include "client/rpc.h"
 #include "sim/analysis/arches.h"
+#include "sim/analysis/overlaps.h"
 #include "util/format.h"
 
 namespace tapsim::client {
@@ -201,6 +203,28 @@ int RunAnalyses(const ArchesOptions& o, const Packing& packing, const sim::Bed& 
   return 0;
 }
 
+std::string Percent(double fraction) { return absl::StrFormat("%.3g%%", 100 * fraction); }
+
+// Refuses a bed with a coordinate out of range or two particles overlapping
+// deeper than --max-overlap, naming the file's lines.
+absl::Status CheckGeometry(const ArchesOptions& o, const Packing& packing, const sim::Bed& bed) {
+  auto line = [&](int i) { return i < static_cast<int>(packing.line.size()) ? packing.line[i] : 0; };
+  if (int i = sim::FirstBadCoordinate(bed); i >= 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s:%d: a coordinate is beyond +-%s d (or the radius is): not a packing this can read",
+        o.packing, line(i), ShortestDouble(sim::kMaxCoordinate)));
+  }
+  absl::StatusOr<std::optional<sim::Overlap>> deep = sim::FindDeepOverlap(bed, o.max_overlap);
+  if (!deep.ok()) return absl::InvalidArgumentError(absl::StrCat(o.packing, ": ", deep.status().message()));
+  if (!deep->has_value()) return absl::OkStatus();
+  const sim::Overlap& x = **deep;
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "%s:%d: the particle overlaps the one on line %d by %s d (%s of the smaller diameter; "
+      "--max-overlap is %s): not a packing of %s particles",
+      o.packing, line(x.i), line(x.j), absl::StrFormat("%.3g", x.depth), Percent(x.relative),
+      Percent(o.max_overlap), bed.dim() == 2 ? "disk" : "sphere"));
+}
+
 }  // namespace
 
 int ArchesCommand(const ArchesOptions& o, std::FILE* out) {
@@ -211,6 +235,10 @@ int ArchesCommand(const ArchesOptions& o, std::FILE* out) {
     return ReportBadInput(kCommand, absl::StrCat("--tolerance: want a finite number >= 0, got ",
                                                  ShortestDouble(o.tolerance)));
   }
+  if (!(o.max_overlap >= 0) || !std::isfinite(o.max_overlap)) {
+    return ReportBadInput(kCommand, absl::StrCat("--max-overlap: want a finite number >= 0, got ",
+                                                 ShortestDouble(o.max_overlap)));
+  }
   if (!o.picture.empty()) {
     if (absl::Status st = CheckFigurePath(o.picture, "--picture"); !st.ok())
       return ReportBadInput(kCommand, st.message());
@@ -220,6 +248,8 @@ int ArchesCommand(const ArchesOptions& o, std::FILE* out) {
   if (!packing.ok()) return ReportBadInput(kCommand, packing.status().message());
   absl::StatusOr<sim::Bed> bed = MakeBed(*packing, o.container);
   if (!bed.ok()) return ReportBadInput(kCommand, bed.status().message());
+  if (absl::Status st = CheckGeometry(o, *packing, *bed); !st.ok())
+    return ReportBadInput(kCommand, st.message());
 
   std::vector<Analysis> analyses;
   if (int code = RunAnalyses(o, *packing, *bed, analyses); code != 0) return code;

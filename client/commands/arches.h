@@ -21,10 +21,19 @@
 
 namespace tapsim::client {
 
+// Soft-particle packings (DEM, experiments' detected centres) overlap by a
+// few per cent of a diameter at most; hard-particle ones by rounding only.
+inline constexpr double kDefaultMaxOverlap = 0.05;
+
 struct ArchesOptions {
   std::string packing;        // the file
   ContainerChoice container;  // --dim, --width, --depth, --boundary
   double tolerance = sim::kContactTolerance;  // relative to the mean diameter
+  // The deepest overlap between two particles the packing may hold, as a
+  // fraction of the smaller diameter of the pair; a deeper one is refused
+  // (naming both lines) before any analysis, since a bed of particles piled
+  // on each other has no meaningful supports and costs quadratic time.
+  double max_overlap = kDefaultMaxOverlap;
   std::string picture;        // "" or FILE.png|svg
   std::string format = "table";
   // "recorded" (the file's support columns), "geometric" (the rule, with

@@ -1,6 +1,7 @@
 #include "client/commands/arches.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -382,6 +383,64 @@ TEST(ArchesCommandTest, BadInputIsExitTwo) {
   o.supports = "history";
   EXPECT_EQ(RunArches(o, &out), 2);
   EXPECT_TRUE(out.empty());
+}
+
+}  // namespace
+}  // namespace tapsim::client
+
+namespace tapsim::client {
+namespace {
+
+// Issue 15: a packing of particles piled on each other is refused, naming
+// both lines, before any analysis (10,000 coincident disks ran the analysis
+// past 30 s at 4.3 GB).
+TEST(ArchesCommandTest, OverlapDeeperThanTheLimitIsRefusedNamingBothLines) {
+  const std::string csv = TempPath("overlap.csv");
+  WriteText(csv, "x,z,r\n0.5,0.5,0.5\n# a comment line\n1.2,0.5,0.5\n");  // 0.3 d deep
+  std::string out;
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RunArches(Options(csv), &out), 2);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_TRUE(out.empty());
+  EXPECT_THAT(err, HasSubstr(csv + ":2: the particle overlaps the one on line 4 by 0.3 d"));
+  EXPECT_THAT(err, HasSubstr("--max-overlap is 5%"));
+  ArchesOptions o = Options(csv);
+  o.max_overlap = 0.5;
+  EXPECT_EQ(RunArches(o, &out), 0);
+  EXPECT_THAT(out, HasSubstr("particles"));
+}
+
+TEST(ArchesCommandTest, TenThousandCoincidentDisksAreRefused) {
+  std::string text = "x,z,r\n";
+  for (int i = 0; i < 10000; ++i) text += "1,0.5,0.5\n";
+  const std::string csv = TempPath("coincident.csv");
+  WriteText(csv, text);
+  std::string out;
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RunArches(Options(csv), &out), 2);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(),
+              HasSubstr(csv + ":2: the particle overlaps the one on line 3 by 1 d"));
+}
+
+TEST(ArchesCommandTest, CoordinateBeyondTheBoundIsRefusedWithItsLine) {
+  const std::string csv = TempPath("far.csv");
+  WriteText(csv, "x,z,r\n0.5,0.5,0.5\n1e300,0.5,0.5\n");
+  std::string out;
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RunArches(Options(csv), &out), 2);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(),
+              HasSubstr(csv + ":3: a coordinate is beyond"));
+}
+
+TEST(ArchesCommandTest, MaxOverlapMustBeAFiniteFractionAtLeastZero) {
+  const std::string csv = TempPath("pair-flag.csv");
+  WriteText(csv, kLeaningPair);
+  std::string out;
+  for (double bad : {-0.1, std::nan("")}) {
+    ArchesOptions o = Options(csv);
+    o.max_overlap = bad;
+    EXPECT_EQ(RunArches(o, &out), 2) << bad;
+  }
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // SaveState wrote it before the models listed their state once for both
 // directions (sim/checkpoint_fields.h): a stored checkpoint of any model
 // still restores, and saving it again gives the very same bytes.
+#include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "gtest/gtest.h"
@@ -183,6 +185,79 @@ TEST(SavedStateFormatTest, ModelD) {
   four.particles = 4;
   GranularDynamicsModel other(four, 0);
   EXPECT_EQ(other.RestoreState(old).code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Issue 15: a checkpoint comes from a worker, so the bed it holds is checked
+// like input. Each forged bed is refused with INVALID_ARGUMENT naming what is
+// wrong, and the model keeps the state it had.
+std::string ModelCState(const Bed& bed) {
+  ByteWriter w;
+  w.Header(0x434D5354, 1);  // "TSMC"
+  w.WriteBed(bed);
+  w.F64(1.25);
+  w.I64(17);
+  w.I64(1234);
+  w.I64(567);
+  w.U8(1);
+  w.U32(9);
+  return w.Release();
+}
+
+TEST(SavedStateFormatTest, ForgedBedsAreRefused) {
+  const Container box{2, 6, 0, Boundary::kWalls};
+  MonteCarloModel m(Spec(ModelKind::kC, box), 0);
+  const std::string good = ModelCState(ThreeParticles(box));
+  ASSERT_TRUE(m.RestoreState(good).ok());
+  struct Forgery {
+    const char* what;
+    void (*edit)(Bed&);
+    const char* says;
+  };
+  const Forgery forgeries[] = {
+      {"coincident", [](Bed& b) { b.pos[1] = b.pos[0]; }, "overlap"},
+      {"overlapping by 0.01 d", [](Bed& b) { b.pos[1].x() = 1.99; }, "overlap"},
+      {"below the floor", [](Bed& b) { b.pos[0].z() = 0.2; }, "below the floor"},
+      {"through a wall", [](Bed& b) { b.pos[0].x() = 0.3; }, "outside the side walls"},
+      {"not finite", [](Bed& b) { b.pos[2].z() = std::nan(""); }, "finite"},
+      {"far away", [](Bed& b) { b.pos[2].z() = 1e300; }, "finite"},
+      {"another width", [](Bed& b) { b.container.width = 7; }, "does not match"},
+      {"another boundary", [](Bed& b) { b.container.boundary = Boundary::kPeriodic; },
+       "does not match"},
+  };
+  for (const Forgery& f : forgeries) {
+    Bed bed = ThreeParticles(box);
+    f.edit(bed);
+    absl::Status st = m.RestoreState(ModelCState(bed));
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << f.what << ": " << st;
+    EXPECT_NE(st.message().find(f.says), std::string::npos) << f.what << ": " << st;
+    EXPECT_EQ(m.SaveState(), good) << f.what;
+  }
+}
+
+TEST(SavedStateFormatTest, ForgedDemStatesAreRefused) {
+  const Container box{2, 6, 0, Boundary::kSoftWalls};
+  GranularDynamicsModel m(Spec(ModelKind::kD, box), 0);
+  auto state = [&](std::vector<double> x, std::vector<double> z) {
+    auto dem = granular_dynamics::DemEngine::Create(granular_dynamics::DemParams{}, box.width,
+                                                    std::move(x), std::move(z), {0.5, 0.5, 0.5});
+    EXPECT_TRUE(dem.ok()) << dem.status();
+    ByteWriter w;
+    w.Header(0x44445354, 1);
+    dem->Save(w);
+    w.F64(1.0125);
+    w.F64(0.9);
+    w.I64(31416);
+    w.U8(0);
+    return w.Release();
+  };
+  ASSERT_TRUE(m.RestoreState(state({1.0, 2.0, 1.5}, {0.5, 0.5, 1.3660254037844386})).ok());
+  // Soft disks may overlap a little (here 0.05 d), not be piled on each other.
+  EXPECT_TRUE(m.RestoreState(state({1.0, 1.95, 1.5}, {0.5, 0.5, 1.3660254037844386})).ok());
+  absl::Status st = m.RestoreState(state({1.0, 1.0, 1.5}, {0.5, 0.5, 1.3660254037844386}));
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << st;
+  EXPECT_NE(st.message().find("overlap"), std::string::npos) << st;
+  st = m.RestoreState(state({1.0, 2.0, 1.5}, {0.5, 0.5, 2e7}));
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << st;
 }
 
 }  // namespace

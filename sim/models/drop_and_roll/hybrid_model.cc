@@ -96,7 +96,7 @@ Observation HybridModel::Observe() const {
 
 template <typename Fields, typename Self>
 void HybridModel::StateFields(Fields& f, Self& s) {
-  f.Bed(s.bed_, s.particles_, 3);
+  f.Bed(s.bed_, s.container_, s.particles_);
   f.Supports(s.supports_, s.particles_, 3);
   f.F64(s.last_expansion_);
   f.I64(s.last_.moves);

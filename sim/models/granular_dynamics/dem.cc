@@ -520,6 +520,14 @@ absl::StatusOr<DemEngine> DemEngine::Load(ByteReader& r) {
   for (double rad : e.radius_) {
     if (!(rad > 0)) return absl::DataLossError("DEM checkpoint: bad radius");
   }
+  // The bytes may come from outside (a worker's checkpoint): a NaN or an
+  // infinity would spread through every later step.
+  for (const auto* a : {&e.x_, &e.z_, &e.vx_, &e.vz_, &e.angle_, &e.omega_, &e.radius_, &e.fx_,
+                        &e.fz_, &e.torque_, &e.x_ref_, &e.z_ref_, &e.wall_zeta_}) {
+    for (double v : *a) {
+      if (!std::isfinite(v)) return absl::DataLossError("DEM checkpoint: a value is not finite");
+    }
+  }
   TAPSIM_ASSIGN_OR_RETURN(uint64_t walls, r.U64());
   if (walls != kWalls * n) return absl::DataLossError("DEM checkpoint: wall contacts");
   e.wall_formed_.resize(walls);
@@ -527,7 +535,10 @@ absl::StatusOr<DemEngine> DemEngine::Load(ByteReader& r) {
     TAPSIM_ASSIGN_OR_RETURN(f, r.I64());
   }
   TAPSIM_ASSIGN_OR_RETURN(uint64_t pairs, r.U64());
-  if (pairs > n * (n + 1) / 2) return absl::DataLossError("DEM checkpoint: too many pairs");
+  // Each pair takes 24 bytes: a count beyond what is left is malformed, and is
+  // refused before anything is allocated for it.
+  if (pairs > n * (n + 1) / 2 || pairs > r.remaining() / 24)
+    return absl::DataLossError("DEM checkpoint: too many pairs");
   e.pairs_.resize(pairs);
   for (size_t k = 0; k < pairs; ++k) {
     Pair& p = e.pairs_[k];

@@ -12,9 +12,15 @@
 #include "util/status_macros.h"
 
 namespace tapsim::sim {
+
 namespace {
 
 using granular_dynamics::DemEngine;
+
+// Soft disks overlap: at rest, a bottom disk under a column of n disks by
+// about n m g / k_n. A tenth of a diameter is far beyond any bed the paper's
+// stiffness leaves, and far short of disks piled on each other.
+constexpr double kRestoredMaxSoftOverlap = 0.1;
 
 constexpr uint32_t kStateTag = 0x44445354;  // "TSDD"
 constexpr uint32_t kStateVersion = 1;
@@ -177,7 +183,7 @@ void GranularDynamicsModel::Run(double z0) {
   last_max_cm_ = max_cm;
 }
 
-absl::Status GranularDynamicsModel::Sync() {
+void GranularDynamicsModel::SyncBed() {
   const DemEngine& dem = *dem_;
   bed_.container = container_;
   bed_.pos.resize(dem.size());
@@ -185,6 +191,11 @@ absl::Status GranularDynamicsModel::Sync() {
     bed_.pos[k] = Vec3(dem.x()[k], 0.0, dem.z()[k] - dem.container_z());
   }
   bed_.radius = dem.radius();
+}
+
+absl::Status GranularDynamicsModel::Sync() {
+  SyncBed();
+  const DemEngine& dem = *dem_;
   supports_ = granular_dynamics::HistorySupports(dem);
   GeometricOptions opt;
   opt.contact_tolerance = 0.0;  // overlaps only: the DEM's own contacts
@@ -221,6 +232,10 @@ absl::Status GranularDynamicsModel::RestoreState(absl::string_view bytes) {
   TAPSIM_RETURN_IF_ERROR(
       RestoreFields(bytes, kStateTag, kStateVersion, *this,
                     [](FieldReader& f, GranularDynamicsModel& s) { StateFields(f, s); }));
+  // Checked before Sync, whose support analysis a bed of disks piled on each
+  // other would make quadratic.
+  SyncBed();
+  TAPSIM_RETURN_IF_ERROR(CheckRestoredBed(bed_, kRestoredMaxSoftOverlap));
   return Sync();
 }
 

@@ -79,6 +79,8 @@ class GranularDynamicsModel final : public TappingModel {
   void Run(double z0);
   // INVALID_ARGUMENT unless the container and the parameters are usable.
   absl::Status CheckSettings() const;
+  // The bed view (positions relative to the container's floor) alone.
+  void SyncBed();
   // Bed view and both kinds of supports from the DEM state.
   absl::Status Sync();
   // The state SaveState writes and RestoreState reads, in order

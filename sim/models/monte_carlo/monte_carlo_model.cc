@@ -56,7 +56,7 @@ Observation MonteCarloModel::Observe() const {
 
 template <typename Fields, typename Self>
 void MonteCarloModel::StateFields(Fields& f, Self& s) {
-  f.Bed(s.bed_, s.particles_, s.container_.dim);
+  f.Bed(s.bed_, s.container_, s.particles_);
   f.F64(s.last_expansion_);
   f.I64(s.last_.sweeps);
   f.I64(s.last_.trials);

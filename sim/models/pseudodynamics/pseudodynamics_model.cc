@@ -64,7 +64,7 @@ Observation PseudodynamicsModel::Observe() const {
 
 template <typename Fields, typename Self>
 void PseudodynamicsModel::StateFields(Fields& f, Self& s) {
-  f.Bed(s.bed_, s.particles_, 2);
+  f.Bed(s.bed_, s.container_, s.particles_);
   f.Supports(s.supports_, s.particles_, 2);
   f.F64(s.last_expansion_);
   f.I64(s.last_displacements_);
