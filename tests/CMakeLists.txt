@@ -3,6 +3,7 @@
 add_subdirectory(testing)
 add_subdirectory(physics)
 add_subdirectory(integration)
+add_subdirectory(fuzz)
 # The web dashboard in headless Chromium (skipped where it is not installed).
 add_subdirectory(browser)
 
