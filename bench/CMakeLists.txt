@@ -29,6 +29,6 @@ target_link_libraries(tapsim_bench_store PRIVATE tapsim_store tapsim_sim benchma
 tapsim_apply_flags(tapsim_bench_store)
 
   add_executable(tapsim_bench_service service_bench.cc)
-  target_link_libraries(tapsim_bench_service PRIVATE tapsim_host benchmark::benchmark
+  target_link_libraries(tapsim_bench_service PRIVATE tapsim_host tapsim_server tapsim_store benchmark::benchmark
     tapsim_wire benchmark::benchmark_main)
   tapsim_apply_flags(tapsim_bench_service)
