@@ -351,6 +351,9 @@ TEST(ArchesCommandTest, RecordedRoundTripGivesFindArchesOfTheRecord) {
   WriteText(xyz, sim::FormatExtendedXyz(bed, &s, "point=1 model=B"));
   ArchesOptions o = Options(xyz, "csv");
   o.supports = "recorded";
+  // The chains are a schematic of who rests on whom, 0.3 d apart: they
+  // overlap by design, and only the recorded supports are read.
+  o.max_overlap = 1;
   std::string out;
   ASSERT_EQ(RunArches(o, &out), 0) << out;
   EXPECT_EQ(out, absl::StrCat(kCsvHeader, s.size(), ",", s.size() - 1, ",", want.arches, ",",

@@ -253,7 +253,7 @@ TEST(SavedStateFormatTest, ForgedDemStatesAreRefused) {
   ASSERT_TRUE(m.RestoreState(state({1.0, 2.0, 1.5}, {0.5, 0.5, 1.3660254037844386})).ok());
   // Soft disks may overlap a little (here 0.05 d), not be piled on each other.
   EXPECT_TRUE(m.RestoreState(state({1.0, 1.95, 1.5}, {0.5, 0.5, 1.3660254037844386})).ok());
-  absl::Status st = m.RestoreState(state({1.0, 1.0, 1.5}, {0.5, 0.5, 1.3660254037844386}));
+  absl::Status st = m.RestoreState(state({1.0, 1.3, 1.5}, {0.5, 0.5, 1.3660254037844386}));
   EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << st;
   EXPECT_NE(st.message().find("overlap"), std::string::npos) << st;
   st = m.RestoreState(state({1.0, 2.0, 1.5}, {0.5, 0.5, 2e7}));

@@ -84,7 +84,7 @@ TEST(FuzzTest, SpecJson) {
 // bed, refuse deep overlaps, then find supports and arches.
 TEST(FuzzTest, PackingFiles) {
   Mutator m(ReadCorpus(CorpusDir("packing")), 2);
-  const Budget budget(20000, 20);
+  const Budget budget(100000, 20);
   int inputs = 0, parsed = 0, analysed = 0;
   for (; inputs < budget.iterations && !budget.Expired(); ++inputs) {
     const std::string in = m.Next();
@@ -103,10 +103,16 @@ TEST(FuzzTest, PackingFiles) {
                   std::isfinite(p->pos[i].z()));
       ASSERT_TRUE(std::isfinite(p->radius[i]) && p->radius[i] > 0);
       ASSERT_GE(p->line[i], 1);
-      if (i > 0) ASSERT_GT(p->line[i], p->line[i - 1]);
-      if (p->dim == 2) ASSERT_EQ(p->pos[i].y(), 0);
+      if (i > 0) {
+        ASSERT_GT(p->line[i], p->line[i - 1]);
+      }
+      if (p->dim == 2) {
+        ASSERT_EQ(p->pos[i].y(), 0);
+      }
     }
-    if (p->supports) ASSERT_EQ(p->supports->size(), n);
+    if (p->supports) {
+      ASSERT_EQ(p->supports->size(), n);
+    }
     absl::StatusOr<sim::Bed> bed = client::MakeBed(*p, {});
     if (!bed.ok()) {
       ASSERT_EQ(bed.status().code(), absl::StatusCode::kInvalidArgument) << bed.status();
@@ -177,7 +183,7 @@ TEST(FuzzTest, Checkpoints) {
       ASSERT_TRUE(sim::TaskRun::Resume(mc.spec, 0, c).ok()) << mc.name << ": the corpus resumes";
     }
     Mutator m(corpus, seed++);
-    const Budget budget(2500, 10);
+    const Budget budget(10000, 10);
     int inputs = 0, resumed = 0;
     for (; inputs < budget.iterations && !budget.Expired(); ++inputs) {
       const std::string in = m.Next();
