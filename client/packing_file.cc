@@ -244,6 +244,10 @@ struct Columns {
   int slots = 0;  // support columns in use (SupportSlots)
 };
 
+// Fields a particle line may have: far beyond any real file, and small
+// enough that counting them cannot overflow (the fuzzer's `pos:R:2147483647`).
+constexpr int kMaxFields = 4096;
+
 // Maps the property `pn` (lower case) of `count` fields, at cols.fields.
 absl::Status MapProperty(const std::string& pn, int count, absl::string_view name, int line,
                          Columns& cols) {
@@ -257,6 +261,9 @@ absl::Status MapProperty(const std::string& pn, int count, absl::string_view nam
     if (pn != absl::StrCat("support", slot + 1)) continue;
     if (count != 1) return Bad(name, line, absl::StrCat("Properties: want ", pn, ":I:1"));
     cols.support_at[slot] = cols.fields;
+  }
+  if (count > kMaxFields - cols.fields) {
+    return Bad(name, line, absl::StrCat("Properties: more than ", kMaxFields, " fields a line"));
   }
   cols.fields += count;
   return absl::OkStatus();

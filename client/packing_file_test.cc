@@ -225,6 +225,9 @@ TEST(PackingFileTest, RefusesMalformedInputWithTheLine) {
   ExpectBad("1\nProperties=species:S:1:pos:R:3:radius:R:1\nA 1 0 0.5\n", "f:3:", "4 fields");
   ExpectBad("1\nProperties=species:S:1:pos:R:3\nA 1 0 0.5\n", "f:2:", "no radius");
   ExpectBad("1\n\nA 1 0 x 0.5\n", "f:3:", "z: 'x'");
+  // Found by tests/fuzz: a field count that overflowed the column sum.
+  ExpectBad("1\nProperties=species:S:1:pos:R:3:extra:R:2147483647:radius:R:1\nA 1 0 1 0.5\n",
+            "f:2:", "more than 4096 fields");
 }
 
 TEST(PackingFileTest, RefusesBadSupportColumnsWithTheLine) {
