@@ -50,6 +50,7 @@ using ::tapsim::testing::RunProcess;
 using ::tapsim::testing::WaitUntil;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // Seconds a lease lives without a heartbeat (the server's minimum), and
 // between a worker's checkpoints: faults and their recovery take seconds.
@@ -189,13 +190,16 @@ class DurabilityTest : public ::tapsim::testing::ServiceHarness {
   }
 
   // A submit (of another sweep) while the database cannot be written: it
-  // fails, naming the database.
+  // fails, saying it is the database, with a request id; the file's path
+  // is for the server's log only (issue 15, error hygiene).
   ProcessResult ExpectSubmitRefused() {
     DiskSweep other;
     other.seed = 22;
     const ProcessResult refused = TrySubmit(other);
     EXPECT_EQ(refused.exit_code, 1) << refused.out << refused.err;
-    EXPECT_THAT(refused.err, HasSubstr(absl::StrCat("database ", db_, ": ")));
+    EXPECT_THAT(refused.err, HasSubstr("database error: "));
+    EXPECT_THAT(refused.err, HasSubstr("(request id "));
+    EXPECT_THAT(refused.err, Not(HasSubstr(db_)));
     return refused;
   }
 
