@@ -18,9 +18,9 @@ tapsim_cc_library(NAME tapsim_wire
     status_mapping.h
     credentials.h
   DEPS tapsim_proto tapsim_sim gRPC::grpc++ absl::status absl::statusor absl::time
-  PRIVATE_DEPS tapsim_util absl::strings)
+  PRIVATE_DEPS tapsim_util absl::strings absl::str_format absl::synchronization)
 
 if(TAPSIM_BUILD_TESTS)
-  tapsim_cc_test(NAME tapsim_wire_test SRCS convert_test.cc status_mapping_test.cc
+  tapsim_cc_test(NAME tapsim_wire_test SRCS convert_test.cc json_test.cc status_mapping_test.cc
     DEPS tapsim_wire)
 endif()
