@@ -10,6 +10,7 @@
 #include "server/grpc/worker_queue_service.h"
 #include "server/store/sqlite_store.h"
 #include "util/status_macros.h"
+#include "wire/status_mapping.h"
 
 namespace tapsim::server {
 namespace {
@@ -103,6 +104,8 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
                                                             store.status().message()));
   }
   std::unique_ptr<TapsimServer> s(new TapsimServer());
+  // The originals of the errors clients see redacted (wire/status_mapping.h).
+  if (options.log) wire::SetErrorLog(options.log);
   // The string workers report too, so a run and its workers compare equal.
   if (options.service.code_version.empty()) {
     options.service.code_version = worker::WorkerCodeVersion();
@@ -151,6 +154,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     rest.tls_cert_file = s->options_.tls_cert_file;
     rest.tls_key_file = s->options_.tls_key_file;
     rest.files = s->options_.web_files;
+    rest.allowed_hosts = s->options_.http_allowed_hosts;
     rest.gauges = [core = s->core_.get()] { return ServiceGauges(*core); };
     absl::StatusOr<std::unique_ptr<RestServer>> started =
         RestServer::Start(s->core_.get(), std::move(rest));
@@ -254,6 +258,7 @@ void TapsimServer::Shutdown(absl::Duration grace) {
   if (rest_) rest_->Stop();
   core_->Shutdown();
   Log("stopped");
+  if (options_.log) wire::SetErrorLog(nullptr);  // options_.log may not outlive this
 }
 
 }  // namespace tapsim::server

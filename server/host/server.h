@@ -39,6 +39,10 @@ struct ServerOptions {
   // HOST:PORT of the REST/JSON face and the dashboard (port 0: the OS picks;
   // an empty HOST is 127.0.0.1); empty: no HTTP.
   std::string http_listen;
+  // Host names (or addresses) the REST face answers to besides its listen
+  // address (and, listening on loopback, localhost): every other Host header
+  // gets 403 (server/http/http_guard.h). tapsim-server --http-allowed-host.
+  std::vector<std::string> http_allowed_hosts;
   // The dashboard's files, served by the REST face at / and /static/.
   std::vector<StaticFile> web_files;
   int embedded_workers = 0;  // worker slots run inside this process

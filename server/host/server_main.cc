@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "CLI/CLI.hpp"
+#include "absl/strings/ascii.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -142,6 +143,23 @@ void AddServingOptions(CLI::App& app, Flags& f) {
                  "127.0.0.1:8080 (':8080' is 127.0.0.1 too; port 0: the OS picks, see "
                  "--http-port-file). Off unless given")
       ->type_name("HOST:PORT");
+  app.add_option("--http-allowed-host", f.opt.http_allowed_hosts,
+                 "a host name (or address) browsers and clients may use to reach --http, "
+                 "besides its address (and localhost on loopback), e.g. the lab's DNS name or "
+                 "a reverse proxy's; repeatable. Requests naming any other Host get 403 (a "
+                 "defence against DNS rebinding)")
+      ->type_name("NAME")
+      ->allow_extra_args(false)
+      ->check([](const std::string& name) -> std::string {
+        if (name.empty() || name.size() > 253) return "must be a host name";
+        for (char c : name) {
+          if (!absl::ascii_isalnum(c) && c != '.' && c != '-' && c != ':' && c != '[' &&
+              c != ']' && c != '_') {
+            return "must be a host name or address (letters, digits, . - : [ ])";
+          }
+        }
+        return "";
+      });
   app.add_option("--embedded-workers", f.opt.embedded_workers,
                  "run N worker slots inside this process (default 0: workers connect with "
                  "tapsim-worker)")

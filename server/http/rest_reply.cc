@@ -30,18 +30,21 @@ std::string ErrorField(absl::string_view message) {
 
 }  // namespace
 
-std::string ErrorJson(const absl::Status& status) {
-  std::string out = absl::StrCat("{\"error\":{\"code\":", wire::HttpStatusCode(status.code()),
+std::string ErrorJson(const absl::Status& status, absl::string_view request_id) {
+  std::string out = absl::StrCat("{\"error\":{\"code\":", wire::HttpStatusCode(status),
                                  ",\"status\":", JsonQuote(absl::StatusCodeToString(status.code())),
                                  ",\"message\":", JsonQuote(status.message()));
   const std::string field = ErrorField(status.message());
   if (!field.empty()) absl::StrAppend(&out, ",\"field\":", JsonQuote(field));
+  if (!request_id.empty()) absl::StrAppend(&out, ",\"requestId\":", JsonQuote(request_id));
   return out + "}}";
 }
 
 void SendError(httplib::Response& res, const absl::Status& status) {
-  res.status = wire::HttpStatusCode(status.code());
-  res.set_content(ErrorJson(status), kJson);
+  const wire::ClientStatus client = wire::ForClient(status);
+  res.status = wire::HttpStatusCode(client.status);
+  res.set_header("X-Request-Id", client.request_id);
+  res.set_content(ErrorJson(client.status, client.request_id), kJson);
 }
 
 void SendJson(httplib::Response& res, const google::protobuf::Message& message) {

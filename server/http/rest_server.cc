@@ -15,12 +15,15 @@
 #include "google/protobuf/struct.pb.h"
 #include "server/api.h"
 #include "server/http/http_auth.h"
+#include "server/http/http_guard.h"
 #include "server/http/query.h"
 #include "server/http/rest_reply.h"
+#include "server/http/session.h"
 #include "server/http/sse_watch.h"
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
 #include "wire/json.h"
+#include "wire/status_mapping.h"
 #include "util/status_macros.h"
 // Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
 #include <httplib.h>
@@ -274,7 +277,11 @@ absl::Status ServeHealth(ServiceCore& core, const httplib::Request& req, httplib
   google::protobuf::Struct body;
   auto& f = *body.mutable_fields();
   f["status"].set_string_value(health.ok() ? "SERVING" : "NOT_SERVING");
-  if (!health.ok()) f["message"].set_string_value(std::string(health.message()));
+  if (!health.ok()) {
+    // Open to all: what a client may see of it (no path, no SQL).
+    f["message"].set_string_value(
+        std::string(wire::ForClient(health, /*log=*/false).status.message()));
+  }
   res.status = health.ok() ? 200 : 503;
   res.set_content(wire::MessageToJson(body, false), kJson);
   return absl::OkStatus();
@@ -314,12 +321,50 @@ void AddStaticFiles(httplib::Server& http, const std::vector<StaticFile>& files)
   }
 }
 
+// The dashboard's sign-in: open to all (the token is in the body).
+void AddSessionRoutes(httplib::Server& http, const RestOptions& options) {
+  const Authenticator* auth = options.auth;
+  const bool secure = !options.tls_cert_file.empty();
+  http.Post("/v1/session",
+            Route(options.metrics, "POST /v1/session", [auth, secure](const auto& req, auto& res) {
+              return internal::ServeSignIn(auth, secure, req, res);
+            }));
+  http.Delete("/v1/session",
+              Route(options.metrics, "DELETE /v1/session", [secure](const auto& req, auto& res) {
+                return internal::ServeSignOut(secure, req, res);
+              }));
+}
+
+// ---- Requests refused before routing ----------------------------------------
+
+// The HOST of a HOST:PORT listen address ("" for ":8080"), without brackets.
+std::string ListenHost(const std::string& listen) {
+  std::string host = listen.substr(0, listen.rfind(':'));
+  if (host.size() > 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  return host.empty() ? "127.0.0.1" : host;
+}
+
+// Refuses what http_guard.h describes, before a route (or the body) is read.
+httplib::Server::HandlerResponse Guard(const internal::HttpGuardOptions& guard, Metrics* metrics,
+                                       const httplib::Request& req, httplib::Response& res) {
+  const absl::Status st = internal::GuardRequest(guard, req);
+  if (st.ok()) return httplib::Server::HandlerResponse::Unhandled;
+  SendError(res, st);
+  // The body, if any, is left unread: the connection cannot be reused.
+  res.set_header("Connection", "close");
+  if (metrics != nullptr) metrics->Record("http", "refused", absl::StrCat(res.status), {});
+  return httplib::Server::HandlerResponse::Handled;
+}
+
 // ---- Unrouted requests ------------------------------------------------------
 
 // What an unrouted request, or one httplib refused with `http_status`, is told.
 absl::Status UnroutedStatus(const httplib::Request& req, int http_status) {
   if (http_status == 413) {
-    return absl::ResourceExhaustedError("body: the request is larger than the server accepts");
+    return wire::WithHttpStatus(
+        absl::ResourceExhaustedError("body: the request is larger than the server accepts"), 413);
   }
   if (http_status == 400) return absl::InvalidArgumentError("malformed HTTP request");
   return absl::NotFoundError(absl::StrCat("no such resource: ", req.method, " ", req.path));
@@ -403,7 +448,19 @@ void RestServer::Routes() {
   http.Get(R"(/v1/runs/(\d+):watch)",
            [watch](const httplib::Request& req, httplib::Response& res) { watch.Serve(req, res); });
   AddServiceRoutes(http, core_, options_);
+  AddSessionRoutes(http, options_);
   AddStaticFiles(http, options_.files);
+  internal::HttpGuardOptions guard;
+  guard.listen_host = ListenHost(options_.listen);
+  guard.allowed_hosts = options_.allowed_hosts;
+  guard.tls = !options_.tls_cert_file.empty();
+  http.set_pre_routing_handler(
+      [guard, metrics](const httplib::Request& req, httplib::Response& res) {
+        return Guard(guard, metrics, req, res);
+      });
+  httplib::Headers security;
+  for (const auto& [name, value] : internal::SecurityHeaders()) security.emplace(name, value);
+  http.set_default_headers(std::move(security));
   http.set_error_handler(httplib::Server::HandlerWithResponse(
       [metrics](const httplib::Request& req, httplib::Response& res) {
         return Unrouted(metrics, req, res);

@@ -14,9 +14,17 @@
 //   GET  /v1/runs/{id}/packings/{point} -> the extended XYZ text
 //   GET  /v1/runs/{id}/plot.svg|png     -> phi (and arches) against epsilon
 //   GET  /v1/runs/{id}:watch            ?afterSeq=&includeSamples= -> server-sent events
+//   POST /v1/session                    {"token"} -> the dashboard's cookie (session.h)
+//   DELETE /v1/session                  -> the cookie cleared
 //   GET  /healthz, GET /metrics, GET / and /static/... (the dashboard)
 //
-// The caller's name is the X-Tapsim-Owner header ("anonymous" without one).
+// The caller is named by its `Authorization: Bearer <token>` header or the
+// dashboard's tapsim_token cookie (http_auth.h). Before any route, requests
+// from browsers on other sites are refused (http_guard.h): a Host that is not
+// a name of this server (DNS rebinding) and a foreign Origin on POST, PUT,
+// PATCH and DELETE get 403, a body that is not application/json 415. Every
+// response carries a Content-Security-Policy (the dashboard's own files
+// only, no inline script, no framing), nosniff, no referrer, X-Frame-Options.
 #ifndef TAPSIM_SERVER_HTTP_REST_SERVER_H_
 #define TAPSIM_SERVER_HTTP_REST_SERVER_H_
 
@@ -64,6 +72,9 @@ struct RestOptions {
   const Authenticator* auth = nullptr;
   // PEM files: serve HTTPS with this certificate and key (both or neither).
   std::string tls_cert_file, tls_key_file;
+  // Host names clients may use besides the listen address (and, on
+  // loopback, localhost): tapsim-server --http-allowed-host.
+  std::vector<std::string> allowed_hosts;
   std::vector<StaticFile> files;
 };
 
