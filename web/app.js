@@ -17,6 +17,10 @@
 // packing.js (the XYZ picture), runs_page.js, run_page.js, and this one, the
 // router.
 //
+// Sign-in: a call that answers 401 shows the token form (#signin); its token
+// goes once to POST /v1/session, which answers with an HttpOnly, SameSite=
+// Strict cookie that every later call carries, and the page reloads.
+//
 // Test hooks (tests/browser/dashboard_test.py): each plot's container carries
 // data-points (points plotted), the packing data-particles and data-arches, each
 // runs-table row data-run="runs/N", and body data-ready="1" once the page has
@@ -25,7 +29,7 @@
   'use strict';
 
   const {
-    showMessage, checkHealth, RunsPage, RunPage,
+    $, showMessage, checkHealth, signIn, signOut, RunsPage, RunPage,
   } = T;
 
   const HEALTH_REFRESH_MS = 15000;
@@ -46,6 +50,28 @@
     }
   }
   T.route = route;
+
+  // The token prompt (common.js shows it on a 401): post it, then reload.
+  const signinForm = $('#signin');
+  signinForm.onsubmit = async (e) => {
+    e.preventDefault();
+    const input = signinForm.elements.token;
+    try {
+      await signIn(input.value.trim());
+      input.value = '';
+      signinForm.hidden = true;
+      $('#signout').hidden = false;
+      route();
+    } catch (err) {
+      $('#signin-error').textContent = err.message;
+    }
+  };
+  $('#signout').onclick = async () => {
+    try { await signOut(); } catch (_) { /* the cookie is gone either way */ }
+    $('#signout').hidden = true;
+    route();
+  };
+
   window.addEventListener('hashchange', route);
   checkHealth();
   setInterval(checkHealth, HEALTH_REFRESH_MS);

@@ -97,9 +97,32 @@
         const body = JSON.parse(text);
         if (body && body.error && body.error.message) message = body.error.message;
       } catch (_) { /* not JSON: keep the status line */ }
+      if (r.status === 401) askForToken();
       throw new ApiError(r.status, message);
     }
     return text;
+  }
+
+  // ---- Sign-in ------------------------------------------------------------
+  // A call answered 401: the form asks for a token once; signIn() posts it
+  // to /v1/session, whose HttpOnly cookie then goes with every call (the page
+  // never keeps the token), and the page reloads its data.
+
+  function askForToken() {
+    const form = $('#signin');
+    if (!form || !form.hidden) return;
+    form.hidden = false;
+    $('#signin-error').textContent = '';
+    form.elements.token.focus();
+  }
+  async function signIn(token) {
+    await request('/v1/session', {
+      method: 'POST', body: JSON.stringify({ token }),
+      headers: { 'Content-Type': 'application/json', Accept: 'application/json' },
+    });
+  }
+  async function signOut() {
+    await request('/v1/session', { method: 'DELETE' });
   }
   async function getJson(url) {
     return JSON.parse(await request(url, { headers: { Accept: 'application/json' } }));
@@ -123,5 +146,5 @@
     }
   }
 
-  Object.assign(T, { FINAL_STATES, $, num, est, finite, runId, modelOf, fmt, fmtPm, fmtTime, fmtDuration, fmtInt, fmtPercent, el, bar, stateBadge, ApiError, request, getJson, showMessage, checkHealth });
+  Object.assign(T, { FINAL_STATES, $, num, est, finite, runId, modelOf, fmt, fmtPm, fmtTime, fmtDuration, fmtInt, fmtPercent, el, bar, stateBadge, ApiError, request, getJson, showMessage, checkHealth, askForToken, signIn, signOut });
 })(window.tapsim = window.tapsim || {});

@@ -335,6 +335,28 @@ def run_test(a, tmp, procs, chromium):
     chromium_run(chromium, tmp, [f'--screenshot={runs_shot}', '--window-size=1280,600', f'{base}/#/'])
     check_png(runs_shot, checks)
     log(f'screenshots: {shot}, {runs_shot}')
+
+    # Issue 15: the pages above ran under the server's Content-Security-Policy
+    # (no inline script); and a server that needs tokens makes the dashboard
+    # ask for one (a 401 shows the sign-in form).
+    with urllib.request.urlopen(base + '/', timeout=15) as r:
+        csp = r.headers.get('Content-Security-Policy', '')
+    checks.true("the dashboard is served with CSP default-src 'self'",
+                "default-src 'self'" in csp and 'unsafe-inline' not in csp, csp)
+    auth_file, auth_http = os.path.join(tmp, 'auth.port'), os.path.join(tmp, 'auth.http')
+    auth_server = procs.start('server-auth', [
+        a.server_bin, '--db', os.path.join(tmp, 'auth.db'),
+        '--listen', '127.0.0.1:0', '--port-file', auth_file,
+        '--http', '127.0.0.1:0', '--http-port-file', auth_http])
+    wait_port_file(auth_file, auth_server, 'tapsim-server (tokens)')
+    auth_base = f'http://127.0.0.1:{wait_port_file(auth_http, auth_server, "tapsim-server (tokens)")}'
+    Rest(auth_base).wait_healthy()
+    dom = Dom(chromium_run(chromium, tmp, ['--dump-dom', f'{auth_base}/#/']))
+    checks.eq('runs page ready without a token', dom.body.get('data-ready'), '1')
+    checks.true('the sign-in form is shown on a 401', 'hidden' not in dom.by_id.get('signin', {'hidden': ''}),
+                str(dom.by_id.get('signin')))
+    checks.eq('no runs listed without a token', dom.rows, [])
+    procs.stop(auth_server)
     return checks.passed
 
 

@@ -55,9 +55,15 @@ std::string CallerName(Caller c) {
 enum class Want { kAllowed, kUnauthenticated, kDenied };
 
 // Who may call what, by the issue's rules.
-enum class Kind { kRead, kChangeRun, kSubmit, kWorkerCall, kOpen };
+// kSignIn: the dashboard's POST /v1/session is open to every caller by
+// nature (the token is in its body, not in a header): any valid token signs
+// in; none or a revoked one is UNAUTHENTICATED.
+enum class Kind { kRead, kChangeRun, kSubmit, kWorkerCall, kOpen, kSignIn };
 Want Expected(Kind kind, Caller c) {
   if (kind == Kind::kOpen) return Want::kAllowed;
+  if (kind == Kind::kSignIn) {
+    return c == Caller::kNone || c == Caller::kRevoked ? Want::kUnauthenticated : Want::kAllowed;
+  }
   if (c == Caller::kNone || c == Caller::kRevoked) return Want::kUnauthenticated;
   if (c == Caller::kAdmin) return Want::kAllowed;
   switch (kind) {
@@ -71,6 +77,7 @@ Want Expected(Kind kind, Caller c) {
     case Kind::kWorkerCall:
       return c == Caller::kWorker ? Want::kAllowed : Want::kDenied;
     case Kind::kOpen:
+    case Kind::kSignIn:
       break;
   }
   return Want::kAllowed;
@@ -324,6 +331,12 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
              http_->Post(base + ":retry", h, "{}", "application/json"));
     http_row("GET /healthz", Kind::kOpen, http_->Get("/healthz", h));
     http_row("GET / (dashboard)", Kind::kOpen, http_->Get("/", h));
+    // The session routes: the token in the body is what counts.
+    http_row("POST /v1/session", Kind::kSignIn,
+             http_->Post("/v1/session", httplib::Headers{},
+                         absl::StrCat(R"({"token":")", tokens_.count(c) ? tokens_[c] : "", R"("})"),
+                         "application/json"));
+    http_row("DELETE /v1/session", Kind::kOpen, http_->Delete("/v1/session", h));
   }
 
   // Every method of both services has its rows.
