@@ -57,6 +57,7 @@ add_subdirectory(web)
 add_subdirectory(worker)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(examples)
 if(TAPSIM_BUILD_TESTS)
   add_subdirectory(tests)
   # `cmake --build B --target unit_tests`: only the unit-test binaries (the

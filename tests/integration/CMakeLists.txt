@@ -32,3 +32,48 @@ tapsim_cc_test(NAME tapsim_auth_matrix_test LABEL integration
   SRCS auth_matrix_test.cc
   DEPS tapsim_testing tapsim_host tapsim_store tapsim_wire PkgConfig::HTTPLIB protobuf::libprotobuf
     absl::strings)
+
+# Issue 15, "Browsers" and "Error hygiene": Host, Origin and Content-Type
+# refused before any route, the security headers, the dashboard's sign-in
+# cookie, and a store failure reaching clients without SQL or path.
+tapsim_cc_test(NAME tapsim_http_hardening_test LABEL integration
+  SRCS http_hardening_test.cc
+  DEPS tapsim_testing tapsim_host tapsim_store tapsim_wire PkgConfig::HTTPLIB protobuf::libprotobuf
+    absl::strings absl::synchronization)
+
+# Issue 15, "Tests": TLS end to end with certificates made in the test
+# (tls_test.py), and examples/grpc_client.py against a real server
+# (grpc_client_test.py); Python drivers over the real binaries, everything
+# on 127.0.0.1, stopped by PID. Their gRPC parts need a python3 with
+# python3-grpcio (Debian's, which need not be the first python3 on PATH);
+# without one, grpc_client_test is skipped (77) and tls_test skips its
+# client-certificate call.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(TAPSIM_GRPC_PYTHON "")
+foreach(candidate /usr/bin/python3 ${Python3_EXECUTABLE})
+  if(NOT TAPSIM_GRPC_PYTHON AND EXISTS ${candidate})
+    execute_process(COMMAND ${candidate} -c "import grpc, google.protobuf"
+      RESULT_VARIABLE grpc_missing OUTPUT_QUIET ERROR_QUIET)
+    if(grpc_missing EQUAL 0)
+      set(TAPSIM_GRPC_PYTHON ${candidate})
+    endif()
+  endif()
+endforeach()
+if(NOT TAPSIM_GRPC_PYTHON)
+  message(STATUS "no python3 with grpc (apt-get install python3-grpcio): "
+                 "integration.grpc_client_example will be skipped")
+  set(TAPSIM_GRPC_PYTHON ${Python3_EXECUTABLE})
+endif()
+set(tapsim_py_driver_args
+  --server-bin $<TARGET_FILE:tapsim-server>
+  --worker-bin $<TARGET_FILE:tapsim-worker>
+  --cli-bin $<TARGET_FILE:tapsim>
+  --example ${PROJECT_SOURCE_DIR}/examples/grpc_client.py
+  --stubs ${TAPSIM_PY_STUBS_DIR})
+add_test(NAME integration.tls
+  COMMAND ${TAPSIM_GRPC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tls_test.py ${tapsim_py_driver_args})
+add_test(NAME integration.grpc_client_example
+  COMMAND ${TAPSIM_GRPC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/grpc_client_test.py
+    ${tapsim_py_driver_args})
+set_tests_properties(integration.tls integration.grpc_client_example PROPERTIES
+  LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
