@@ -53,7 +53,7 @@ def test(args, tmp, ps):
     log(NAME, f'server on {address}')
 
     r = example(args, address, '--token-file', user_token)
-    checks.eq('example exit status', r.returncode, 0)
+    checks.eq('example exit status', r.returncode, 0, r.stdout + r.stderr)
     checks.true('the run succeeded', 'runs/1: SUCCEEDED' in r.stderr, r.stderr[-1000:])
     lines = r.stdout.strip().splitlines()
     checks.true('a header line', lines and lines[0].split()[:3] == ['point', 'epsilon', 'phi'],
@@ -65,7 +65,7 @@ def test(args, tmp, ps):
     # The same run as the CLI reads it: the example printed the same phi.
     cli = procs.run([args.cli_bin, 'results', 'runs/1', '--format', 'csv', '--server', address,
                      '--token-file', user_token])
-    checks.eq('tapsim results exit status', cli.returncode, 0)
+    checks.eq('tapsim results exit status', cli.returncode, 0, cli.stderr)
     summary = list(csv.DictReader(io.StringIO(cli.stdout)))
     checks.eq('phi as the CLI reads it', [f'{float(p["phi"]):.5f}' for p in summary],
               [row[2] for row in rows])

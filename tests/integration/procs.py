@@ -36,8 +36,8 @@ class Checks:
         self.passed += 1
         log(self.name, f'ok: {what}')
 
-    def eq(self, what, got, want):
-        self.true(what, got == want, f'got {got!r}, want {want!r}')
+    def eq(self, what, got, want, detail=''):
+        self.true(what, got == want, f'got {got!r}, want {want!r}' + (f'\n{detail}' if detail else ''))
 
 
 class Procs:
@@ -133,7 +133,7 @@ def main_of(name, test, parser):
         log(name, f'PASSED ({passed} checks)')
         print(f'{passed} passed, 0 failed', flush=True)
         return 0
-    except (Failure, OSError, subprocess.SubprocessError, KeyError, ValueError) as e:
+    except (Failure, OSError, subprocess.SubprocessError, KeyError, ValueError, IndexError) as e:
         log(name, f'FAILED: {e}')
         log(name, procs.tails())
         print('0 passed, 1 failed', flush=True)

@@ -129,18 +129,19 @@ def test(args, tmp, ps):
     r = procs.run([args.cli_bin, 'submit', '--model', 'C', '--particles', '40', '--width', '6',
                    '--eps', '0.5,2', '--equilibrate', '2', '--average', '6', '--every', '2',
                    '--seed', '3', *tls])
-    checks.eq('tapsim submit over TLS: exit status', r.returncode, 0)
+    checks.eq('tapsim submit over TLS: exit status', r.returncode, 0, r.stdout + r.stderr)
     run = r.stdout.strip().splitlines()[-1]
     checks.true('a run name', run.startswith('runs/'), r.stdout)
     r = procs.run([args.cli_bin, 'watch', run, *tls], timeout=180)
-    checks.eq('tapsim watch over TLS (the worker ran it over TLS): exit status', r.returncode, 0)
+    checks.eq('tapsim watch over TLS (the worker ran it over TLS): exit status', r.returncode, 0,
+              r.stdout[-1000:] + r.stderr)
     r = procs.run([args.cli_bin, 'results', run, '--format', 'csv', *tls])
-    checks.eq('tapsim results over TLS: exit status', r.returncode, 0)
+    checks.eq('tapsim results over TLS: exit status', r.returncode, 0, r.stderr)
     checks.eq('summary rows', len([x for x in r.stdout.splitlines() if x and x[0].isdigit()]), 2)
 
     auth = ['-H', f'Authorization: Bearer {token}']
     r = curl('--cacert', ca, *auth, f'{https}/v1/{run}')
-    checks.eq('curl --cacert: exit status', r.returncode, 0)
+    checks.eq('curl --cacert: exit status', r.returncode, 0, r.stdout + r.stderr)
     got = json.loads(r.stdout)
     checks.eq('the run over HTTPS: state', got.get('state'), 'SUCCEEDED')
     checks.eq('the run over HTTPS: owner', got.get('owner'), 'ada')
@@ -183,7 +184,8 @@ def test(args, tmp, ps):
         r = procs.run([sys.executable, args.example, '--stubs', args.stubs, '--server', address,
                        '--tls-ca', ca, '--tls-cert', client_cert, '--tls-key', client_key,
                        '--token-file', user_file, '--eps', '1', '--seed', '4'], timeout=180)
-        checks.eq('grpc_client.py with a client certificate: exit status', r.returncode, 0)
+        checks.eq('grpc_client.py with a client certificate: exit status', r.returncode, 0,
+                  r.stdout + r.stderr)
         checks.true('its run succeeded', 'SUCCEEDED' in r.stderr, r.stderr[-1000:])
     checks.eq('server exit status after SIGTERM', ps.stop(server), 0)
     return checks.passed
