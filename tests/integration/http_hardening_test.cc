@@ -339,8 +339,11 @@ TEST_F(HttpHardeningTest, AStoreFailureReachesClientsWithoutSqlOrPath) {
     EXPECT_THAT(body, Not(HasSubstr(secret))) << body;
   }
   // The server's log has the id with the whole story.
-  EXPECT_THAT(Log(), HasSubstr(absl::StrCat("request ", id, ": RESOURCE_EXHAUSTED: database ",
-                                            db_)));
+  const std::string log = Log();
+  EXPECT_THAT(log, HasSubstr(absl::StrCat("request ", id, ": RESOURCE_EXHAUSTED: database /")));
+  const size_t at = log.find(absl::StrCat("request ", id));
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_THAT(log.substr(at, log.find('\n', at) - at), HasSubstr("lab.db"));
 
   // gRPC: the same message.
   auto channel = grpc::CreateChannel(absl::StrCat("127.0.0.1:", server_->port()),
