@@ -7,7 +7,9 @@
 //            any IP address when it listens on all (0.0.0.0, ::), or a name
 //            given with --http-allowed-host. Anything else is DNS rebinding
 //            (evil.example resolving to 127.0.0.1) and gets 403
-//            PERMISSION_DENIED.
+//            PERMISSION_DENIED (not 421 Misdirected Request: a refusal, like
+//            every other, goes through wire/status_mapping, and the JSON
+//            error names the flag that would allow the name).
 //   Origin   on POST, PUT, PATCH and DELETE, when present, must be this
 //            server's own origin (scheme and the Host header's name and
 //            port): a foreign or "null" origin gets 403 PERMISSION_DENIED.
