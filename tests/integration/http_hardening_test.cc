@@ -214,7 +214,7 @@ TEST_F(HttpHardeningTest, AForeignHostIsRefusedAndAllowedHostsAreNot) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 403);
   EXPECT_EQ(RunCount(), 0);
-  for (const std::string host : {"127.0.0.1" + port, "localhost" + port, "LOCALHOST" + port,
+  for (const std::string& host : {"127.0.0.1" + port, "localhost" + port, "LOCALHOST" + port,
                                  "lab.example.org" + port, std::string("lab.example.org")}) {
     r = http_->Get("/v1/runs", As(admin_, {{"Host", host}}));
     ASSERT_TRUE(r) << host;
@@ -283,7 +283,7 @@ TEST_F(HttpHardeningTest, TheDashboardSignsInWithAnHttpOnlyCookie) {
   EXPECT_EQ(r->status, 200) << r->body;
 
   // Bad tokens get no cookie.
-  for (const std::string bad : {std::string(""), std::string("tapsim_1_00"), sam_ + "x"}) {
+  for (const std::string& bad : {std::string(""), std::string("tapsim_1_00"), sam_ + "x"}) {
     r = http_->Post("/v1/session", httplib::Headers{},
                     absl::StrCat(R"({"token":")", bad, R"("})"), "application/json");
     ASSERT_TRUE(r);
@@ -334,7 +334,7 @@ TEST_F(HttpHardeningTest, AStoreFailureReachesClientsWithoutSqlOrPath) {
   EXPECT_EQ(id.size(), 16u) << body;
   EXPECT_THAT(message, HasSubstr("(request id " + id + ")"));
   EXPECT_EQ(header_id, id);
-  for (const std::string secret : {db_, dir_, std::string("lab.db"), std::string("INSERT"),
+  for (const std::string& secret : {db_, dir_, std::string("lab.db"), std::string("INSERT"),
                                    std::string("SELECT"), std::string("[")}) {
     EXPECT_THAT(body, Not(HasSubstr(secret))) << body;
   }
