@@ -10,6 +10,7 @@ tapsim_cc_library(NAME tapsim_store
     sqlite_db.cc
     sqlite_queue.cc
     sqlite_results.cc
+    sqlite_run_quota.cc
     sqlite_store.cc
     sqlite_tokens.cc
   HDRS
@@ -31,6 +32,7 @@ if(TAPSIM_BUILD_TESTS)
     SRCS
       sqlite_store_test.cc
       sqlite_queue_test.cc
+      sqlite_run_quota_test.cc
       schema_test.cc
       sqlite_db_test.cc
     DEPS tapsim_store tapsim_sim SQLite::SQLite3 absl::strings absl::str_format)

@@ -45,6 +45,10 @@ struct NewRun {
 
 struct CreateOptions {
   bool force = false;  // make a new run even if an identical spec exists
+  // A new run is refused (RESOURCE_EXHAUSTED) when its owner already has
+  // this many runs QUEUED or RUNNING; 0: no limit. A repeated request_id or
+  // an identical spec still returns its run.
+  int max_active_per_owner = 0;
 };
 
 struct CreateRunResult {

@@ -51,13 +51,17 @@ class RunStore {
   // Idempotent: a request_id this owner used before returns that run (and
   // INVALID_ARGUMENT if its spec hash differs). Unless opt.force, a run with
   // the same spec_hash that is QUEUED, RUNNING or SUCCEEDED is returned
-  // instead of a new one (the newest such run).
+  // instead of a new one (the newest such run). A new run past
+  // opt.max_active_per_owner is RESOURCE_EXHAUSTED, counted in the same
+  // transaction.
   virtual absl::StatusOr<CreateRunResult> CreateRun(const NewRun& run, const CreateOptions& opt,
                                                     absl::Time now) = 0;
   virtual absl::StatusOr<RunRecord> GetRun(int64_t run_id) = 0;
   // Newest first. The page token resumes exactly after the last run returned,
   // whatever was created since; it is only valid with the same filter.
   virtual absl::StatusOr<RunPage> ListRuns(const RunFilter& filter, const PageRequest& page) = 0;
+  // Runs of `owner` that have not finished (QUEUED or RUNNING).
+  virtual absl::StatusOr<int64_t> CountActiveRuns(absl::string_view owner) = 0;
   // By task index.
   virtual absl::StatusOr<std::vector<TaskRecord>> ListTasks(int64_t run_id) = 0;
   // The run becomes CANCELLED; its queued tasks CANCELLED; its leased tasks

@@ -299,6 +299,7 @@ absl::StatusOr<CreateRunResult> SqliteStore::CreateRun(const NewRun& run, const 
       result.run_id = *existing;
       return absl::OkStatus();
     }
+    TAPSIM_RETURN_IF_ERROR(CheckActiveQuota(run, opt));
     result.outcome = CreateRunResult::Outcome::kCreated;
     TAPSIM_ASSIGN_OR_RETURN(result.run_id, InsertRun(run, now));
     return absl::OkStatus();

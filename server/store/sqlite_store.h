@@ -84,6 +84,8 @@ class SqliteStore final : public RunStore, public TokenStore {
   absl::StatusOr<RunRecord> GetRun(int64_t run_id) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<RunPage> ListRuns(const RunFilter& filter, const PageRequest& page) override
       ABSL_LOCKS_EXCLUDED(mu_);
+  absl::StatusOr<int64_t> CountActiveRuns(absl::string_view owner) override
+      ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<std::vector<TaskRecord>> ListTasks(int64_t run_id) override
       ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status CancelRun(int64_t run_id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
@@ -171,6 +173,12 @@ class SqliteStore final : public RunStore, public TokenStore {
                                                       CreateRunResult::Outcome* outcome)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::StatusOr<int64_t> InsertRun(const NewRun& run, absl::Time now)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // sqlite_run_quota.cc: the owner's QUEUED and RUNNING runs, and the check
+  // of CreateOptions::max_active_per_owner before a new run is inserted.
+  absl::StatusOr<int64_t> CountActiveRunsLocked(absl::string_view owner)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status CheckActiveQuota(const NewRun& run, const CreateOptions& opt)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status SetRunState(int64_t run_id, RunState state, absl::Time now, absl::string_view error)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
