@@ -192,6 +192,37 @@ TEST(ProtoConvertTest, BadTagsAndLabelsAreRefused) {
   EXPECT_THAT(SubmittedFromProto(proto).status().message(), HasSubstr("label: must be at most"));
 }
 
+// Issue 15: text from a client must be printable UTF-8; a stored spec read
+// back with SubmittedFromProto stays readable whatever it holds.
+TEST(ProtoConvertTest, ClientTextMustBePrintableUtf8) {
+  const std::string osc52 = "x\x1b]52;c;SGVsbG8=\x07";
+  const std::string cut = std::string(255, 'a') + "\xc3";  // an e-acute cut in two
+  struct Case {
+    std::string label, tag, preset, field;
+  };
+  for (const Case& c : {Case{osc52, "", "", "label: control character U+001B"},
+                        Case{cut, "", "", "label: not valid UTF-8 (byte 255)"},
+                        Case{"\xff", "", "", "label: not valid UTF-8"},
+                        Case{"", "t\x07", "", "tags: control character U+0007"},
+                        Case{"", "", "paper-A\x1b[2J", "preset: control character"},
+                        Case{"", "", std::string(kMaxPresetLength + 1, 'p'), "preset: at most"}}) {
+    SCOPED_TRACE(c.field);
+    pb::SweepSpec proto = ToProto(Small());
+    proto.set_label(c.label);
+    if (!c.tag.empty()) proto.add_tags(c.tag);
+    proto.set_preset(c.preset);
+    const absl::Status st = SubmittedFromClient(proto).status();
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(st.message()), HasSubstr(c.field));
+    EXPECT_TRUE(SubmittedFromProto(proto).ok());
+  }
+  pb::SweepSpec fine = ToProto(Small());
+  fine.set_label("\xce\xb5 = 0.5, r\xc3\xa9sum\xc3\xa9");
+  fine.add_tags("\xce\xb5-scan");
+  fine.set_preset("paper-C2");
+  EXPECT_TRUE(SubmittedFromClient(fine).ok()) << SubmittedFromClient(fine).status();
+}
+
 // --- Hash through the proto face ---
 
 TEST(ProtoConvertTest, HashIgnoresLabelTagsAndPreset) {

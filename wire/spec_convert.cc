@@ -10,6 +10,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "util/status_macros.h"
+#include "util/text.h"
 
 namespace tapsim::wire {
 namespace {
@@ -140,6 +141,15 @@ absl::Status ValidateTags(const PbSpec& proto) {
   return absl::OkStatus();
 }
 
+// The text a client sends beside the physics, as CheckText sees it.
+absl::Status CheckClientText(const PbSpec& proto) {
+  TAPSIM_RETURN_IF_ERROR(CheckText("label", proto.label(), kMaxLabelLength));
+  for (const std::string& tag : proto.tags()) {
+    TAPSIM_RETURN_IF_ERROR(CheckText("tags", tag, kMaxTagLength));
+  }
+  return CheckText("preset", proto.preset(), kMaxPresetLength);
+}
+
 }  // namespace
 
 absl::StatusOr<sim::SweepSpec> FromProto(const tapsim::v1::SweepSpec& proto) {
@@ -169,6 +179,12 @@ absl::StatusOr<SubmittedSpec> SubmittedFromProto(const tapsim::v1::SweepSpec& pr
   TAPSIM_RETURN_IF_ERROR(ValidateTags(proto));
   submitted.label = proto.label();
   submitted.tags.assign(proto.tags().begin(), proto.tags().end());
+  return submitted;
+}
+
+absl::StatusOr<SubmittedSpec> SubmittedFromClient(const tapsim::v1::SweepSpec& proto) {
+  TAPSIM_ASSIGN_OR_RETURN(SubmittedSpec submitted, SubmittedFromProto(proto));
+  TAPSIM_RETURN_IF_ERROR(CheckClientText(proto));
   return submitted;
 }
 

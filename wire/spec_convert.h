@@ -24,6 +24,7 @@ namespace tapsim::wire {
 inline constexpr size_t kMaxLabelLength = 1024;  // bytes
 inline constexpr size_t kMaxTags = 32;
 inline constexpr size_t kMaxTagLength = 64;  // bytes
+inline constexpr size_t kMaxPresetLength = 64;  // bytes
 
 // A spec as a user submits it: the physics (sim::SweepSpec, which the spec
 // hash covers) and the label and tags beside it (which it does not).
@@ -39,6 +40,13 @@ absl::StatusOr<sim::SweepSpec> FromProto(const tapsim::v1::SweepSpec& proto);
 // The same, keeping label and tags, which are checked against the limits
 // above (a tag: 1 to kMaxTagLength bytes, no whitespace).
 absl::StatusOr<SubmittedSpec> SubmittedFromProto(const tapsim::v1::SweepSpec& proto);
+// SubmittedFromProto for a spec that arrives from a client, to be stored:
+// label, tags and preset must also be valid UTF-8 with no control character
+// (util/text.h CheckText; the preset at most kMaxPresetLength bytes), so
+// that nothing stored can break a listing or write escape sequences to a
+// terminal. (A stored spec is read back with SubmittedFromProto: a run
+// stored before these checks stays readable.)
+absl::StatusOr<SubmittedSpec> SubmittedFromClient(const tapsim::v1::SweepSpec& proto);
 
 // Every field set (enums never UNSPECIFIED); label and tags empty.
 tapsim::v1::SweepSpec ToProto(const sim::SweepSpec& spec);
