@@ -41,6 +41,10 @@ std::unique_ptr<server::TapsimServer> StartOrDie(const std::string& db) {
   opt.db_path = FreshDatabase(db);
   opt.listen = "127.0.0.1:0";
   opt.require_tokens = false;  // the cost of auth is measured apart
+  // BM_Submit queues thousands of runs and BM_IngestThroughTaskStream one of
+  // 1e8 taps: far past a lab server's default limits, on purpose.
+  opt.service.limits = server::RunLimits::None();
+  opt.service.max_queued_runs = 0;
   auto s = server::TapsimServer::Start(opt);
   if (!s.ok()) std::abort();
   return std::move(*s);

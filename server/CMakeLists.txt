@@ -9,7 +9,9 @@ tapsim_cc_library(NAME tapsim_server
     auth.cc
     metrics.cc
     run_filter.cc
+    run_limits.cc
     service_core.cc
+    watch_slots.cc
     run_watch.cc
     record_convert.cc
   HDRS
@@ -17,7 +19,9 @@ tapsim_cc_library(NAME tapsim_server
     auth.h
     metrics.h
     run_filter.h
+    run_limits.h
     service_core.h
+    watch_slots.h
     record_convert.h
   DEPS tapsim_store tapsim_wire tapsim_proto absl::synchronization absl::flat_hash_map absl::time
   PRIVATE_DEPS tapsim_util)
@@ -28,6 +32,6 @@ add_subdirectory(host)
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_server_test
-    SRCS auth_test.cc run_filter_test.cc service_core_test.cc
+    SRCS auth_test.cc run_filter_test.cc service_core_test.cc service_limits_test.cc
     DEPS tapsim_server)
 endif()

@@ -40,7 +40,9 @@ absl::StatusOr<pb::SubmitSweepResponse> SubmitSweep(ServiceCore& core,
                                                     const Principal& who) {
   TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kSubmitSweep));
   SubmitRequest request;
-  TAPSIM_ASSIGN_OR_RETURN(request.submitted, wire::SubmittedFromProto(req.spec()));
+  // Label, tags and preset are checked as text from outside (no control
+  // characters, valid UTF-8) before anything is stored.
+  TAPSIM_ASSIGN_OR_RETURN(request.submitted, wire::SubmittedFromClient(req.spec()));
   request.owner = who.user;
   request.request_id = req.request_id();
   request.force = req.force();

@@ -2,6 +2,11 @@
 // (the latest wins), so the events of one read are folded: one progress
 // update per task, one sample update per task, one per finished point, and
 // the run's state last.
+//
+// The snapshot is paged: it carries at most kSnapshotTasks tasks and
+// kSnapshotSummaries summaries; the rest follow at once as progress and
+// summary updates of the snapshot's seq (what a watcher does with any
+// progress or summary), so no run makes one huge message or event.
 #include <algorithm>
 #include <map>
 #include <vector>
@@ -14,6 +19,11 @@ namespace {
 
 constexpr int kEventsPerRead = 1000;
 constexpr int kSamplesPerUpdate = 5000;
+// A task's progress is ~100 bytes (an annealing run's one task lists every
+// point, at most RunLimits::max_points); a summary, with its arch size
+// distribution, up to a few KB.
+constexpr size_t kSnapshotTasks = 1000;
+constexpr size_t kSnapshotSummaries = 200;
 
 }  // namespace
 
@@ -39,6 +49,35 @@ absl::Status RunWatch::AddSamples(int task_index, int64_t seq, std::vector<Watch
   return absl::OkStatus();
 }
 
+namespace {
+
+// The tasks and summaries of `snap` past the first page, as updates of its
+// seq, moved out of it.
+std::vector<WatchUpdate> SnapshotOverflow(RunSnapshotInfo& snap, int64_t seq, absl::Time time) {
+  std::vector<WatchUpdate> rest;
+  for (size_t i = kSnapshotTasks; i < snap.tasks.size(); ++i) {
+    WatchUpdate u;
+    u.kind = WatchUpdate::Kind::kProgress;
+    u.seq = seq;
+    u.time = time;
+    u.progress = std::move(snap.tasks[i]);
+    rest.push_back(std::move(u));
+  }
+  if (snap.tasks.size() > kSnapshotTasks) snap.tasks.resize(kSnapshotTasks);
+  for (size_t i = kSnapshotSummaries; i < snap.summaries.size(); ++i) {
+    WatchUpdate u;
+    u.kind = WatchUpdate::Kind::kSummary;
+    u.seq = seq;
+    u.time = time;
+    u.summary = std::move(snap.summaries[i]);
+    rest.push_back(std::move(u));
+  }
+  if (snap.summaries.size() > kSnapshotSummaries) snap.summaries.resize(kSnapshotSummaries);
+  return rest;
+}
+
+}  // namespace
+
 absl::Status RunWatch::AddSnapshot(std::vector<WatchUpdate>& out) {
   need_snapshot_ = false;
   WatchUpdate u;
@@ -48,7 +87,9 @@ absl::Status RunWatch::AddSnapshot(std::vector<WatchUpdate>& out) {
   u.seq = seq_ = u.snapshot.run.last_event_seq;
   done_ = store::IsFinished(u.snapshot.run.state);
   const int tasks = u.snapshot.run.tasks_total;
+  std::vector<WatchUpdate> rest = SnapshotOverflow(u.snapshot, u.seq, u.time);
   out.push_back(std::move(u));
+  for (WatchUpdate& r : rest) out.push_back(std::move(r));
   if (include_samples_) {
     for (int t = 0; t < tasks; ++t) TAPSIM_RETURN_IF_ERROR(AddSamples(t, seq_, out));
   }

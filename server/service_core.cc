@@ -9,10 +9,12 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
+#include "server/auth.h"
 #include "server/run_filter.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/spec_hash.h"
 #include "util/status_macros.h"
+#include "util/text.h"
 #include "wire/json.h"
 
 namespace tapsim::server {
@@ -106,8 +108,13 @@ absl::StatusOr<SubmitResult> ServiceCore::Submit(const SubmitRequest& request) {
         "spec.model: model ", sim::ModelName(spec.model), " is not available in this build yet "
         "(available: ", absl::StrJoin(available, ", "), "); nothing was stored"));
   }
-  if (request.request_id.size() > 128) {
-    return absl::InvalidArgumentError("request_id: at most 128 characters");
+  TAPSIM_RETURN_IF_ERROR(CheckText("request_id", request.request_id, 128));
+  TAPSIM_RETURN_IF_ERROR(CheckRunLimits(spec, options_.limits));
+  const std::string owner = request.owner.empty() ? "anonymous" : request.owner;
+  // Every owner stored comes through here: whatever names the caller (a
+  // token, a process token, --no-auth), it is a user name.
+  if (absl::Status st = CheckUserName(owner); !st.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("owner: not a user name (", st.message(), ")"));
   }
   // A run accepted now could not run: refused with the database's error
   // until the health check finds it writable again.
@@ -116,14 +123,14 @@ absl::StatusOr<SubmitResult> ServiceCore::Submit(const SubmitRequest& request) {
   run.spec = wire::SpecToJson(wire::ToProto(request.submitted));
   run.spec_hash = sim::SpecHash(spec);
   run.model = std::string(sim::ModelName(spec.model));
-  run.owner = request.owner.empty() ? "anonymous" : request.owner;
+  run.owner = owner;
   run.label = request.submitted.label;
   run.tags = request.submitted.tags;
   run.request_id = request.request_id;
   run.code_version = options_.code_version;
   for (int t = 0; t < sim::TaskCount(spec); ++t) run.taps_per_task.push_back(sim::TapsPerTask(spec, t));
   TAPSIM_ASSIGN_OR_RETURN(store::CreateRunResult created,
-                          store_->CreateRun(run, {request.force}, Now()));
+                          store_->CreateRun(run, {request.force, options_.max_queued_runs}, Now()));
   Notify();
   SubmitResult result;
   result.existing = created.outcome != store::CreateRunResult::Outcome::kCreated;

@@ -37,6 +37,7 @@
 #include "absl/time/time.h"
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
+#include "server/run_limits.h"
 #include "server/store/records.h"
 #include "server/store/run_store.h"
 
@@ -56,6 +57,12 @@ struct ServiceOptions {
   std::string code_version;
   // The time source (tests pass a fake); waits still use the real clock.
   std::function<absl::Time()> clock = [] { return absl::Now(); };
+  // How big a run Submit accepts (server/run_limits.h).
+  RunLimits limits;
+  // Runs not finished yet (QUEUED or RUNNING) that one owner may have; the
+  // next submit is refused with RESOURCE_EXHAUSTED. Admins too: the queue is
+  // shared. 0: no limit.
+  int max_queued_runs = 100;
 };
 
 struct SubmitRequest {
@@ -201,7 +208,11 @@ class ServiceCore {
   // --- Users -----------------------------------------------------------------
   // Refused with the database's error (UNAVAILABLE locked, RESOURCE_EXHAUSTED
   // full, ...) while its last write failed for a reason of the file, until
-  // the health check finds it writable again.
+  // the health check finds it writable again. INVALID_ARGUMENT for a spec
+  // beyond options.limits or an owner that is not a user name
+  // (CheckUserName); RESOURCE_EXHAUSTED when the owner already has
+  // max_queued_runs unfinished runs (a repeated request_id or an identical
+  // spec still returns its run). Nothing is stored when refused.
   absl::StatusOr<SubmitResult> Submit(const SubmitRequest& request);
   absl::StatusOr<store::RunRecord> GetRun(int64_t run_id);
   // `filter` in the language of run_filter.h.

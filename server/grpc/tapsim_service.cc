@@ -20,12 +20,14 @@ grpc::Status Reply(Metrics::Timer& timer, absl::StatusOr<Message> result, Messag
   return wire::ToGrpcStatus(result.status());
 }
 
-absl::Status DoWatch(ServiceCore& core, const Authenticator* auth, grpc::ServerContext& ctx,
-                     const pb::WatchRunRequest& req,
+absl::Status DoWatch(ServiceCore& core, const Authenticator* auth, WatchSlots& slots,
+                     grpc::ServerContext& ctx, const pb::WatchRunRequest& req,
                      grpc::ServerWriter<pb::WatchRunEvent>& writer) {
   TAPSIM_ASSIGN_OR_RETURN(Principal who, CallerOf(auth, ctx));
   TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kWatchRun));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(req.name()));
+  // Held until the stream ends.
+  TAPSIM_ASSIGN_OR_RETURN(const WatchSlots::Slot slot, slots.Acquire("--max-grpc-watches"));
   TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<RunWatch> watch,
                           core.Watch(id, req.after_seq(), req.include_samples()));
   while (!watch->done()) {
@@ -87,7 +89,7 @@ grpc::Status TapSimService::ListRuns(grpc::ServerContext* context, const pb::Lis
 grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::WatchRunRequest* req,
                                      grpc::ServerWriter<pb::WatchRunEvent>* writer) {
   Metrics::Timer timer(metrics_, "grpc", "WatchRun");
-  const absl::Status st = DoWatch(*core_, auth_, *context, *req, *writer);
+  const absl::Status st = DoWatch(*core_, auth_, watch_slots_, *context, *req, *writer);
   timer.Done(absl::StatusCodeToString(st.code()));
   return wire::ToGrpcStatus(st);
 }

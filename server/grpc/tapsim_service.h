@@ -3,7 +3,8 @@
 // absl::Status, through status_mapping) into the response. Synchronous
 // handlers: WatchRun blocks its thread on the core's change notification,
 // which reads plainer than a reactor with timers and costs one thread per
-// open watch.
+// open watch; so at most `max_watches` are open at once, and one more is
+// refused with RESOURCE_EXHAUSTED.
 #ifndef TAPSIM_SERVER_GRPC_TAPSIM_SERVICE_H_
 #define TAPSIM_SERVER_GRPC_TAPSIM_SERVICE_H_
 
@@ -11,6 +12,7 @@
 #include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
+#include "server/watch_slots.h"
 
 namespace tapsim::server {
 
@@ -19,9 +21,12 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
   // None is owned; `metrics` (may be null) counts and times every call;
   // `auth` (null: every caller is an anonymous admin, as with --no-auth)
   // names the caller from its `authorization` metadata.
+  // `max_watches`: WatchRun streams open at once (0: no cap).
   explicit TapSimService(ServiceCore* core, Metrics* metrics = nullptr,
-                         const Authenticator* auth = nullptr)
-      : core_(core), metrics_(metrics), auth_(auth) {}
+                         const Authenticator* auth = nullptr, int max_watches = kDefaultMaxWatches)
+      : core_(core), metrics_(metrics), auth_(auth), watch_slots_(max_watches) {}
+
+  static constexpr int kDefaultMaxWatches = 64;
 
   grpc::Status SubmitSweep(grpc::ServerContext* context, const tapsim::v1::SubmitSweepRequest* req,
                            tapsim::v1::SubmitSweepResponse* resp) override;
@@ -48,6 +53,7 @@ class TapSimService final : public tapsim::v1::TapSim::Service {
   ServiceCore* const core_;
   Metrics* const metrics_;
   const Authenticator* const auth_;
+  WatchSlots watch_slots_;
 };
 
 // The caller of a gRPC call, from its `authorization: Bearer <token>`

@@ -112,8 +112,8 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   s->auth_ = std::make_unique<Authenticator>(s->options_.require_tokens ? tokens : nullptr);
   s->core_ = std::make_unique<ServiceCore>(std::move(*store), s->options_.service);
   s->core_->Start();
-  s->tapsim_service_ =
-      std::make_unique<TapSimService>(s->core_.get(), &s->metrics_, s->auth_.get());
+  s->tapsim_service_ = std::make_unique<TapSimService>(s->core_.get(), &s->metrics_, s->auth_.get(),
+                                                       s->options_.max_grpc_watches);
   s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get(), s->auth_.get());
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -151,6 +151,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     rest.tls_cert_file = s->options_.tls_cert_file;
     rest.tls_key_file = s->options_.tls_key_file;
     rest.files = s->options_.web_files;
+    rest.max_watch_streams = s->options_.max_sse_watches;
     rest.gauges = [core = s->core_.get()] { return ServiceGauges(*core); };
     absl::StatusOr<std::unique_ptr<RestServer>> started =
         RestServer::Start(s->core_.get(), std::move(rest));

@@ -64,6 +64,11 @@ struct ServerOptions {
   std::string tls_cert_file, tls_key_file, tls_client_ca_file;
   // Serve gRPC server reflection (grpc.reflection.v1alpha); off by default.
   bool reflection = false;
+  // Watch streams open at once, on each face: the REST face's server-sent
+  // events (RestOptions::max_watch_streams) and gRPC WatchRun; one more is
+  // refused with RESOURCE_EXHAUSTED (HTTP 429). 0: no cap.
+  int max_sse_watches = 16;
+  int max_grpc_watches = 64;
   ServiceOptions service;
   worker::WorkerOptions worker;  // for the embedded workers (slots ignored)
   // One line per event (start, health changes, shutdown); may be empty.

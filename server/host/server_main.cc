@@ -59,7 +59,9 @@ int64_t ParseBytes(std::string text) {
 // What the command line says: the server's options and this binary's own.
 struct Flags {
   tapsim::server::ServerOptions opt;
-  std::string port_file, http_port_file, db_max_size = "0";
+  std::string port_file, http_port_file, db_max_size = "64G";
+  // --max-work, read as a double so that 1e11 is accepted.
+  double max_work = static_cast<double>(tapsim::server::RunLimits().max_work);
   double lease_ttl_s = 20, checkpoint_s = 60, drain_s = 30;
   bool quiet = false;
   bool no_auth = false, insecure_listen = false;
@@ -181,8 +183,8 @@ void AddRunningOptions(CLI::App& app, Flags& f) {
       ->type_name("SECONDS")
       ->check(CLI::Range(0.0, 3600.0));
   app.add_option("--db-max-size", f.db_max_size,
-                 "let the database file grow to at most this size, e.g. 500M or 20G (default 0: "
-                 "no limit but the disk's). Past it every write is refused with "
+                 "let the database file grow to at most this size, e.g. 500M or 20G (default "
+                 "64G; 0: no limit but the disk's). Past it every write is refused with "
                  "RESOURCE_EXHAUSTED, as on a full disk, and health turns NOT_SERVING until "
                  "writes fit again; nothing already acknowledged is lost")
       ->type_name("BYTES");
@@ -199,6 +201,53 @@ void AddRunningOptions(CLI::App& app, Flags& f) {
   app.add_flag("--quiet,-q", f.quiet, "log only errors");
 }
 
+// How big a run may be, how many a user may queue, how many watches stay
+// open: the admin's limits (server/run_limits.h, ServiceOptions).
+void AddLimitOptions(CLI::App& app, Flags& f) {
+  tapsim::server::RunLimits& l = f.opt.service.limits;
+  const tapsim::server::RunLimits d;
+  app.add_option("--max-points", l.max_points,
+                 absl::StrCat("refuse a run of more than N intensity points (default ",
+                              d.max_points, "; 0: no limit)"))
+      ->type_name("N")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  app.add_option("--max-particles", l.max_particles,
+                 absl::StrCat("refuse a run of more than N particles (default ", d.max_particles,
+                              "; 0: up to the simulator's own ceiling of 1000000)"))
+      ->type_name("N")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  app.add_option("--max-taps", l.max_taps,
+                 absl::StrCat("refuse a run of more than N taps per point, equilibrate + "
+                              "average (default ",
+                              d.max_taps, "; 0: no limit)"))
+      ->type_name("N")
+      ->check(CLI::Range(int64_t{0}, int64_t{1} << 40));
+  app.add_option("--max-work", f.max_work,
+                 "refuse a run whose particles x taps per point x points exceeds N "
+                 "particle-taps (default 1e11; the paper's largest run is 2.2e7; 0: no limit)")
+      ->type_name("N")
+      ->check(CLI::Range(0.0, 9e18));
+  app.add_option("--max-queued-runs", f.opt.service.max_queued_runs,
+                 absl::StrCat("refuse a user's submit (RESOURCE_EXHAUSTED, HTTP 429) while it has "
+                              "N runs queued or running, admins included (default ",
+                              tapsim::server::ServiceOptions().max_queued_runs, "; 0: no limit)"))
+      ->type_name("N")
+      ->check(CLI::Range(0, 1000000000));
+  app.add_option("--max-sse-watches", f.opt.max_sse_watches,
+                 absl::StrCat("REST watch streams (server-sent events) open at once; one more "
+                              "gets 429 with Retry-After (default ",
+                              f.opt.max_sse_watches,
+                              "; the HTTP pool has 16 threads more for other calls)"))
+      ->type_name("N")
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--max-grpc-watches", f.opt.max_grpc_watches,
+                 absl::StrCat("gRPC WatchRun streams open at once; one more gets "
+                              "RESOURCE_EXHAUSTED (default ",
+                              f.opt.max_grpc_watches, ")"))
+      ->type_name("N")
+      ->check(CLI::Range(1, 65536));
+}
+
 // The exit code when the command line asks for none of a server (--help) or
 // is wrong; nullopt to go on.
 std::optional<int> ParseFlags(int argc, char** argv, Flags& flags) {
@@ -212,6 +261,7 @@ std::optional<int> ParseFlags(int argc, char** argv, Flags& flags) {
   AddServingOptions(app, flags);
   AddLeaseOptions(app, flags);
   AddRunningOptions(app, flags);
+  AddLimitOptions(app, flags);
   AddSecurityOptions(app, flags);
   AddTokenCommands(app, flags);
   try {
@@ -244,6 +294,7 @@ bool FinishOptions(Flags& flags) {
                   flags.db_max_size);
     return false;
   }
+  opt.service.limits.max_work = static_cast<int64_t>(flags.max_work);
   opt.require_tokens = !flags.no_auth;
   if (absl::Status st = tapsim::server::CheckListenPolicy(opt, flags.insecure_listen); !st.ok()) {
     absl::FPrintF(stderr, "tapsim-server: %s\n", st.message());

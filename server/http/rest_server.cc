@@ -339,7 +339,7 @@ httplib::Server::HandlerResponse Unrouted(Metrics* metrics, const httplib::Reque
 }  // namespace
 
 RestServer::RestServer(ServiceCore* core, RestOptions options)
-    : core_(core), options_(std::move(options)) {
+    : core_(core), options_(std::move(options)), watch_slots_(options_.max_watch_streams) {
   if (options_.tls_cert_file.empty()) {
     http_ = std::make_unique<httplib::Server>();
   } else {
@@ -373,7 +373,9 @@ absl::StatusOr<std::unique_ptr<RestServer>> RestServer::Start(ServiceCore* core,
   s->Routes();
   s->http_->set_payload_max_length(s->options_.max_body_bytes);
   // A thread per open watch stream, and more for the short calls beside them.
-  s->http_->new_task_queue = [] { return new httplib::ThreadPool(32); };
+  const int watches = s->options_.max_watch_streams;
+  const size_t threads = watches > 0 ? static_cast<size_t>(watches + kShortCallThreads) : 32;
+  s->http_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   if (port == 0) {
     s->port_ = s->http_->bind_to_any_port(host);
   } else if (s->http_->bind_to_port(host, port)) {
@@ -399,7 +401,8 @@ void RestServer::Routes() {
   Metrics* metrics = options_.metrics;
   AddRunRoutes(http, core_, options_.auth, metrics);
   AddResultRoutes(http, core_, options_.auth, metrics);
-  const internal::SseWatch watch(core_, options_.auth, &stopping_, options_.watch_poll, metrics);
+  const internal::SseWatch watch(core_, options_.auth, &stopping_, options_.watch_poll, metrics,
+                                 &watch_slots_);
   http.Get(R"(/v1/runs/(\d+):watch)",
            [watch](const httplib::Request& req, httplib::Response& res) { watch.Serve(req, res); });
   AddServiceRoutes(http, core_, options_);

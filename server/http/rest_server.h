@@ -14,6 +14,7 @@
 //   GET  /v1/runs/{id}/packings/{point} -> the extended XYZ text
 //   GET  /v1/runs/{id}/plot.svg|png     -> phi (and arches) against epsilon
 //   GET  /v1/runs/{id}:watch            ?afterSeq=&includeSamples= -> server-sent events
+//                                       (at most max_watch_streams at once; then 429)
 //   GET  /healthz, GET /metrics, GET / and /static/... (the dashboard)
 //
 // The caller's name is the X-Tapsim-Owner header ("anonymous" without one).
@@ -34,6 +35,7 @@
 #include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
+#include "server/watch_slots.h"
 
 namespace httplib {
 class Server;
@@ -48,6 +50,10 @@ struct StaticFile {
   absl::string_view data;  // not owned; lives as long as the server
 };
 
+// Threads of the REST face's pool beyond its watch streams: for everything
+// else (submits, reads, /healthz, the dashboard's files).
+inline constexpr int kShortCallThreads = 16;
+
 struct RestOptions {
   // HOST:PORT; port 0: the OS picks (see RestServer::port()).
   std::string listen = "127.0.0.1:0";
@@ -55,6 +61,11 @@ struct RestOptions {
   size_t max_body_bytes = 1 << 20;
   // A watch stream checks for events (and for the server stopping) this often.
   absl::Duration watch_poll = absl::Milliseconds(250);
+  // Watch streams open at once (each holds a thread while open); one more
+  // gets 429 with Retry-After. The pool has this many threads and
+  // kShortCallThreads more, so the short calls always find one. 0: no cap
+  // (and a pool of 32, which enough watches fill).
+  int max_watch_streams = 16;
   // Gauges sampled at each scrape of /metrics (may be empty).
   std::function<std::vector<GaugeFamily>()> gauges;
   Metrics* metrics = nullptr;  // request counts and latencies; may be null
@@ -87,6 +98,7 @@ class RestServer {
   ServiceCore* const core_;
   const RestOptions options_;
   std::unique_ptr<httplib::Server> http_;
+  WatchSlots watch_slots_;  // before the routes that hold its slots
   std::thread thread_;
   int port_ = 0;
   std::atomic<bool> stopping_{false};

@@ -26,6 +26,9 @@ namespace {
 // keep it open and a gone client is noticed.
 constexpr absl::Duration kKeepalive = absl::Seconds(15);
 
+// What a watch refused for want of a free stream is told to wait, in seconds.
+constexpr const char* kRetryAfterSeconds = "5";
+
 // The client reconnects (Last-Event-ID) to the restarted server.
 constexpr const char* kShuttingDown =
     "event: error\ndata: {\"error\":{\"code\":503,\"status\":"
@@ -103,6 +106,7 @@ void SseWatch::Serve(const httplib::Request& req, httplib::Response& res) const 
   const absl::Status st = Open(req, res, timer);
   if (!st.ok()) {
     SendError(res, st);
+    if (absl::IsResourceExhausted(st)) res.set_header("Retry-After", kRetryAfterSeconds);
     timer->Done(absl::StrCat(res.status));
   }
 }
@@ -113,6 +117,9 @@ absl::Status SseWatch::Open(const httplib::Request& req, httplib::Response& res,
   TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kWatchRun));
   TAPSIM_ASSIGN_OR_RETURN(const WatchFrom from, ParseWatchRequest(req));
   TAPSIM_ASSIGN_OR_RETURN(int64_t id, ParseRunName(RunPath(req)));
+  // The stream's place, held by the content provider until httplib drops it.
+  TAPSIM_ASSIGN_OR_RETURN(WatchSlots::Slot acquired, slots_->Acquire("--max-sse-watches"));
+  auto slot = std::make_shared<WatchSlots::Slot>(std::move(acquired));
   TAPSIM_ASSIGN_OR_RETURN(std::unique_ptr<RunWatch> w,
                           core_->Watch(id, from.after_seq, from.samples));
   std::shared_ptr<RunWatch> watch(std::move(w));
@@ -120,10 +127,10 @@ absl::Status SseWatch::Open(const httplib::Request& req, httplib::Response& res,
   res.set_header("Cache-Control", "no-cache");
   res.set_chunked_content_provider(
       "text/event-stream",
-      [self = *this, watch, id, last_write](size_t, httplib::DataSink& sink) {
+      [self = *this, watch, id, last_write, slot](size_t, httplib::DataSink& sink) {
         return self.Pump(*watch, id, last_write.get(), sink);
       },
-      [timer](bool) { timer->Done("200"); });
+      [timer, slot](bool) { timer->Done("200"); });
   return absl::OkStatus();
 }
 

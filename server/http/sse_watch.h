@@ -7,6 +7,13 @@
 // Last-Event-ID instead. A stream with nothing to say sends a comment now and
 // then; one that fails, or whose server stops or drains, ends with an
 // "event: error" whose data is the REST error body.
+//
+// Each open stream holds a thread of the REST face's pool for as long as it
+// lasts, so at most WatchSlots::max() are open at once (RestOptions::
+// max_watch_streams, well below the pool): one more is answered 429 with a
+// JSON error and Retry-After, and the short calls always find a thread. A
+// stream whose client went away gives its place back at its next write (a
+// keepalive at the latest).
 #ifndef TAPSIM_SERVER_HTTP_SSE_WATCH_H_
 #define TAPSIM_SERVER_HTTP_SSE_WATCH_H_
 
@@ -19,6 +26,7 @@
 #include "server/auth.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
+#include "server/watch_slots.h"
 
 namespace httplib {
 struct Request;
@@ -35,10 +43,16 @@ class SseWatch {
   // stream; `poll`: how often a stream checks for events and for the server
   // stopping; `metrics` may be null.
   // `auth` (null: no tokens, --no-auth) names the caller, who needs the
-  // WatchRun right.
+  // WatchRun right. `slots` (must outlive every stream too) caps the streams
+  // open at once.
   SseWatch(ServiceCore* core, const Authenticator* auth, const std::atomic<bool>* stopping,
-           absl::Duration poll, Metrics* metrics)
-      : core_(core), auth_(auth), stopping_(stopping), poll_(poll), metrics_(metrics) {}
+           absl::Duration poll, Metrics* metrics, WatchSlots* slots)
+      : core_(core),
+        auth_(auth),
+        stopping_(stopping),
+        poll_(poll),
+        metrics_(metrics),
+        slots_(slots) {}
 
   // Opens the watch and hands httplib the stream, or answers a JSON error.
   void Serve(const httplib::Request& req, httplib::Response& res) const;
@@ -55,6 +69,7 @@ class SseWatch {
   const std::atomic<bool>* const stopping_;
   const absl::Duration poll_;
   Metrics* const metrics_;
+  WatchSlots* const slots_;
 };
 
 }  // namespace tapsim::server::internal

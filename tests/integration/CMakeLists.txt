@@ -32,3 +32,12 @@ tapsim_cc_test(NAME tapsim_auth_matrix_test LABEL integration
   SRCS auth_matrix_test.cc
   DEPS tapsim_testing tapsim_host tapsim_store tapsim_wire PkgConfig::HTTPLIB protobuf::libprotobuf
     absl::strings)
+
+# Issue 15, limits with clear errors: run sizes, text, queued runs per user,
+# and the caps on open watches, against a real server.
+tapsim_cc_test(NAME tapsim_limits_test LABEL integration
+  SRCS limits_test.cc
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_proto PkgConfig::HTTPLIB gRPC::grpc++
+    absl::strings)
+target_compile_definitions(tapsim_limits_test PRIVATE
+  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>")
