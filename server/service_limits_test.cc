@@ -363,7 +363,7 @@ TEST(WatchSlotsTest, RefusesPastTheCapAndGivesPlacesBack) {
   auto c = slots.Acquire("--max-x");
   EXPECT_EQ(c.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_THAT(Message(c.status()),
-              AllOf(HasSubstr("watch: 2 watch streams are open"), HasSubstr("--max-x 2")));
+              AllOf(HasSubstr("2 watch streams are open"), HasSubstr("--max-x 2")));
   {
     WatchSlots::Slot moved = std::move(*a);
     EXPECT_EQ(slots.open(), 2);

@@ -24,8 +24,8 @@ absl::StatusOr<WatchSlots::Slot> WatchSlots::Acquire(absl::string_view option) {
   do {
     if (max_ > 0 && now >= max_) {
       return absl::ResourceExhaustedError(
-          absl::StrCat("watch: ", now, " watch streams are open, the most this server keeps (",
-                       option, " ", max_, "); watch again in a few seconds, or poll the run"));
+          absl::StrCat(now, " watch streams are open, the most this server keeps (", option, " ",
+                       max_, "); watch again in a few seconds, or poll the run"));
     }
   } while (!open_.compare_exchange_weak(now, now + 1));
   return Slot(this);

@@ -29,7 +29,7 @@ absl::Status SqliteStore::CheckActiveQuota(const NewRun& run, const CreateOption
   TAPSIM_ASSIGN_OR_RETURN(int64_t active, CountActiveRunsLocked(run.owner));
   if (active < opt.max_active_per_owner) return absl::OkStatus();
   return absl::ResourceExhaustedError(absl::StrCat(
-      "runs: ", run.owner, " already has ", active,
+      run.owner, " already has ", active,
       " runs queued or running, the most one user may have (--max-queued-runs ",
       opt.max_active_per_owner, "); submit again when some have finished, or cancel some"));
 }
