@@ -86,6 +86,10 @@ Served StartOrDie(const std::string& db, int mode = 0) {
   opt.db_path = FreshDatabase(db);
   opt.listen = "127.0.0.1:0";
   opt.require_tokens = mode >= 1;
+  // BM_Submit queues thousands of runs and BM_IngestThroughTaskStream one of
+  // 1e8 taps: far past a lab server's default limits, on purpose.
+  opt.service.limits = server::RunLimits::None();
+  opt.service.max_queued_runs = 0;
   if (mode >= 1) {
     auto store = store::SqliteStore::Open(opt.db_path);
     if (!store.ok()) std::abort();

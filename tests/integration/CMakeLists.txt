@@ -77,3 +77,12 @@ add_test(NAME integration.grpc_client_example
     ${tapsim_py_driver_args})
 set_tests_properties(integration.tls integration.grpc_client_example PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Issue 15, limits with clear errors: run sizes, text, queued runs per user,
+# and the caps on open watches, against a real server.
+tapsim_cc_test(NAME tapsim_limits_test LABEL integration
+  SRCS limits_test.cc
+  DEPS tapsim_testing tapsim_testing_grpc tapsim_proto PkgConfig::HTTPLIB gRPC::grpc++
+    absl::strings)
+target_compile_definitions(tapsim_limits_test PRIVATE
+  TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>")
