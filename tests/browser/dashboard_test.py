@@ -270,7 +270,7 @@ def run_test(a, tmp, procs, chromium):
     done = rest.wait_run(done['name'], lambda r: r.get('state') == 'SUCCEEDED', 'SUCCEEDED', 180)
     log(f'{done["name"]} SUCCEEDED')
     live = rest.json('POST', '/v1/runs',
-                     sweep('browser test: running', 200, 20, [1.0], 0, 10_000_000, 1000, 12))['run']
+                     sweep('browser test: running', 200, 20, [1.0], 0, 1_000_000, 1000, 12))['run']
     live = rest.wait_run(live['name'], lambda r: r.get('state') == 'RUNNING' and int(r.get('tapsDone', '0')) > 0,
                          'RUNNING with progress', 120)
     log(f'{live["name"]} RUNNING')
