@@ -139,15 +139,6 @@ absl::StatusOr<std::pair<int64_t, std::string>> ParseToken(absl::string_view tok
   return std::make_pair(id, std::string(token.substr(sep + 1)));
 }
 
-bool ConstantTimeEquals(absl::string_view a, absl::string_view b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff = diff | static_cast<unsigned char>(a[i] ^ b[i]);
-  // Through a volatile read, so the compiler cannot end the loop early.
-  volatile unsigned char result = diff;
-  return result == 0;
-}
-
 absl::StatusOr<std::string> RandomHex(int bytes) {
   std::string raw(static_cast<size_t>(bytes), '\0');
   size_t got = 0;

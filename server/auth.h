@@ -29,6 +29,7 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
 #include "server/store/token_store.h"
+#include "util/constant_time.h"
 
 namespace tapsim::server {
 
@@ -76,8 +77,9 @@ absl::Status CheckUserName(absl::string_view user);
 // UNAUTHENTICATED (it never echoes the token).
 std::string FormatToken(int64_t id, absl::string_view secret);
 absl::StatusOr<std::pair<int64_t, std::string>> ParseToken(absl::string_view token);
-// Whether `a` equals `b`, in time that depends on their lengths only.
-bool ConstantTimeEquals(absl::string_view a, absl::string_view b);
+// Whether `a` equals `b`, in time that depends on their lengths only (in
+// util/, so that the store can compare lease secrets with it too).
+using ::tapsim::ConstantTimeEquals;
 // 32 bytes from the kernel's random source, as 64 hex digits.
 absl::StatusOr<std::string> RandomHex(int bytes = 32);
 

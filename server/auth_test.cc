@@ -133,9 +133,6 @@ TEST(AuthPolicyTest, RolesParseAndPrint) {
     EXPECT_EQ(*ParseRole(RoleName(r)), r);
   }
   EXPECT_FALSE(ParseRole("root").ok());
-  EXPECT_TRUE(ConstantTimeEquals("abc", "abc"));
-  EXPECT_FALSE(ConstantTimeEquals("abc", "abd"));
-  EXPECT_FALSE(ConstantTimeEquals("abc", "ab"));
 }
 
 }  // namespace
