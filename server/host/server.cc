@@ -97,6 +97,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   store_options.max_attempts = options.max_attempts;
   store_options.max_lease_losses = options.max_lease_losses;
   store_options.max_bytes = options.db_max_bytes;
+  store_options.log = options.log;
   auto store = store::SqliteStore::Open(options.db_path, store_options);
   if (!store.ok()) {
     return absl::Status(store.status().code(), absl::StrCat("--db ", options.db_path, ": ",

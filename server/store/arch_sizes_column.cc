@@ -5,8 +5,16 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "util/text.h"
 
 namespace tapsim::store::internal {
+namespace {
+
+// How much of a skipped entry a log line shows, and how many entries.
+constexpr size_t kMaxShownEntryBytes = 32;
+constexpr int kMaxShownEntries = 8;
+
+}  // namespace
 
 std::string FormatArchSizes(const std::map<int, int64_t>& sizes) {
   std::string out;
@@ -16,18 +24,26 @@ std::string FormatArchSizes(const std::map<int, int64_t>& sizes) {
   return out;
 }
 
-absl::StatusOr<std::map<int, int64_t>> ParseArchSizes(absl::string_view text) {
+std::map<int, int64_t> ParseArchSizes(absl::string_view text, std::string* skipped) {
   std::map<int, int64_t> sizes;
+  int bad = 0;
   for (absl::string_view item : absl::StrSplit(text, ' ', absl::SkipEmpty())) {
     std::vector<absl::string_view> parts = absl::StrSplit(item, ':');
     int size = 0;
     int64_t count = 0;
-    if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], &size) ||
-        !absl::SimpleAtoi(parts[1], &count) || size < 1 || count < 0) {
-      return absl::DataLossError(
-          absl::StrCat("summaries.arch_sizes: unreadable entry '", item, "'"));
+    if (parts.size() == 2 && absl::SimpleAtoi(parts[0], &size) &&
+        absl::SimpleAtoi(parts[1], &count) && size >= 2 && count >= 0 &&
+        sizes.emplace(size, count).second) {
+      continue;
     }
-    sizes[size] = count;
+    if (skipped != nullptr && bad < kMaxShownEntries) {
+      absl::StrAppend(skipped, bad == 0 ? "" : " ", "'",
+                      TerminalSafe(TruncateUtf8(item, kMaxShownEntryBytes)), "'");
+    }
+    ++bad;
+  }
+  if (skipped != nullptr && bad > kMaxShownEntries) {
+    absl::StrAppend(skipped, " and ", bad - kMaxShownEntries, " more");
   }
   return sizes;
 }

@@ -7,14 +7,17 @@
 #include <map>
 #include <string>
 
-#include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 
 namespace tapsim::store::internal {
 
 std::string FormatArchSizes(const std::map<int, int64_t>& sizes);
-// DATA_LOSS for text that FormatArchSizes cannot have written.
-absl::StatusOr<std::map<int, int64_t>> ParseArchSizes(absl::string_view text);
+// The distribution `text` holds. An entry that FormatArchSizes cannot have
+// written from a valid n(s) (not "s:n", a size below 2, a negative count, a
+// size repeated) is skipped, never the whole column: one bad row must not
+// make a run's results unreadable. `skipped`, if given, gets the skipped
+// entries (quoted, made printable, cut short) for a log line; "" when none.
+std::map<int, int64_t> ParseArchSizes(absl::string_view text, std::string* skipped = nullptr);
 
 }  // namespace tapsim::store::internal
 

@@ -37,14 +37,11 @@ void ColumnReader::operator()(absl::string_view /*column*/, absl::Time& field) {
   field = FromMicros(q_.Int(next_++));
 }
 
-void ColumnReader::operator()(absl::string_view /*column*/, std::map<int, int64_t>& arch_sizes) {
-  const int col = next_++;
-  if (!status_.ok()) return;
-  absl::StatusOr<std::map<int, int64_t>> parsed = ParseArchSizes(q_.Text(col));
-  if (parsed.ok()) {
-    arch_sizes = *std::move(parsed);
-  } else {
-    status_ = parsed.status();
+void ColumnReader::operator()(absl::string_view column, std::map<int, int64_t>& arch_sizes) {
+  std::string skipped;
+  arch_sizes = ParseArchSizes(q_.Text(next_++), &skipped);
+  if (!skipped.empty()) {
+    absl::StrAppend(&skipped_, skipped_.empty() ? "" : "; ", column, ": ", skipped);
   }
 }
 

@@ -79,8 +79,10 @@ class ColumnBinder {
 };
 
 // Reads the fields from consecutive columns of the current row, from `first`
-// on. The first column that cannot be read (a malformed arch size text)
-// stops the reading; status() tells.
+// on. A column read only in part (an arch size text with entries that
+// FormatArchSizes cannot have written) keeps what it could read; skipped()
+// says what was left out, for a log line. status() is for a column that
+// cannot be read at all (none of the current types).
 class ColumnReader {
  public:
   ColumnReader(const Stmt& q, int first) : q_(q), next_(first) {}
@@ -108,11 +110,14 @@ class ColumnReader {
     field = std::move(value);
   }
   const absl::Status& status() const { return status_; }
+  // "<column>: <skipped entries>" for each column read in part; "" if none.
+  const std::string& skipped() const { return skipped_; }
 
  private:
   const Stmt& q_;
   int next_;
   absl::Status status_;
+  std::string skipped_;
 };
 
 // The names of the columns of `list` (a record's column list below).
@@ -143,10 +148,13 @@ void BindColumns(Stmt& q, int first, List list, const Record& record) {
   list(binder, record);
 }
 
+// `skipped`, if given, gets ColumnReader::skipped() of the row.
 template <typename Record, typename List>
-absl::Status ReadColumns(const Stmt& q, int first, List list, Record& record) {
+absl::Status ReadColumns(const Stmt& q, int first, List list, Record& record,
+                         std::string* skipped = nullptr) {
   ColumnReader reader(q, first);
   list(reader, record);
+  if (skipped != nullptr) *skipped = reader.skipped();
   return reader.status();
 }
 

@@ -91,7 +91,15 @@ absl::StatusOr<std::vector<sim::PointSummary>> SqliteStore::GetSummaries(int64_t
     if (!row) break;
     sim::PointSummary s;
     s.point = static_cast<int>(q.Int(0));
-    TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 1, internal::SummaryColumns{}, s));
+    // An entry of n(s) this build cannot read is skipped, never the run's
+    // results: one bad row (written before n(s) was checked on write) must
+    // not make a run unreadable.
+    std::string skipped;
+    TAPSIM_RETURN_IF_ERROR(internal::ReadColumns(q, 1, internal::SummaryColumns{}, s, &skipped));
+    if (!skipped.empty() && options_.log) {
+      options_.log(absl::StrCat("run ", run_id, " point ", s.point,
+                                ": skipped unreadable entries of ", skipped));
+    }
     out.push_back(s);
   }
   return out;

@@ -25,6 +25,7 @@
 #define TAPSIM_SERVER_STORE_SQLITE_STORE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,6 +61,9 @@ class SqliteStore final : public RunStore, public TokenStore {
     // never below its size at Open); 0: no limit. Past it every write that
     // needs a new page fails with RESOURCE_EXHAUSTED, as on a full disk.
     int64_t max_bytes = 0;
+    // Where the store reports what it skipped while reading (a stored value
+    // this build cannot read); may be empty. Called from any thread.
+    std::function<void(absl::string_view)> log;
   };
 
   // Opens or creates the database at `path` (":memory:" for a private

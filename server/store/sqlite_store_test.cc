@@ -1,5 +1,6 @@
 // Runs, listing, deduplication, cancellation, results and events of
 // SqliteStore, on in-memory databases.
+#include "server/store/arch_sizes_column.h"
 #include "server/store/sqlite_store.h"
 
 #include <cmath>
@@ -347,6 +348,47 @@ TEST_F(SqliteStoreTest, SummaryEventsCarryTheirPoint) {
     }
   }
   EXPECT_EQ(summaries, 1);
+}
+
+// A stored n(s) entry this build cannot read (a forged {0: 5}, written before
+// the core checked histograms, or garbage) is skipped and logged: the run's
+// other summaries and the rest of its n(s) stay readable.
+TEST(SqliteStoreLogTest, UnreadableArchSizeEntriesAreSkippedAndLogged) {
+  std::vector<std::string> log;
+  SqliteStore::Options opt;
+  opt.log = [&log](absl::string_view line) { log.emplace_back(line); };
+  auto store = ValueOrDie(SqliteStore::Open(":memory:", opt));
+  FakeClock clock;
+  const int64_t id = ValueOrDie(store->CreateRun(MakeRun("h", 1), {}, clock.Now())).run_id;
+  Lease lease = *ValueOrDie(store->LeaseTask("w", absl::Seconds(10), clock.Now()));
+  sim::PointSummary s;
+  s.point = 0;
+  s.arch_sizes = {{0, 5}, {1, 2}, {2, 7}, {5, -3}};  // the store itself checks nothing
+  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));
+  s.point = 1;
+  s.arch_sizes = {{3, 4}};
+  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));
+  std::vector<sim::PointSummary> out = ValueOrDie(store->GetSummaries(id));
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].arch_sizes, (std::map<int, int64_t>{{2, 7}}));
+  EXPECT_EQ(out[1].arch_sizes, (std::map<int, int64_t>{{3, 4}}));
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_EQ(log[0],
+            "run 1 point 0: skipped unreadable entries of arch_sizes: '0:5' '1:2' '5:-3'");
+}
+
+TEST(ArchSizesColumnTest, ParsingSkipsWhatFormattingCannotWrite) {
+  std::string skipped;
+  EXPECT_EQ(internal::ParseArchSizes("2:7 x 3:1:1 3:2 3:9 4: :5 \x1b[2J:1", &skipped),
+            (std::map<int, int64_t>{{2, 7}, {3, 2}}));
+  EXPECT_EQ(skipped, "'x' '3:1:1' '3:9' '4:' ':5' '[2J:1'");
+  skipped.clear();
+  EXPECT_EQ(internal::ParseArchSizes("\x1b]52;c;Zm9v\x07:1", &skipped).size(), 0u);
+  EXPECT_EQ(skipped, "']52;c;Zm9v:1'");  // nothing a terminal would act on
+  const std::map<int, int64_t> sizes = {{2, 640}, {3, 410}, {11, 1}};
+  skipped.clear();
+  EXPECT_EQ(internal::ParseArchSizes(internal::FormatArchSizes(sizes), &skipped), sizes);
+  EXPECT_EQ(skipped, "");
 }
 
 // The packing rides with its summary: one transaction, one row per point,
