@@ -138,6 +138,7 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
     pb::TaskStreamRequest req;
     req.set_task(lease.lease().task());
     req.set_attempt(lease.lease().attempt());
+    req.set_lease_secret(lease.lease().lease_secret());
     req.set_message_id(++id);
     for (int i = 0; i < batch; ++i) {
       sim::Sample s;

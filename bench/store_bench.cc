@@ -40,7 +40,8 @@ void BM_AppendSamples(benchmark::State& state) {
   run.spec_hash = "bench";
   run.taps_per_task = {int64_t{1} << 40};
   if (!store->CreateRun(run, {}, now).ok()) std::abort();
-  auto lease = store->LeaseTask("bench", absl::Hours(24), now);
+  auto lease = store->LeaseTask(LeaseRequest{"bench", "bench", "bench-secret", 0},
+                                absl::Hours(24), now);
   if (!lease.ok() || !lease->has_value()) std::abort();
   const LeaseToken token = (*lease)->token;
   std::vector<sim::Sample> samples(batch);

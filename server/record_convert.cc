@@ -84,6 +84,7 @@ pb::Lease LeaseToProto(const LeaseGrant& grant) {
   out.set_run(RunName(t.run_id));
   out.set_index(t.task_index);
   out.set_attempt(t.attempt);
+  out.set_lease_secret(t.secret);  // to the lease's holder only
   *out.mutable_spec() = wire::ToProto(grant.spec);
   for (int p : grant.points) out.add_points(p);
   *out.mutable_expire_time() = wire::ToProtoTime(grant.lease.expires);

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
+#include "server/auth.h"
 #include "server/run_filter.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/spec_hash.h"
@@ -279,8 +280,10 @@ absl::StatusOr<std::unique_ptr<RunWatch>> ServiceCore::Watch(int64_t run_id, int
 
 // --- Workers -----------------------------------------------------------------
 
-absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_view worker,
+absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_view identity,
+                                                                 absl::string_view worker,
                                                                  absl::Duration wait) {
+  if (identity.empty()) return absl::UnauthenticatedError("LeaseTask needs the caller's identity");
   if (worker.empty()) return absl::InvalidArgumentError("worker: must name the worker");
   if (wait <= absl::ZeroDuration() || wait > options_.max_lease_wait) wait = options_.max_lease_wait;
   const absl::Time deadline = absl::Now() + wait;
@@ -293,8 +296,12 @@ absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_vi
       return absl::UnavailableError(
           absl::StrCat(st.message(), "; no task is leased until it can be written again"));
     }
+    // 128 bits: the lease's fencing secret, which only its holder learns.
+    TAPSIM_ASSIGN_OR_RETURN(std::string secret, RandomHex(16));
+    const store::LeaseRequest request{std::string(worker), std::string(identity),
+                                      std::move(secret), options_.max_leases_per_identity};
     TAPSIM_ASSIGN_OR_RETURN(std::optional<store::Lease> lease,
-                            store_->LeaseTask(worker, options_.lease_ttl, Now()));
+                            store_->LeaseTask(request, options_.lease_ttl, Now()));
     if (lease) {
       Notify();
       auto submitted = SubmittedOf(lease->token.run_id);
@@ -351,6 +358,8 @@ absl::StatusOr<ServiceCore::TaskPlan> ServiceCore::PlanOf(const store::LeaseToke
 
 absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
     const store::LeaseToken& token, absl::Span<const sim::Sample> samples) {
+  // Only the lease's holder hears what is wrong with its samples.
+  TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
   for (const sim::Sample& s : samples) {
     if (std::find(plan.points.begin(), plan.points.end(), s.point) == plan.points.end()) {
@@ -365,7 +374,7 @@ absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
   TAPSIM_ASSIGN_OR_RETURN(store::AppendResult r, store_->AppendSamples(token, samples));
   samples_stored_ += r.inserted;
   samples_duplicate_ += r.duplicates;
-  Notify();
+  if (r.inserted > 0) Notify();
   return r;
 }
 
@@ -378,6 +387,7 @@ absl::Status ServiceCore::SaveCheckpoint(const store::LeaseToken& token, absl::s
 
 absl::Status ServiceCore::FinishPoint(const store::LeaseToken& token,
                                       const sim::PointSummary& summary) {
+  TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
   if (std::find(plan.points.begin(), plan.points.end(), summary.point) == plan.points.end()) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -392,6 +402,7 @@ absl::Status ServiceCore::FinishPoint(const store::LeaseToken& token,
 absl::Status ServiceCore::CompleteTask(const store::LeaseToken& token,
                                        absl::Span<const sim::PointSummary> summaries,
                                        int64_t taps_done) {
+  TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
   const int64_t total = plan.taps_per_point * static_cast<int64_t>(plan.points.size());
   if (taps_done != total) {

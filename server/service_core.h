@@ -8,8 +8,9 @@
 //   TAPSIM_ASSIGN_OR_RETURN(SubmitResult r, core->Submit({submitted, "alice@lab", "", false}));
 //
 // What the core adds to the store: specs are parsed and validated at the edge
-// (nothing invalid is stored), samples and summaries are checked against the
-// task they are sent under, a long-poll lease waits for work, a cancelled
+// (nothing invalid is stored), each lease gets a fresh random secret and is
+// bound to the identity that took it, samples and summaries are checked
+// against the task they are sent under, a long-poll lease waits for work, a cancelled
 // task is ended when its worker next heartbeats (and told to stop), expired
 // leases are swept back to the queue, and watchers are woken on every change.
 //
@@ -52,6 +53,9 @@ struct ServiceOptions {
   absl::Duration max_lease_wait = absl::Seconds(30);
   // How often expired leases are swept back to the queue.
   absl::Duration sweep_interval = absl::Seconds(1);
+  // One identity may hold at most this many leased tasks at once; LeaseTask
+  // is refused (RESOURCE_EXHAUSTED) beyond it.
+  int max_leases_per_identity = 16;
   // Recorded with each run ("0.1.0 A1 B1 C1 D1").
   std::string code_version;
   // The time source (tests pass a fake); waits still use the real clock.
@@ -152,7 +156,8 @@ class RunWatch {
   std::map<int, int64_t> last_tap_sent_;  // by point
 };
 
-// What a worker gets with a lease.
+// What a worker gets with a lease. lease.token.secret is the lease's fencing
+// secret: it goes to the worker that took it and nowhere else.
 struct LeaseGrant {
   store::Lease lease;
   wire::SubmittedSpec spec;
@@ -228,11 +233,20 @@ class ServiceCore {
   absl::StatusOr<wire::SubmittedSpec> SpecOf(const store::RunRecord& run);
 
   // --- Workers ---------------------------------------------------------------
-  // Waits up to `wait` (capped by max_lease_wait) for a queued task.
+  // Every write names its lease with a token whose secret is the one its
+  // grant carried and whose identity is the authenticated caller's (the
+  // faces fill it): ABORTED for a stale lease or a wrong secret,
+  // PERMISSION_DENIED for another identity than the one that took the lease.
+
+  // Waits up to `wait` (capped by max_lease_wait) for a queued task and
+  // leases it to `identity` (the authenticated caller) under a new secret.
+  // `worker` names the worker in the watch.
   // UNAVAILABLE while draining, and while the last write failed for a reason
   // of the database file (store::RunStore::WriteError) until the health check
-  // finds it writable again.
-  absl::StatusOr<std::optional<LeaseGrant>> LeaseTask(absl::string_view worker,
+  // finds it writable again; RESOURCE_EXHAUSTED while `identity` holds
+  // max_leases_per_identity leased tasks.
+  absl::StatusOr<std::optional<LeaseGrant>> LeaseTask(absl::string_view identity,
+                                                      absl::string_view worker,
                                                       absl::Duration wait);
   absl::StatusOr<HeartbeatReply> Heartbeat(const store::LeaseToken& token, int64_t taps_done,
                                            int current_point, double taps_per_second);

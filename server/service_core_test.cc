@@ -1,9 +1,15 @@
 // ServiceCore over an in-memory SQLite store: submit validation and dedupe,
-// the long-poll lease, checks on what workers send, cancellation reaching a
-// heartbeat, retrying a failed or cancelled run, the lease sweeper, and the
-// watch stream.
+// the long-poll lease, checks on what workers send (and the forged writes of
+// issue 15 without the lease's secret or from another identity),
+// cancellation reaching a heartbeat, retrying a failed or cancelled run, the
+// lease sweeper, and the watch stream.
 #include "server/service_core.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <functional>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -13,6 +19,7 @@
 #include "gtest/gtest.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/testing/store_test_util.h"
+#include "sim/sweep/task_run.h"
 
 namespace tapsim::server {
 namespace {
@@ -35,12 +42,35 @@ wire::SubmittedSpec SmallSpec(int points = 2) {
   return s;
 }
 
+// The identity the tests' workers authenticate as.
+constexpr char kWorker[] = "lab-worker";
+
+// A sample of SmallSpec's point, in range: model C sets epsilon (and A = 1 +
+// epsilon^2) and measures no arches.
 sim::Sample SampleAt(int point, int64_t tap) {
   sim::Sample s;
   s.point = point;
   s.tap = tap;
+  s.epsilon = 0.5 + point;
+  s.expansion = 1 + s.epsilon * s.epsilon;
   s.phi = 0.8 + 0.001 * tap;
+  s.phi_half = 0.79;
+  s.bed_height = 6.5;
+  s.cm_height = 3.25;
+  s.arches = s.mean_arch_size = s.in_arches = std::numeric_limits<double>::quiet_NaN();
   return s;
+}
+
+// The samples SmallSpec measures at a point (taps 3 to 5).
+std::vector<sim::Sample> MeasuredSamples(int point) {
+  std::vector<sim::Sample> out;
+  for (int64_t tap = 3; tap <= 5; ++tap) out.push_back(SampleAt(point, tap));
+  return out;
+}
+
+// The summary an honest worker sends for the point of those samples.
+sim::PointSummary SummaryOf(int point) {
+  return sim::Summarize(SmallSpec(point + 1).spec, point, MeasuredSamples(point));
 }
 
 class ServiceCoreTest : public ::testing::Test {
@@ -60,10 +90,18 @@ class ServiceCoreTest : public ::testing::Test {
     return r.ok() ? r->run.id : 0;
   }
 
-  LeaseGrant Lease() {
-    auto g = core_->LeaseTask("w1", absl::Seconds(2));
-    EXPECT_TRUE(g.ok() && g->has_value());
+  LeaseGrant Lease(const std::string& identity = kWorker) {
+    auto g = core_->LeaseTask(identity, "w1", absl::Seconds(2));
+    EXPECT_TRUE(g.ok() && g->has_value()) << g.status();
     return **g;
+  }
+
+  // Stores the point's samples as an honest worker streams them, and
+  // returns the summary it then sends.
+  sim::PointSummary StoreMeasured(const store::LeaseToken& t, int point) {
+    auto stored = core_->AppendSamples(t, MeasuredSamples(point));
+    EXPECT_TRUE(stored.ok()) << stored.status();
+    return SummaryOf(point);
   }
 
   std::unique_ptr<ServiceCore> core_;
@@ -123,7 +161,7 @@ TEST_F(ServiceCoreTest, ListFiltersAndRefusesBadFilters) {
 TEST_F(ServiceCoreTest, LongPollLeaseWakesWhenARunIsSubmitted) {
   std::optional<LeaseGrant> got;
   std::thread poller([&] {
-    auto g = core_->LeaseTask("w1", absl::Seconds(10));
+    auto g = core_->LeaseTask(kWorker, "w1", absl::Seconds(10));
     ASSERT_TRUE(g.ok());
     got = *g;
   });
@@ -139,7 +177,7 @@ TEST_F(ServiceCoreTest, LongPollLeaseWakesWhenARunIsSubmitted) {
 }
 
 TEST_F(ServiceCoreTest, EmptyQueueLeaseReturnsNothingAfterTheWait) {
-  auto g = core_->LeaseTask("w1", absl::Milliseconds(50));
+  auto g = core_->LeaseTask(kWorker, "w1", absl::Milliseconds(50));
   ASSERT_TRUE(g.ok());
   EXPECT_FALSE(g->has_value());
 }
@@ -204,7 +242,7 @@ TEST_F(ServiceCoreTest, RetryRequeuesAPermanentlyFailedTaskWithItsCheckpoint) {
   absl::Duration waited;
   std::thread worker([&] {
     const absl::Time start = absl::Now();
-    polled = core_->LeaseTask("w2", absl::Seconds(10));
+    polled = core_->LeaseTask(kWorker, "w2", absl::Seconds(10));
     waited = absl::Now() - start;
   });
   absl::SleepFor(absl::Milliseconds(200));  // the worker is long-polling
@@ -268,7 +306,7 @@ TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {
   Submit(SmallSpec(1));
   LeaseGrant first = Lease();
   // No heartbeat: the 300 ms lease expires and the sweeper requeues it.
-  auto second = core_->LeaseTask("w2", absl::Seconds(5));
+  auto second = core_->LeaseTask(kWorker, "w2", absl::Seconds(5));
   ASSERT_TRUE(second.ok() && second->has_value());
   EXPECT_EQ((*second)->lease.token.attempt, first.lease.token.attempt + 1);
   EXPECT_EQ(core_->Heartbeat(first.lease.token, 1, 0, 1).status().code(),
@@ -278,7 +316,7 @@ TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {
 TEST_F(ServiceCoreTest, DrainingStopsLeasing) {
   Submit(SmallSpec(1));
   core_->Drain();
-  EXPECT_EQ(core_->LeaseTask("w1", absl::Seconds(1)).status().code(),
+  EXPECT_EQ(core_->LeaseTask(kWorker, "w1", absl::Seconds(1)).status().code(),
             absl::StatusCode::kUnavailable);
   EXPECT_EQ(core_->CheckHealth().code(), absl::StatusCode::kUnavailable);
 }
@@ -387,6 +425,155 @@ TEST_F(ServiceCoreTest, FinishedPointStoresItsPackingOnceAndGetPackingReadsIt) {
   EXPECT_EQ(core_->GetSummaries(id)->front().final_packing, "");
 }
 
+// --- Forged writes (issue 15) ------------------------------------------------
+
+// A token for the same lease with another secret, as a client that read the
+// task and attempt off the watch would make one.
+store::LeaseToken Guessed(store::LeaseToken t) {
+  t.secret = "00000000000000000000000000000000";
+  return t;
+}
+
+// What a run holds, to check that a refused write stored nothing.
+struct Stored {
+  size_t samples = 0, summaries = 0;
+  int64_t last_event_seq = 0;
+  int64_t taps_done = 0;
+  bool operator==(const Stored&) const = default;
+};
+
+class ForgedWriteTest : public ServiceCoreTest {
+ protected:
+  void SetUp() override {
+    ServiceCoreTest::SetUp();
+    run_ = Submit(SmallSpec(2));
+    grant_ = Lease();
+    token_ = grant_.lease.token;
+    point_ = grant_.points.front();
+  }
+
+  Stored Held() {
+    Stored s;
+    auto samples = core_->GetSamples(run_, std::nullopt, {});
+    EXPECT_TRUE(samples.ok()) << samples.status();
+    if (samples.ok()) s.samples = samples->samples.size();
+    s.summaries = core_->GetSummaries(run_)->size();
+    auto run = core_->GetRun(run_);
+    s.last_event_seq = run->last_event_seq;
+    s.taps_done = run->taps_done;
+    return s;
+  }
+
+  int64_t run_ = 0;
+  LeaseGrant grant_;
+  store::LeaseToken token_;
+  int point_ = 0;
+};
+
+TEST_F(ForgedWriteTest, EachLeaseHasItsOwnSecretOf128Bits) {
+  EXPECT_EQ(token_.secret.size(), 32u);
+  EXPECT_TRUE(std::all_of(token_.secret.begin(), token_.secret.end(),
+                          [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }));
+  EXPECT_EQ(token_.identity, kWorker);
+  LeaseGrant other = Lease();
+  EXPECT_NE(other.lease.token.secret, token_.secret);
+  EXPECT_EQ(other.lease.token.attempt, token_.attempt);  // attempt 1 of another task
+}
+
+// Everything a client with only the watch's view (task, attempt) tried.
+TEST_F(ForgedWriteTest, WritesWithoutTheLeaseSecretAreRefusedAndStoreNothing) {
+  const store::LeaseToken forged = Guessed(token_);
+  const Stored before = Held();
+  EXPECT_EQ(core_->AppendSamples(forged, MeasuredSamples(point_)).status().code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->SaveCheckpoint(forged, "forged", 2).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->Heartbeat(forged, 4, point_, 1).status().code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->FailTask(forged, FailKind::kPermanent, std::string(512 << 10, 'x'))
+                .status()
+                .code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->FailTask(forged, FailKind::kReleased, "").status().code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(before, Held());
+
+  // The real holder's samples and summary are stored; the forger still
+  // cannot finish or complete the point with them.
+  const sim::PointSummary honest = StoreMeasured(token_, point_);
+  const Stored with_samples = Held();
+  EXPECT_EQ(with_samples.samples, 3u);
+  EXPECT_EQ(core_->FinishPoint(forged, honest).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->CompleteTask(forged, {honest}, 5).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(with_samples, Held());
+  EXPECT_EQ(core_->GetRun(run_)->state, store::RunState::kRunning);
+
+  // No checkpoint was left for the next attempt to resume from.
+  ASSERT_TRUE(core_->FailTask(token_, FailKind::kReleased, "").ok());
+  LeaseGrant next = Lease();
+  ASSERT_EQ(next.lease.token.task_index, token_.task_index);
+  EXPECT_TRUE(next.lease.checkpoint.empty());
+}
+
+TEST_F(ForgedWriteTest, WritesFromAnotherIdentityAreRefused) {
+  store::LeaseToken other = token_;
+  other.identity = "mallory";
+  const Stored before = Held();
+  EXPECT_EQ(core_->AppendSamples(other, MeasuredSamples(point_)).status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->Heartbeat(other, 3, point_, 1).status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->SaveCheckpoint(other, "forged", 2).code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->FailTask(other, FailKind::kPermanent, "no").status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(before, Held());
+}
+
+TEST_F(ServiceCoreTest, AnIdentityHoldsAtMostItsLimitOfLeases) {
+  ServiceOptions opt;
+  opt.max_leases_per_identity = 2;
+  opt.code_version = "test";
+  ServiceCore core(std::move(*store::SqliteStore::Open(":memory:")), opt);
+  ASSERT_TRUE(core.Submit({SmallSpec(4), "alice@lab", "", false}).ok());
+  auto lease = [&](const char* identity) {
+    return core.LeaseTask(identity, "w", absl::Milliseconds(50));
+  };
+  auto first = lease(kWorker);
+  ASSERT_TRUE(first.ok() && first->has_value());
+  ASSERT_TRUE(lease(kWorker).ok());
+  auto third = lease(kWorker);
+  EXPECT_EQ(third.status().code(), absl::StatusCode::kResourceExhausted) << third.status();
+  EXPECT_THAT(std::string(third.status().message()), HasSubstr("holds 2 leased tasks"));
+  auto other = lease("other-worker");  // someone else's limit is their own
+  ASSERT_TRUE(other.ok() && other->has_value()) << other.status();
+  ASSERT_TRUE(core.FailTask((*first)->lease.token, FailKind::kReleased, "").ok());
+  auto again = lease(kWorker);
+  ASSERT_TRUE(again.ok() && again->has_value()) << again.status();
+}
+
+TEST_F(ServiceCoreTest, EmptyBatchesAndUnchangedHeartbeatsLogNoEvent) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant g = Lease();
+  ASSERT_TRUE(core_->Heartbeat(g.lease.token, 1, 0, 1).ok());
+  const int64_t seq = core_->GetRun(id)->last_event_seq;
+  for (int i = 0; i < 5; ++i) {
+    auto empty = core_->AppendSamples(g.lease.token, {});
+    ASSERT_TRUE(empty.ok()) << empty.status();
+    EXPECT_EQ(empty->inserted, 0);
+    ASSERT_TRUE(core_->Heartbeat(g.lease.token, 1, 0, 1).ok());
+  }
+  EXPECT_EQ(core_->GetRun(id)->last_event_seq, seq);
+  // A resent batch stores nothing new either.
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, MeasuredSamples(0)).ok());
+  const int64_t after_batch = core_->GetRun(id)->last_event_seq;
+  EXPECT_GT(after_batch, seq);
+  auto resent = core_->AppendSamples(g.lease.token, MeasuredSamples(0));
+  ASSERT_TRUE(resent.ok());
+  EXPECT_EQ(resent->duplicates, 3);
+  EXPECT_EQ(core_->GetRun(id)->last_event_seq, after_batch);
+  // An empty batch under a stale lease is still refused.
+  EXPECT_EQ(core_->AppendSamples(Guessed(g.lease.token), {}).status().code(),
+            absl::StatusCode::kAborted);
+}
+
 TEST(RunNameTest, ParsesBothForms) {
   EXPECT_EQ(*ParseRunName("runs/12"), 12);
   EXPECT_EQ(*ParseRunName("12"), 12);
@@ -419,7 +606,7 @@ TEST(ServiceCoreDatabaseTest, NoLeasesWhileTheDatabaseCannotBeWritten) {
   const absl::Status health = core.CheckHealth();
   EXPECT_EQ(health.code(), absl::StatusCode::kUnavailable) << health;
   EXPECT_THAT(std::string(health.message()), HasSubstr("database " + db.path()));
-  auto refused = core.LeaseTask("w1", absl::Milliseconds(100));
+  auto refused = core.LeaseTask(kWorker, "w1", absl::Milliseconds(100));
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable) << refused.status();
   EXPECT_THAT(std::string(refused.status().message()),
               HasSubstr("no task is leased until it can be written again"));
@@ -427,7 +614,7 @@ TEST(ServiceCoreDatabaseTest, NoLeasesWhileTheDatabaseCannotBeWritten) {
   sqlite3_close(other);
 
   EXPECT_TRUE(core.CheckHealth().ok());
-  auto lease = core.LeaseTask("w1", absl::Seconds(1));
+  auto lease = core.LeaseTask(kWorker, "w1", absl::Seconds(1));
   ASSERT_TRUE(lease.ok()) << lease.status();
   EXPECT_TRUE(lease->has_value());
 }

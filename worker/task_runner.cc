@@ -207,13 +207,19 @@ absl::Status TaskRunner::StepLoop(sim::TaskRun& run, Stop& stop) {
   return absl::OkStatus();
 }
 
+v1::TaskStreamRequest TaskRunner::StreamRequest() const {
+  v1::TaskStreamRequest request;
+  request.set_task(lease_.task());
+  request.set_attempt(lease_.attempt());
+  request.set_lease_secret(lease_.lease_secret());
+  return request;
+}
+
 void TaskRunner::QueueCheckpoint(const sim::TaskRun& run) {
   v1::TaskCheckpointState state;
   state.set_run_state(run.Checkpoint());
   for (const v1::PointSummary& s : summaries_) *state.add_summaries() = s;
-  v1::TaskStreamRequest request;
-  request.set_task(lease_.task());
-  request.set_attempt(lease_.attempt());
+  v1::TaskStreamRequest request = StreamRequest();
   v1::Checkpoint* checkpoint = request.mutable_checkpoint();
   checkpoint->set_task(lease_.task());
   checkpoint->set_attempt(lease_.attempt());
@@ -227,9 +233,7 @@ void TaskRunner::QueueCheckpoint(const sim::TaskRun& run) {
 }
 
 void TaskRunner::QueuePointFinished(const sim::PointSummary& summary) {
-  v1::TaskStreamRequest request;
-  request.set_task(lease_.task());
-  request.set_attempt(lease_.attempt());
+  v1::TaskStreamRequest request = StreamRequest();
   *request.mutable_point_finished() = wire::PointFinishedToProto(summary);
   const int64_t bytes = static_cast<int64_t>(summary.final_packing.size());
   if (bytes > options_.max_packing_bytes) {
@@ -353,6 +357,7 @@ TaskRunner::Outcome TaskRunner::Fail(Kind kind, absl::string_view error) {
   v1::FailTaskRequest request;
   request.set_task(lease_.task());
   request.set_attempt(lease_.attempt());
+  request.set_lease_secret(lease_.lease_secret());
   request.set_kind(kind);
   request.set_error(std::string(error));
   v1::FailTaskResponse response;
@@ -373,6 +378,7 @@ TaskRunner::Outcome TaskRunner::Complete(int64_t taps_done) {
   v1::CompleteTaskRequest request;
   request.set_task(lease_.task());
   request.set_attempt(lease_.attempt());
+  request.set_lease_secret(lease_.lease_secret());
   for (const v1::PointSummary& s : summaries_) *request.add_summaries() = s;
   request.set_taps_done(taps_done);
   v1::CompleteTaskResponse response;
@@ -441,9 +447,7 @@ bool TaskRunner::SenderShouldWake() const {
 void TaskRunner::BatchPendingLocked() {
   for (size_t begin = 0; begin < pending_.size(); begin += options_.max_batch) {
     const size_t end = std::min(pending_.size(), begin + static_cast<size_t>(options_.max_batch));
-    v1::TaskStreamRequest request;
-    request.set_task(lease_.task());
-    request.set_attempt(lease_.attempt());
+    v1::TaskStreamRequest request = StreamRequest();
     v1::SampleBatch* batch = request.mutable_samples();
     for (size_t i = begin; i < end; ++i) *batch->add_samples() = std::move(pending_[i]);
     outbox_.push_back(std::move(request));
@@ -452,9 +456,7 @@ void TaskRunner::BatchPendingLocked() {
 }
 
 v1::TaskStreamRequest TaskRunner::HeartbeatLocked(absl::Time now) {
-  v1::TaskStreamRequest request;
-  request.set_task(lease_.task());
-  request.set_attempt(lease_.attempt());
+  v1::TaskStreamRequest request = StreamRequest();
   v1::Heartbeat* heartbeat = request.mutable_heartbeat();
   heartbeat->set_taps_done(taps_done_);
   heartbeat->set_current_point(current_point_);

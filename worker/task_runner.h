@@ -20,7 +20,9 @@
 // stream is never reopened (the task is abandoned), so a sent batch is kept
 // only as its sample count until its ack arrives.
 //
-// Every unary call (CompleteTask, FailTask) has options.rpc_deadline. The
+// Every message names the lease with its secret (Lease.lease_secret), which
+// is never logged. Every unary call (CompleteTask, FailTask) has
+// options.rpc_deadline. The
 // stream has none: it lives as long as the task (hours for a paper-size
 // sweep); a dead server shows up as a failed read or write, and the
 // channel's keepalive pings (MakeWorkerChannel) find a silent one.
@@ -119,6 +121,8 @@ class TaskRunner {
   absl::Status StepLoop(sim::TaskRun& run, Stop& stop);
   // After StepLoop: closes the stream and ends the task as `stop` says.
   Outcome Conclude(const sim::TaskRun& run, Stop stop);
+  // A stream message naming the lease (task, attempt, secret), payload unset.
+  tapsim::v1::TaskStreamRequest StreamRequest() const;
   // Queues the pending samples and then a checkpoint of `run`.
   void QueueCheckpoint(const sim::TaskRun& run);
   // Queues the pending samples and then the finished point (PointFinished).

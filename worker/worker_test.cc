@@ -52,6 +52,7 @@ TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
   EXPECT_TRUE(state.checkpoints_ordered);  // each after the samples of its taps
   EXPECT_TRUE(state.checkpoints_after_points);
   EXPECT_EQ(state.duplicates, 0);
+  EXPECT_EQ(state.wrong_secrets, 0);  // every write carried its lease's secret
   EXPECT_TRUE(state.ids_increasing);
   EXPECT_TRUE(state.failed.empty());
   const Worker::Stats stats = f.worker().stats();
@@ -59,6 +60,7 @@ TEST(WorkerTest, CompletesBothTasksWithTheSamplesOfALocalRun) {
   EXPECT_EQ(stats.leases, 2);
   EXPECT_EQ(stats.samples_sent, samples);  // every batch was acked
   EXPECT_EQ(f.log().Count("runs/1/tasks/1 attempt 1: done"), 1) << f.log().All();
+  EXPECT_EQ(f.log().Count("fake-secret-"), 0) << f.log().All();  // never logged
 }
 
 TEST(WorkerTest, ResumesFromACheckpointBitIdentically) {

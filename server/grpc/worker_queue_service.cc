@@ -13,10 +13,14 @@ namespace tapsim::server {
 namespace pb = ::tapsim::v1;
 namespace {
 
-absl::StatusOr<store::LeaseToken> TokenOf(const std::string& task, int64_t attempt) {
+// The lease a write names, as `who` (the authenticated caller, to whom the
+// lease must have been granted) sends it. The secret is never put in a
+// message.
+absl::StatusOr<store::LeaseToken> TokenOf(const Principal& who, const std::string& task,
+                                          int64_t attempt, const std::string& secret) {
   TAPSIM_ASSIGN_OR_RETURN(auto ref, ParseTaskName(task));
   if (attempt < 1) return absl::InvalidArgumentError("attempt: must be the lease's attempt, >= 1");
-  return store::LeaseToken{ref.first, ref.second, attempt};
+  return store::LeaseToken{ref.first, ref.second, attempt, secret, who.user};
 }
 
 // One message of a task stream; fills `resp` and says whether the stream
@@ -68,15 +72,16 @@ absl::StatusOr<bool> HandleOne(ServiceCore& core, const store::LeaseToken& token
 }
 
 absl::Status DoStream(
-    ServiceCore& core,
+    ServiceCore& core, const Principal& who,
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>& stream) {
   pb::TaskStreamRequest req;
   std::optional<store::LeaseToken> token;
   bool release_sent = false;
   while (stream.Read(&req)) {
-    TAPSIM_ASSIGN_OR_RETURN(store::LeaseToken t, TokenOf(req.task(), req.attempt()));
+    TAPSIM_ASSIGN_OR_RETURN(store::LeaseToken t,
+                            TokenOf(who, req.task(), req.attempt(), req.lease_secret()));
     if (token && (t.run_id != token->run_id || t.task_index != token->task_index ||
-                  t.attempt != token->attempt)) {
+                  t.attempt != token->attempt || t.secret != token->secret)) {
       return absl::InvalidArgumentError("task: one stream carries one lease; open another stream");
     }
     token = t;
@@ -98,19 +103,20 @@ absl::Status DoStream(
 
 }  // namespace
 
-// OK if the caller of `context` may make WorkerQueue call `method`.
-absl::Status WorkerQueueService::CheckCaller(const grpc::ServerContext& context,
-                                             Method method) const {
+// The caller of `context`, if it may make WorkerQueue call `method`. Its
+// user is the identity a lease is bound to.
+absl::StatusOr<Principal> WorkerQueueService::CallerFor(const grpc::ServerContext& context,
+                                                        Method method) const {
   TAPSIM_ASSIGN_OR_RETURN(Principal who, CallerOf(auth_, context));
-  return Authorize(who, method);
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, method));
+  return who;
 }
 
 grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
                                            const pb::LeaseTaskRequest* req,
                                            pb::LeaseTaskResponse* resp) {
-  if (absl::Status st = CheckCaller(*context, Method::kLeaseTask); !st.ok()) {
-    return wire::ToGrpcStatus(st);
-  }
+  const absl::StatusOr<Principal> who = CallerFor(*context, Method::kLeaseTask);
+  if (!who.ok()) return wire::ToGrpcStatus(who.status());
   absl::Duration wait = absl::Seconds(30);
   if (req->has_wait()) wait = wire::FromProtoDuration(req->wait());
   const absl::Time deadline = absl::Now() + std::min(wait, absl::Seconds(30));
@@ -118,7 +124,8 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
   // handler thread within a second.
   while (true) {
     const absl::Duration slice = std::min(absl::Seconds(1), deadline - absl::Now());
-    auto grant = core_->LeaseTask(req->worker(), std::max(slice, absl::Milliseconds(1)));
+    auto grant = core_->LeaseTask(who->user, req->worker(),
+                                  std::max(slice, absl::Milliseconds(1)));
     if (!grant.ok()) return wire::ToGrpcStatus(grant.status());
     if (grant->has_value()) {
       if (context->IsCancelled()) {
@@ -137,19 +144,17 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
 grpc::Status WorkerQueueService::TaskStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
-  if (absl::Status st = CheckCaller(*context, Method::kTaskStream); !st.ok()) {
-    return wire::ToGrpcStatus(st);
-  }
-  return wire::ToGrpcStatus(DoStream(*core_, *stream));
+  const absl::StatusOr<Principal> who = CallerFor(*context, Method::kTaskStream);
+  if (!who.ok()) return wire::ToGrpcStatus(who.status());
+  return wire::ToGrpcStatus(DoStream(*core_, *who, *stream));
 }
 
 grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
                                               const pb::CompleteTaskRequest* req,
                                               pb::CompleteTaskResponse*) {
-  if (absl::Status st = CheckCaller(*context, Method::kCompleteTask); !st.ok()) {
-    return wire::ToGrpcStatus(st);
-  }
-  auto token = TokenOf(req->task(), req->attempt());
+  const absl::StatusOr<Principal> who = CallerFor(*context, Method::kCompleteTask);
+  if (!who.ok()) return wire::ToGrpcStatus(who.status());
+  auto token = TokenOf(*who, req->task(), req->attempt(), req->lease_secret());
   if (!token.ok()) return wire::ToGrpcStatus(token.status());
   std::vector<sim::PointSummary> summaries;
   for (const pb::PointSummary& s : req->summaries()) summaries.push_back(wire::FromProto(s));
@@ -159,10 +164,9 @@ grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
 grpc::Status WorkerQueueService::FailTask(grpc::ServerContext* context,
                                           const pb::FailTaskRequest* req,
                                           pb::FailTaskResponse* resp) {
-  if (absl::Status st = CheckCaller(*context, Method::kFailTask); !st.ok()) {
-    return wire::ToGrpcStatus(st);
-  }
-  auto token = TokenOf(req->task(), req->attempt());
+  const absl::StatusOr<Principal> who = CallerFor(*context, Method::kFailTask);
+  if (!who.ok()) return wire::ToGrpcStatus(who.status());
+  auto token = TokenOf(*who, req->task(), req->attempt(), req->lease_secret());
   if (!token.ok()) return wire::ToGrpcStatus(token.status());
   FailKind kind;
   switch (req->kind()) {

@@ -32,7 +32,7 @@ class WorkerQueueService final : public tapsim::v1::WorkerQueue::Service {
                         tapsim::v1::FailTaskResponse* resp) override;
 
  private:
-  absl::Status CheckCaller(const grpc::ServerContext& context, Method method) const;
+  absl::StatusOr<Principal> CallerFor(const grpc::ServerContext& context, Method method) const;
 
   ServiceCore* const core_;
   const Authenticator* const auth_;

@@ -95,16 +95,36 @@ struct TaskRecord {
   std::string error;  // the last FailTask text
 };
 
-// Names one leased task and the lease's attempt number. Every write made under
-// a lease carries it; a token whose attempt is not the task's current one, or
-// whose task is no longer LEASED, is refused with ABORTED.
+// Names one leased task, the lease's attempt number, its secret and the
+// identity of its holder. Every write made under a lease carries it. A token
+// whose attempt is not the task's current one, whose secret is not the one
+// the lease was made with (the store keeps only its SHA-256), or whose task
+// is no longer LEASED, is refused with ABORTED; one whose identity is not
+// the one that took the lease, with PERMISSION_DENIED. Neither the secret
+// nor its hash is ever put in an error message, an event or a record read
+// back.
 struct LeaseToken {
   int64_t run_id = 0;
   int task_index = 0;
-  int64_t attempt = 0;
+  int64_t attempt = 0;  // for messages and display; the secret fences
+  std::string secret;
+  std::string identity;  // the authenticated caller
+};
+
+// What a worker asks the lease queue for.
+struct LeaseRequest {
+  std::string worker;    // the worker's own id, shown as the lease owner
+  std::string identity;  // the authenticated caller; writes must come from it
+  // The lease's fencing secret, made by the caller (random, at least 16
+  // bytes of entropy); the store keeps its SHA-256 only.
+  std::string secret;
+  // The identity may hold at most this many leased tasks (RESOURCE_EXHAUSTED
+  // beyond); 0: no limit.
+  int max_leases = 0;
 };
 
 // What LeaseTask hands a worker: everything it needs to start or resume.
+// token.secret and token.identity are the request's.
 struct Lease {
   LeaseToken token;
   std::string worker;

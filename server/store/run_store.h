@@ -5,7 +5,7 @@
 //
 //   auto store = SqliteStore::Open(":memory:");
 //   auto created = (*store)->CreateRun(new_run, {}, now);
-//   auto lease = (*store)->LeaseTask("worker-1", absl::Seconds(30), now);
+//   auto lease = (*store)->LeaseTask({"worker-1", "alice", secret}, absl::Seconds(30), now);
 //   if (lease.ok() && lease->has_value()) {
 //     (*store)->AppendSamples((*lease)->token, samples);
 //     (*store)->CompleteTask((*lease)->token, summaries, now);
@@ -16,7 +16,8 @@
 // - Time is passed in (`now`); the store reads no clock, so tests drive it.
 // - Errors: NOT_FOUND for an unknown run or task; ABORTED for a write under a
 //   stale lease token (the task was re-leased, expired or finished: stop and
-//   drop the task); FAILED_PRECONDITION for an operation the run's state
+//   drop the task) or one without the lease's secret; PERMISSION_DENIED for a
+//   write from another identity than the lease holder's; FAILED_PRECONDITION for an operation the run's state
 //   forbids; INVALID_ARGUMENT for malformed input (page tokens included);
 //   UNAVAILABLE when the database is busy (retry); others as the database
 //   reports them.
@@ -73,18 +74,26 @@ class RunStore {
   // --- The lease queue ----------------------------------------------------
 
   // Leases the oldest queued task (lowest run id, then task index) to
-  // `worker` until now + ttl, or returns nullopt when none is queued. The
-  // task's attempt is incremented and is the lease's fencing token; the run
-  // becomes RUNNING (started = now on its first lease).
-  virtual absl::StatusOr<std::optional<Lease>> LeaseTask(absl::string_view worker,
+  // request.worker until now + ttl, or returns nullopt when none is queued.
+  // The task's attempt is incremented; the lease is fenced by
+  // request.secret (its SHA-256 is stored) and bound to request.identity.
+  // The run becomes RUNNING (started = now on its first lease).
+  // RESOURCE_EXHAUSTED when the identity already holds request.max_leases
+  // leased tasks; INVALID_ARGUMENT for an empty worker or secret.
+  virtual absl::StatusOr<std::optional<Lease>> LeaseTask(const LeaseRequest& request,
                                                          absl::Duration ttl, absl::Time now) = 0;
+  // OK if `token` names the live lease of its task, as every write below
+  // checks it in its own transaction (the same errors); writes nothing. A
+  // caller checks first when the write is costly to prepare.
+  virtual absl::Status VerifyLease(const LeaseToken& token) = 0;
   // Extends the lease to now + its ttl and records progress (taps done in the
   // task, if given). A lease is valid until ExpireLeases reclaims it.
   virtual absl::StatusOr<HeartbeatResult> Heartbeat(const LeaseToken& token, absl::Time now,
                                                     std::optional<int64_t> taps_done) = 0;
   // Stores each sample once, keyed (run, point, tap): samples already stored
   // (a retried batch, or taps replayed after a resume) are counted as
-  // duplicates and left as they are. One transaction per call.
+  // duplicates and left as they are. One transaction per call; a batch that
+  // stores nothing new logs no event.
   virtual absl::StatusOr<AppendResult> AppendSamples(const LeaseToken& token,
                                                      absl::Span<const sim::Sample> samples) = 0;
   // Stores (or replaces) the summary of one point and, when

@@ -167,6 +167,17 @@ CREATE TABLE tokens (
 );
 )sql";
 
+// The fencing secret of the live lease, kept only as its SHA-256 (hex), and
+// the authenticated identity that took the lease; both '' unless LEASED. A
+// lease taken before this migration has no hash, so every write under it is
+// refused and it expires back to the queue. The index serves the count of
+// an identity's live leases that every LeaseTask makes.
+constexpr char kSchemaV7[] = R"sql(
+ALTER TABLE tasks ADD COLUMN lease_secret_hash TEXT NOT NULL DEFAULT '';
+ALTER TABLE tasks ADD COLUMN lease_identity TEXT NOT NULL DEFAULT '';
+CREATE INDEX tasks_by_lease_identity ON tasks(lease_identity, state);
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
@@ -174,6 +185,7 @@ constexpr Migration kMigrationList[] = {
     {4, "tasks.lease_losses", kSchemaV4},
     {5, "events.point", kSchemaV5},
     {6, "tokens", kSchemaV6},
+    {7, "tasks.lease_secret_hash, tasks.lease_identity", kSchemaV7},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

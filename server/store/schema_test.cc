@@ -15,12 +15,14 @@
 #include "absl/strings/str_cat.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/testing/store_test_util.h"
+#include "util/sha256.h"
 
 namespace tapsim::store {
 namespace {
 
 using ::tapsim::store::internal::Migration;
 using ::tapsim::store::testing::FakeClock;
+using ::tapsim::store::testing::LeaseFor;
 using ::tapsim::store::testing::MakeRun;
 using ::tapsim::store::testing::MakeSamples;
 using ::tapsim::store::testing::StatusIs;
@@ -88,9 +90,22 @@ Lease WriteLeasedRunAsOfVersionTwo(const std::string& path, int64_t id) {
                                         ", 0, '', 0, NULL, 100)")),
             "<none>");
   Lease lease;
-  lease.token = LeaseToken{id, 0, 1};
+  lease.token = LeaseToken{id, 0, 1, "", ""};  // no secret: before migration 7
   lease.worker = "w";
   return lease;
+}
+
+// A lease that a server before migration 7 granted has no secret: after the
+// upgrade it can only expire (LeaseTakenBeforeLeaseSecretsIsRefusedAndExpires)
+// and be leased again. This does both for task 0 of
+// WriteLeasedRunAsOfVersionTwo and returns the new lease.
+Lease LeaseAgainAfterUpgrade(SqliteStore& store) {
+  const absl::Time later = absl::FromUnixSeconds(31);  // past the old lease's 30 s
+  EXPECT_EQ(ValueOrDie(store.ExpireLeases(later)).size(), 1u);
+  std::optional<Lease> l = ValueOrDie(store.LeaseTask(LeaseFor("w"), absl::Seconds(30), later));
+  EXPECT_TRUE(l.has_value());
+  EXPECT_EQ(l.value_or(Lease{}).token.task_index, 0);
+  return l.value_or(Lease{});
 }
 
 TEST(SchemaTest, NewFileIsMigratedInWalModeWithForeignKeys) {
@@ -116,7 +131,7 @@ TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
   {
     auto store = ValueOrDie(SqliteStore::Open(db.path()));
     id = ValueOrDie(store->CreateRun(MakeRun("h", 2), {}, clock.Now())).run_id;
-    Lease l = *ValueOrDie(store->LeaseTask("w", absl::Seconds(30), clock.Now()));
+    Lease l = *ValueOrDie(store->LeaseTask(LeaseFor("w"), absl::Seconds(30), clock.Now()));
     TAPSIM_ASSERT_OK(store->AppendSamples(l.token, MakeSamples(0, 1, 25)));
     TAPSIM_ASSERT_OK(store->SaveCheckpoint(l.token, "blob", 25));
     applied_at = QueryOne(db.path(), "SELECT applied_at FROM schema_migrations");
@@ -132,7 +147,7 @@ TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
   // The lease survived the restart; once it expires the checkpoint is there.
   clock.Advance(absl::Seconds(30));
   ASSERT_EQ(ValueOrDie(store->ExpireLeases(clock.Now())).size(), 1u);
-  Lease again = *ValueOrDie(store->LeaseTask("w2", absl::Seconds(30), clock.Now()));
+  Lease again = *ValueOrDie(store->LeaseTask(LeaseFor("w2"), absl::Seconds(30), clock.Now()));
   EXPECT_EQ(again.token.attempt, 2);
   EXPECT_EQ(again.checkpoint, "blob");
   // Event seqs continue after the restart.
@@ -209,7 +224,7 @@ TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
   // wrote them (this build's store writes events.point and reads
   // tasks.lease_losses, which a version-2 file does not have yet).
   const int64_t id = 1;
-  const Lease lease = WriteLeasedRunAsOfVersionTwo(db.path(), id);
+  WriteLeasedRunAsOfVersionTwo(db.path(), id);
   EXPECT_EQ(QueryOne(db.path(),
                      absl::StrCat("INSERT INTO summaries(run_id, point, task_index, epsilon_n, "
                                   "phi_mean, phi_err, phi_n, phi_half_n, arches_n, "
@@ -229,9 +244,10 @@ TEST(SchemaTest, VersionTwoFileUpgradesToPackingsKeepingItsSummaries) {
   EXPECT_EQ(kept[0].arch_sizes, (std::map<int, int64_t>{{2, 7}}));
   EXPECT_THAT(store->GetPacking(id, 0).status(), StatusIs(absl::StatusCode::kNotFound));
 
+  const Lease lease = LeaseAgainAfterUpgrade(*store);
   sim::PointSummary s = kept[0];
   s.final_packing = "1\ncomment\nP 0.5 0 0.5 0.5\n";
-  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));  // the lease survived the upgrade
+  TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));
   EXPECT_EQ(ValueOrDie(store->GetPacking(id, 0)).data, s.final_packing);
   EXPECT_EQ(QueryOne(db.path(), "SELECT COUNT(*) FROM packings"), "1");
 }
@@ -244,7 +260,7 @@ TEST(SchemaTest, VersionFourFileUpgradesGivingItsSummaryEventsTheirPoint) {
   TempDbPath db;
   CreateFileOfVersion(db.path(), 4);
   const int64_t id = 1;
-  const Lease lease = WriteLeasedRunAsOfVersionTwo(db.path(), id);
+  WriteLeasedRunAsOfVersionTwo(db.path(), id);
   // Its event log as a version-4 server wrote it.
   const std::vector<std::pair<EventKind, std::string>> old_events = {
       {EventKind::kRunCreated, "state=QUEUED"},
@@ -276,15 +292,69 @@ TEST(SchemaTest, VersionFourFileUpgradesGivingItsSummaryEventsTheirPoint) {
   EXPECT_EQ(ev[3].point, std::nullopt);
   EXPECT_EQ(ev[4].point, 12);
 
+  const Lease lease = LeaseAgainAfterUpgrade(*store);
+  const int64_t seq = ValueOrDie(store->GetRun(id)).last_event_seq;
   sim::PointSummary s;
   s.point = 1;
   s.phi = {0.8125, 0.001, 50};
   TAPSIM_ASSERT_OK(store->PutSummary(lease.token, s));
-  std::vector<Event> fresh = ValueOrDie(store->EventsAfter(id, ev.back().seq, 100));
+  std::vector<Event> fresh = ValueOrDie(store->EventsAfter(id, seq, 100));
   ASSERT_EQ(fresh.size(), 1u);
   EXPECT_EQ(fresh[0].kind, EventKind::kSummary);
   EXPECT_EQ(fresh[0].point, 1);
   EXPECT_EQ(fresh[0].payload, "");
+}
+
+// The store keeps the SHA-256 of a lease's secret, never the secret: not in
+// the tasks table, not in an event.
+TEST(SchemaTest, OnlyTheHashOfALeaseSecretIsStored) {
+  TempDbPath db;
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  ValueOrDie(store->CreateRun(MakeRun("h", 1), {}, absl::UnixEpoch()));
+  const Lease l = *ValueOrDie(store->LeaseTask(LeaseFor("w"), absl::Seconds(30), absl::UnixEpoch()));
+  TAPSIM_ASSERT_OK(store->Heartbeat(l.token, absl::UnixEpoch(), 3));
+  EXPECT_EQ(QueryOne(db.path(), "SELECT lease_secret_hash FROM tasks"), Sha256Hex(l.token.secret));
+  EXPECT_EQ(QueryOne(db.path(), "SELECT lease_identity FROM tasks"), l.token.identity);
+  const std::string like = absl::StrCat("'%", l.token.secret, "%'");
+  EXPECT_EQ(QueryOne(db.path(), absl::StrCat("SELECT COUNT(*) FROM tasks WHERE lease_owner LIKE ",
+                                             like, " OR error LIKE ", like)),
+            "0");
+  EXPECT_EQ(QueryOne(db.path(), absl::StrCat("SELECT COUNT(*) FROM events WHERE payload LIKE ",
+                                             like)),
+            "0");
+  // A finished lease forgets both.
+  TAPSIM_ASSERT_OK(store->ReleaseTask(l.token, absl::UnixEpoch()));
+  EXPECT_EQ(QueryOne(db.path(), "SELECT lease_secret_hash || lease_identity FROM tasks"), "");
+}
+
+// A lease a version-6 server granted (before lease secrets) has no secret's
+// hash and no identity: every write under it is refused as stale, whatever
+// identity and secret it names, and it expires back to the queue as any lost
+// lease does.
+TEST(SchemaTest, LeaseTakenBeforeLeaseSecretsIsRefusedAndExpires) {
+  TempDbPath db;
+  CreateFileOfVersion(db.path(), 6);
+  const int64_t id = 1;
+  const Lease old = WriteLeasedRunAsOfVersionTwo(db.path(), id);
+  auto store = ValueOrDie(SqliteStore::Open(db.path()));
+  EXPECT_EQ(store->schema_version(), kLatest);
+  EXPECT_EQ(QueryOne(db.path(), "SELECT description FROM schema_migrations WHERE version = 7"),
+            "tasks.lease_secret_hash, tasks.lease_identity");
+  for (const char* identity : {"", "alice"}) {
+    for (const char* secret : {"", "anything"}) {
+      LeaseToken t = old.token;
+      t.identity = identity;
+      t.secret = secret;
+      EXPECT_THAT(store->AppendSamples(t, MakeSamples(0, 1, 2)).status(),
+                  StatusIsWithMessage(absl::StatusCode::kAborted, "before lease secrets"));
+      EXPECT_THAT(store->Heartbeat(t, absl::UnixEpoch(), 1).status(),
+                  StatusIs(absl::StatusCode::kAborted));
+    }
+  }
+  EXPECT_TRUE(ValueOrDie(store->GetSamples(id, {})).samples.empty());
+  const Lease fresh = LeaseAgainAfterUpgrade(*store);
+  EXPECT_EQ(fresh.token.attempt, 2);
+  TAPSIM_EXPECT_OK(store->AppendSamples(fresh.token, MakeSamples(0, 1, 2)));
 }
 
 TEST(SchemaTest, FailedMigrationRollsBackWhole) {
@@ -341,7 +411,7 @@ TEST(SchemaTest, FullDatabaseRefusesWholeWritesUntilThereIsRoom) {
     opt.max_bytes = 256 << 10;
     auto store = ValueOrDie(SqliteStore::Open(db.path(), opt));
     run = ValueOrDie(store->CreateRun(MakeRun("h", 1, 1000000), {}, absl::UnixEpoch())).run_id;
-    lease = *ValueOrDie(store->LeaseTask("w", absl::Seconds(30), absl::UnixEpoch()));
+    lease = *ValueOrDie(store->LeaseTask(LeaseFor("w"), absl::Seconds(30), absl::UnixEpoch()));
     absl::Status full;
     for (int64_t first = 1; first < 1000000; first += 500) {
       absl::StatusOr<AppendResult> r = store->AppendSamples(lease.token, MakeSamples(0, first, 500));
@@ -408,7 +478,7 @@ TEST(SchemaTest, ConcurrentWorkersOnOneFileStore) {
     workers.emplace_back([&store, w] {
       const std::string name = absl::StrCat("w", w);
       while (true) {
-        auto lease = store->LeaseTask(name, absl::Seconds(30), absl::UnixEpoch());
+        auto lease = store->LeaseTask(LeaseFor(name), absl::Seconds(30), absl::UnixEpoch());
         ASSERT_TRUE(lease.ok()) << lease.status();
         if (!lease->has_value()) return;
         const Lease& l = **lease;

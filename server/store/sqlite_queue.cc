@@ -1,5 +1,6 @@
 // SqliteStore: the lease queue. Every write under a lease first checks the
-// fencing token (CheckLease) inside the same transaction as the write, so a
+// fencing token (CheckLease: the attempt, the SHA-256 of the lease's secret,
+// the holder's identity) inside the same transaction as the write, so a
 // stale holder can never slip a write in between a re-lease and its check.
 #include <cstdint>
 #include <string>
@@ -8,6 +9,8 @@
 #include "absl/strings/str_cat.h"
 #include "server/store/record_columns.h"
 #include "server/store/sqlite_store.h"
+#include "util/constant_time.h"
+#include "util/sha256.h"
 
 namespace tapsim::store {
 namespace {
@@ -30,6 +33,8 @@ struct TaskRowColumns {
     v("taps_total", t.taps_total);
     v("lease_owner", t.lease_owner);
     v("lease_losses", t.lease_losses);
+    v("lease_secret_hash", t.lease_secret_hash);
+    v("lease_identity", t.lease_identity);
   }
 };
 
@@ -61,6 +66,27 @@ absl::StatusOr<SqliteStore::TaskRow> SqliteStore::CheckLease(const LeaseToken& t
                      token.attempt, " no longer holds it (the task is ", TaskStateName(t->state),
                      " at attempt ", t->attempt, "); drop the task"));
   }
+  // Granted before migration 7, by a server that made no secrets: nothing
+  // can prove it is held, so it only expires.
+  if (t->lease_secret_hash.empty()) {
+    return absl::AbortedError(
+        absl::StrCat("stale lease: run ", token.run_id, " task ", token.task_index, " attempt ",
+                     token.attempt, " was granted before lease secrets; drop the task"));
+  }
+  // The live lease, named by another identity than the one that took it:
+  // refused whatever secret it carries.
+  if (token.identity != t->lease_identity) {
+    return absl::PermissionDeniedError(
+        absl::StrCat("run ", token.run_id, " task ", token.task_index,
+                     " is leased to another identity than '", token.identity, "'"));
+  }
+  // The secret's hash is compared in constant time; neither the secret nor
+  // its hash ever appears in a message.
+  if (!ConstantTimeEquals(Sha256Hex(token.secret), t->lease_secret_hash)) {
+    return absl::AbortedError(
+        absl::StrCat("stale lease: run ", token.run_id, " task ", token.task_index, " attempt ",
+                     token.attempt, " is not held with this lease secret; drop the task"));
+  }
   return *t;
 }
 
@@ -75,7 +101,8 @@ absl::Status SqliteStore::SetTaskState(const TaskRow& task, TaskState state, int
         Stmt q, db_->Prepare("UPDATE tasks SET state = ?1, failures = ?2, "
                              "error = CASE WHEN ?1 = ?7 THEN '' WHEN ?3 = '' THEN error "
                              "ELSE ?3 END, "
-                             "lease_owner = '', lease_expires_us = NULL, cancel_requested = 0, "
+                             "lease_owner = '', lease_secret_hash = '', lease_identity = '', "
+                             "lease_expires_us = NULL, cancel_requested = 0, "
                              "taps_done = CASE ?1 WHEN ?7 THEN taps_total "
                              "WHEN ?8 THEN checkpoint_taps_done ELSE taps_done END, "
                              "lease_losses = ?6 "
@@ -205,13 +232,25 @@ absl::Status SqliteStore::WriteSummary(const TaskRow& task, const sim::PointSumm
 
 // --- The RunStore queue methods ------------------------------------------------------
 
-absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view worker,
+absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(const LeaseRequest& request,
                                                             absl::Duration ttl, absl::Time now) {
-  if (worker.empty()) return absl::InvalidArgumentError("worker: must not be empty");
+  if (request.worker.empty()) return absl::InvalidArgumentError("worker: must not be empty");
+  if (request.secret.empty()) return absl::InvalidArgumentError("secret: must not be empty");
   if (ttl <= absl::ZeroDuration()) return absl::InvalidArgumentError("ttl: must be positive");
   absl::MutexLock lock(&mu_);
   std::optional<Lease> lease;
   const absl::Status st = InTransaction([&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) -> absl::Status {
+    if (request.max_leases > 0) {
+      TAPSIM_ASSIGN_OR_RETURN(
+          Stmt q,
+          db_->Prepare("SELECT COUNT(*) FROM tasks WHERE lease_identity = ? AND state = ?"));
+      TAPSIM_ASSIGN_OR_RETURN(bool row, q.BindAll(request.identity, TaskState::kLeased).Step());
+      if (row && q.Int(0) >= request.max_leases) {
+        return absl::ResourceExhaustedError(absl::StrCat(
+            "'", request.identity, "' holds ", q.Int(0), " leased tasks, the most one identity may",
+            " hold at once (", request.max_leases, "); complete, fail or release one first"));
+      }
+    }
     RunState run_state;
     Lease l;
     {
@@ -222,23 +261,26 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
                                "ORDER BY t.run_id, t.task_index LIMIT 1"));
       TAPSIM_ASSIGN_OR_RETURN(bool row, q.Bind(1, TaskState::kQueued).Step());
       if (!row) return absl::OkStatus();
-      l.token = LeaseToken{q.Int(0), static_cast<int>(q.Int(1)), q.Int(2) + 1};
+      l.token = LeaseToken{q.Int(0), static_cast<int>(q.Int(1)), q.Int(2) + 1, request.secret,
+                           request.identity};
       l.taps_total = q.Int(3);
       l.checkpoint_taps_done = q.Int(4);
       l.spec = q.Text(5);
       run_state = static_cast<RunState>(q.Int(6));
     }
-    l.worker = std::string(worker);
+    l.worker = request.worker;
     l.expires = now + ttl;
     {
       TAPSIM_ASSIGN_OR_RETURN(
           Stmt q, db_->Prepare("UPDATE tasks SET state = ?, attempt = ?, lease_owner = ?, "
                                "lease_ttl_us = ?, lease_expires_us = ?, last_heartbeat_us = ?, "
-                               "cancel_requested = 0, taps_done = checkpoint_taps_done "
+                               "cancel_requested = 0, taps_done = checkpoint_taps_done, "
+                               "lease_secret_hash = ?, lease_identity = ? "
                                "WHERE run_id = ? AND task_index = ?"));
       TAPSIM_RETURN_IF_ERROR(q.BindAll(TaskState::kLeased, l.token.attempt, l.worker,
                                        absl::ToInt64Microseconds(ttl), ToMicros(l.expires),
-                                       ToMicros(now), l.token.run_id, l.token.task_index)
+                                       ToMicros(now), Sha256Hex(request.secret), request.identity,
+                                       l.token.run_id, l.token.task_index)
                                  .Run());
     }
     {
@@ -258,6 +300,11 @@ absl::StatusOr<std::optional<Lease>> SqliteStore::LeaseTask(absl::string_view wo
   });
   if (!st.ok()) return st;
   return lease;
+}
+
+absl::Status SqliteStore::VerifyLease(const LeaseToken& token) {
+  absl::MutexLock lock(&mu_);
+  return CheckLease(token).status();
 }
 
 absl::StatusOr<HeartbeatResult> SqliteStore::Heartbeat(const LeaseToken& token, absl::Time now,
@@ -310,6 +357,9 @@ absl::StatusOr<AppendResult> SqliteStore::AppendSamples(const LeaseToken& token,
         }
       }
     }
+    // A batch that stores nothing new (empty, or resent) changes nothing a
+    // watcher could see: no event.
+    if (result.inserted == 0) return absl::OkStatus();
     return AddEvent(t.ref.run_id, t.ref.task_index, EventKind::kSamples,
                     absl::StrCat("inserted=", result.inserted, " duplicates=", result.duplicates));
   });

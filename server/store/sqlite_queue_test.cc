@@ -10,6 +10,7 @@ namespace tapsim::store {
 namespace {
 
 using ::tapsim::store::testing::FakeClock;
+using ::tapsim::store::testing::LeaseFor;
 using ::tapsim::store::testing::MakeRun;
 using ::tapsim::store::testing::MakeSamples;
 using ::tapsim::store::testing::StatusIs;
@@ -32,7 +33,7 @@ class LeaseQueueTest : public ::testing::Test {
     return id;
   }
   Lease MustLease(const std::string& worker) {
-    std::optional<Lease> l = ValueOrDie(store_->LeaseTask(worker, kTtl, clock_.Now()));
+    std::optional<Lease> l = ValueOrDie(store_->LeaseTask(LeaseFor(worker), kTtl, clock_.Now()));
     EXPECT_TRUE(l.has_value());
     return l.value_or(Lease{});
   }
@@ -70,8 +71,8 @@ TEST_F(LeaseQueueTest, LeasesOldestQueuedTaskFirstAndStartsTheRun) {
   EXPECT_EQ(l2.token.task_index, 1);
   Lease l3 = MustLease("w1");
   EXPECT_EQ(l3.token.run_id, r2);
-  EXPECT_FALSE(ValueOrDie(store_->LeaseTask("w3", kTtl, clock_.Now())).has_value());
-  EXPECT_THAT(store_->LeaseTask("", kTtl, clock_.Now()).status(),
+  EXPECT_FALSE(ValueOrDie(store_->LeaseTask(LeaseFor("w3"), kTtl, clock_.Now())).has_value());
+  EXPECT_THAT(store_->LeaseTask(LeaseFor(""), kTtl, clock_.Now()).status(),
               StatusIs(absl::StatusCode::kInvalidArgument));
 }
 
@@ -124,8 +125,115 @@ TEST_F(LeaseQueueTest, StaleTokenIsAbortedForEveryWrite) {
   // A finished task refuses its own last token too; an unknown task is NOT_FOUND.
   TAPSIM_ASSERT_OK(store_->CompleteTask(fresh.token, {}, clock_.Now()));
   EXPECT_THAT(store_->AppendSamples(fresh.token, MakeSamples(0, 1, 1)).status(), aborted);
-  EXPECT_THAT(store_->Heartbeat(LeaseToken{r, 7, 1}, clock_.Now(), std::nullopt).status(),
+  EXPECT_THAT(store_->Heartbeat(LeaseToken{r, 7, 1, "", ""}, clock_.Now(), std::nullopt).status(),
               StatusIs(absl::StatusCode::kNotFound));
+}
+
+// Every write under `token`, each expected to fail with `code`; then none
+// of it may have landed.
+void ExpectEveryWriteRefused(RunStore& store, const LeaseToken& token, absl::StatusCode code,
+                             absl::Time now) {
+  const auto refused = StatusIs(code);
+  EXPECT_THAT(store.Heartbeat(token, now, 5).status(), refused);
+  EXPECT_THAT(store.AppendSamples(token, MakeSamples(0, 1, 3)).status(), refused);
+  EXPECT_THAT(store.AppendSamples(token, {}).status(), refused);
+  EXPECT_THAT(store.SaveCheckpoint(token, "forged", 10), refused);
+  sim::PointSummary forged;
+  forged.final_packing = "forged packing";
+  EXPECT_THAT(store.PutSummary(token, forged), refused);
+  EXPECT_THAT(store.CompleteTask(token, {forged}, now), refused);
+  EXPECT_THAT(store.FailTask(token, "forged", FailKind::kPermanent, now), refused);
+  EXPECT_THAT(store.ReleaseTask(token, now), refused);
+  EXPECT_TRUE(ValueOrDie(store.GetSamples(token.run_id, {})).samples.empty());
+  EXPECT_TRUE(ValueOrDie(store.GetSummaries(token.run_id)).empty());
+  TaskRecord t = ValueOrDie(store.ListTasks(token.run_id))[token.task_index];
+  EXPECT_EQ(t.state, TaskState::kLeased);
+  EXPECT_EQ(t.checkpoint_bytes, 0);
+  EXPECT_EQ(t.taps_done, 0);
+}
+
+TEST_F(LeaseQueueTest, ATokenWithoutTheLeaseSecretIsAbortedForEveryWrite) {
+  const int64_t r = Create("a", 1);
+  const Lease lease = MustLease("w1");
+  const int64_t seq = ValueOrDie(store_->GetRun(r)).last_event_seq;
+  for (const std::string& secret :
+       {std::string(), std::string("guess"), lease.token.secret + "0",
+        lease.token.secret.substr(0, lease.token.secret.size() - 1)}) {
+    LeaseToken forged = lease.token;
+    forged.secret = secret;
+    ExpectEveryWriteRefused(*store_, forged, absl::StatusCode::kAborted, clock_.Now());
+    absl::Status st = store_->Heartbeat(forged, clock_.Now(), 5).status();
+    EXPECT_THAT(std::string(st.message()), ::testing::HasSubstr("not held with this lease secret"));
+    if (!secret.empty()) {
+      EXPECT_THAT(std::string(st.message()), ::testing::Not(::testing::HasSubstr(secret)));
+    }
+  }
+  EXPECT_EQ(ValueOrDie(store_->GetRun(r)).last_event_seq, seq);  // no event either
+  TAPSIM_EXPECT_OK(store_->Heartbeat(lease.token, clock_.Now(), 5));
+}
+
+TEST_F(LeaseQueueTest, AnotherIdentityWithTheSecretIsDeniedEveryWrite) {
+  Create("a", 1);
+  const Lease lease = MustLease("w1");
+  EXPECT_EQ(lease.token.identity, testing::kIdentity);
+  LeaseToken other = lease.token;
+  other.identity = "mallory";
+  ExpectEveryWriteRefused(*store_, other, absl::StatusCode::kPermissionDenied, clock_.Now());
+  TAPSIM_EXPECT_OK(store_->Heartbeat(lease.token, clock_.Now(), 5));
+}
+
+TEST_F(LeaseQueueTest, AnOldAttemptIsAbortedEvenWithTheNewSecret) {
+  Create("a", 1);
+  const Lease old = MustLease("w1");
+  TAPSIM_ASSERT_OK(store_->ReleaseTask(old.token, clock_.Now()));
+  const Lease fresh = MustLease("w1");
+  LeaseToken replay = old.token;
+  replay.secret = fresh.token.secret;
+  EXPECT_THAT(store_->Heartbeat(replay, clock_.Now(), 1).status(),
+              StatusIsWithMessage(absl::StatusCode::kAborted, "no longer holds it"));
+  EXPECT_THAT(store_->Heartbeat(old.token, clock_.Now(), 1).status(),
+              StatusIs(absl::StatusCode::kAborted));
+  TAPSIM_EXPECT_OK(store_->Heartbeat(fresh.token, clock_.Now(), 1));
+}
+
+TEST_F(LeaseQueueTest, AnIdentityHoldsAtMostMaxLeases) {
+  Create("a", 4);
+  LeaseRequest req = LeaseFor("w1");
+  req.max_leases = 2;
+  ASSERT_TRUE(ValueOrDie(store_->LeaseTask(req, kTtl, clock_.Now())).has_value());
+  const Lease second = *ValueOrDie(store_->LeaseTask(req, kTtl, clock_.Now()));
+  EXPECT_THAT(store_->LeaseTask(req, kTtl, clock_.Now()).status(),
+              StatusIsWithMessage(absl::StatusCode::kResourceExhausted, "holds 2 leased tasks"));
+  LeaseRequest other = LeaseFor("w2", "bob");
+  other.max_leases = 2;
+  ASSERT_TRUE(ValueOrDie(store_->LeaseTask(other, kTtl, clock_.Now())).has_value());
+  TAPSIM_ASSERT_OK(store_->ReleaseTask(second.token, clock_.Now()));
+  EXPECT_TRUE(ValueOrDie(store_->LeaseTask(req, kTtl, clock_.Now())).has_value());
+  req.secret.clear();
+  EXPECT_THAT(store_->LeaseTask(req, kTtl, clock_.Now()).status(),
+              StatusIs(absl::StatusCode::kInvalidArgument));
+}
+
+TEST_F(LeaseQueueTest, NoEventLogsTheSecretAndQuietWritesLogNothing) {
+  const int64_t r = Create("a", 1);
+  const Lease lease = MustLease("w1");
+  TAPSIM_ASSERT_OK(store_->Heartbeat(lease.token, clock_.Now(), 3));
+  const int64_t seq = ValueOrDie(store_->GetRun(r)).last_event_seq;
+  for (int i = 0; i < 3; ++i) {
+    TAPSIM_ASSERT_OK(store_->Heartbeat(lease.token, clock_.Now(), 3));  // no progress
+    TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, {}));
+  }
+  EXPECT_EQ(ValueOrDie(store_->GetRun(r)).last_event_seq, seq);
+  TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(0, 1, 2)));
+  TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(0, 1, 2)));  // resent
+  TAPSIM_ASSERT_OK(store_->FailTask(lease.token, "boom", FailKind::kTransient, clock_.Now()));
+  const std::vector<Event> events = ValueOrDie(store_->EventsAfter(r, 0, 100));
+  int sample_events = 0;
+  for (const Event& e : events) {
+    EXPECT_THAT(e.payload, ::testing::Not(::testing::HasSubstr(lease.token.secret)));
+    sample_events += e.kind == EventKind::kSamples;
+  }
+  EXPECT_EQ(sample_events, 1);
 }
 
 TEST_F(LeaseQueueTest, ExpiredLeaseRequeuesWithCheckpointAndNextAttempt) {
@@ -273,7 +381,7 @@ TEST_F(LeaseQueueTest, FailuresRetryUpToMaxAttemptsThenFailTheRun) {
 
 TEST_F(LeaseQueueTest, PermanentFailureFailsTheRunAtOnce) {
   const int64_t id = Create("h", 2);
-  Lease l = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease l = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   TAPSIM_ASSERT_OK(
       store_->FailTask(l.token, "model A is not available", FailKind::kPermanent, clock_.Now()));
   RunRecord run = ValueOrDie(store_->GetRun(id));
@@ -390,7 +498,7 @@ TEST_F(LeaseQueueTest, CancelFlagsLeasedTasksAndTheyEndCancelled) {
   clock_.Advance(kTtl);
   TAPSIM_ASSERT_OK(store_->ExpireLeases(clock_.Now()));
   EXPECT_EQ(Task(r, 1).state, TaskState::kCancelled);
-  EXPECT_FALSE(ValueOrDie(store_->LeaseTask("w3", kTtl, clock_.Now())).has_value());
+  EXPECT_FALSE(ValueOrDie(store_->LeaseTask(LeaseFor("w3"), kTtl, clock_.Now())).has_value());
   EXPECT_EQ(StateOf(r), RunState::kCancelled);
   (void)b;
 }

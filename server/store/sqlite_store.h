@@ -93,8 +93,9 @@ class SqliteStore final : public RunStore, public TokenStore {
   absl::Status CancelRun(int64_t run_id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status RetryRun(int64_t run_id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
 
-  absl::StatusOr<std::optional<Lease>> LeaseTask(absl::string_view worker, absl::Duration ttl,
+  absl::StatusOr<std::optional<Lease>> LeaseTask(const LeaseRequest& request, absl::Duration ttl,
                                                  absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::Status VerifyLease(const LeaseToken& token) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<HeartbeatResult> Heartbeat(const LeaseToken& token, absl::Time now,
                                             std::optional<int64_t> taps_done) override
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -152,6 +153,8 @@ class SqliteStore final : public RunStore, public TokenStore {
     int64_t lease_expires_us = 0;
     int64_t taps_done = 0, taps_total = 0;
     std::string lease_owner;
+    std::string lease_secret_hash;  // SHA-256 (hex) of the live lease's secret; '' unless LEASED
+    std::string lease_identity;
   };
   enum class AttemptEnd { kSucceeded, kFailed, kFailedForGood, kReleased, kExpired };
 
@@ -182,10 +185,11 @@ class SqliteStore final : public RunStore, public TokenStore {
   absl::Status StopRun(int64_t run_id, RunState state, absl::Time now, absl::string_view error)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
-  // NOT_FOUND for no such task; ABORTED unless it is LEASED under
-  // token.attempt.
   absl::StatusOr<std::optional<TaskRow>> LoadTask(const TaskRef& ref)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // NOT_FOUND for no such task; ABORTED unless it is LEASED under
+  // token.attempt with token.secret; PERMISSION_DENIED if token.identity is
+  // not the one that took the lease.
   absl::StatusOr<TaskRow> CheckLease(const LeaseToken& token) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Ends the task's lease in `state` (QUEUED, SUCCEEDED, FAILED, CANCELLED).
   // `failures` and `lease_losses` are the task's counts afterwards.

@@ -15,6 +15,7 @@ namespace tapsim::store {
 namespace {
 
 using ::tapsim::store::testing::FakeClock;
+using ::tapsim::store::testing::LeaseFor;
 using ::tapsim::store::testing::MakeRun;
 using ::tapsim::store::testing::MakeSamples;
 using ::tapsim::store::testing::StatusIs;
@@ -229,14 +230,14 @@ TEST_F(SqliteStoreTest, CancelQueuedRunCancelsItsTasks) {
     EXPECT_EQ(t.state, TaskState::kCancelled);
   }
   // Nothing left to lease; a second cancel is refused.
-  EXPECT_FALSE(ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now())).has_value());
+  EXPECT_FALSE(ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now())).has_value());
   EXPECT_THAT(store_->CancelRun(id, clock_.Now()),
               StatusIsWithMessage(absl::StatusCode::kFailedPrecondition, "already finished"));
 }
 
 TEST_F(SqliteStoreTest, SamplesRoundTripBitForBitIncludingNaN) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   std::vector<sim::Sample> in = MakeSamples(0, 1, 3);
   in[1].arches = std::numeric_limits<double>::quiet_NaN();  // a model without arches
   in[2].phi = 0.1 + 0.2;                                    // not a short decimal
@@ -267,7 +268,7 @@ TEST_F(SqliteStoreTest, SamplesRoundTripBitForBitIncludingNaN) {
 
 TEST_F(SqliteStoreTest, SamplePagesCoverEverySampleOnceInOrder) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   for (int point = 2; point >= 0; --point) {  // stored out of order
     TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(point, 1, 10)));
   }
@@ -294,7 +295,7 @@ TEST_F(SqliteStoreTest, SamplePagesCoverEverySampleOnceInOrder) {
 
 TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   sim::PointSummary s;
   s.point = 1;
   s.epsilon = {0.5, 0, 0};
@@ -331,7 +332,7 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
 // A summary event names its point in the typed field; no other event has one.
 TEST_F(SqliteStoreTest, SummaryEventsCarryTheirPoint) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(3, 1, 2)));
   sim::PointSummary s;
   s.point = 3;
@@ -360,7 +361,7 @@ TEST(SqliteStoreLogTest, UnreadableArchSizeEntriesAreSkippedAndLogged) {
   auto store = ValueOrDie(SqliteStore::Open(":memory:", opt));
   FakeClock clock;
   const int64_t id = ValueOrDie(store->CreateRun(MakeRun("h", 1), {}, clock.Now())).run_id;
-  Lease lease = *ValueOrDie(store->LeaseTask("w", absl::Seconds(10), clock.Now()));
+  Lease lease = *ValueOrDie(store->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock.Now()));
   sim::PointSummary s;
   s.point = 0;
   s.arch_sizes = {{0, 5}, {1, 2}, {2, 7}, {5, -3}};  // the store itself checks nothing
@@ -395,7 +396,7 @@ TEST(ArchSizesColumnTest, ParsingSkipsWhatFormattingCannotWrite) {
 // one event; resending either changes nothing; results never carry it.
 TEST_F(SqliteStoreTest, PackingIsStoredWithItsSummaryExactlyOnce) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   sim::PointSummary s;
   s.point = 0;
   s.phi = {0.81, 0.002, 100};
@@ -433,7 +434,7 @@ TEST_F(SqliteStoreTest, PackingIsStoredWithItsSummaryExactlyOnce) {
 
 TEST_F(SqliteStoreTest, ANewSummaryReplacesThePackingWithIt) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   sim::PointSummary s;
   s.point = 0;
   s.final_packing = "first";
@@ -447,7 +448,7 @@ TEST_F(SqliteStoreTest, ANewSummaryReplacesThePackingWithIt) {
 
 TEST_F(SqliteStoreTest, PackingsAreOnlyFoundForTheirRunAndPoint) {
   const int64_t id = Create(MakeRun("h", 2));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   sim::PointSummary s;
   s.point = lease.token.task_index;
   s.final_packing = "xyz";
@@ -474,7 +475,7 @@ TEST_F(SqliteStoreTest, ListFiltersByModel) {
 
 TEST_F(SqliteStoreTest, SamplesAfterReturnsOnlyThePointsNewerTaps) {
   const int64_t id = Create(MakeRun("h", 1));
-  Lease lease = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease lease = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(0, 1, 10)));
   TAPSIM_ASSERT_OK(store_->AppendSamples(lease.token, MakeSamples(1, 1, 5)));
   std::vector<sim::Sample> got = ValueOrDie(store_->SamplesAfter(id, 0, 7, 100));
@@ -490,7 +491,7 @@ TEST_F(SqliteStoreTest, SamplesAfterReturnsOnlyThePointsNewerTaps) {
 TEST_F(SqliteStoreTest, EventSeqIsMonotonicAndEventsAfterResumesWithoutGaps) {
   const int64_t a = Create(MakeRun("a", 2));
   const int64_t b = Create(MakeRun("b", 1));
-  Lease l1 = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease l1 = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   TAPSIM_ASSERT_OK(store_->AppendSamples(l1.token, MakeSamples(0, 1, 5)));
   TAPSIM_ASSERT_OK(store_->CancelRun(b, clock_.Now()));
   TAPSIM_ASSERT_OK(store_->CompleteTask(l1.token, {}, clock_.Now()));
@@ -522,7 +523,7 @@ TEST_F(SqliteStoreTest, EventSeqIsMonotonicAndEventsAfterResumesWithoutGaps) {
   RunRecord snap = ValueOrDie(store_->GetRun(a));
   EXPECT_EQ(snap.last_event_seq, of_a.back().seq);
   EXPECT_TRUE(ValueOrDie(store_->EventsAfter(a, snap.last_event_seq, 10)).empty());
-  Lease l2 = *ValueOrDie(store_->LeaseTask("w", absl::Seconds(10), clock_.Now()));
+  Lease l2 = *ValueOrDie(store_->LeaseTask(LeaseFor("w"), absl::Seconds(10), clock_.Now()));
   std::vector<Event> fresh = ValueOrDie(store_->EventsAfter(a, snap.last_event_seq, 10));
   ASSERT_EQ(fresh.size(), 1u);
   EXPECT_EQ(fresh[0].kind, EventKind::kTaskState);

@@ -69,9 +69,15 @@ void FakeWorkerQueue::Stop() {
   stopping_ = true;
 }
 
-bool FakeWorkerQueue::Fenced(const std::string& task, int64_t attempt) const {
+bool FakeWorkerQueue::Fenced(const std::string& task, int64_t attempt,
+                             const std::string& secret) {
   auto it = state_.live.find(task);
-  return it == state_.live.end() || it->second != attempt;
+  if (it == state_.live.end() || it->second != attempt) return true;
+  if (secret != state_.secrets[task]) {
+    ++state_.wrong_secrets;
+    return true;
+  }
+  return false;
 }
 
 grpc::Status FakeWorkerQueue::LeaseTask(grpc::ServerContext* context,
@@ -88,6 +94,10 @@ grpc::Status FakeWorkerQueue::LeaseTask(grpc::ServerContext* context,
   v1::Lease lease = std::move(state_.queue.front());
   state_.queue.pop_front();
   lease.set_attempt(++state_.attempts[lease.task()]);
+  // Unguessable enough for a fake, and different for every lease.
+  lease.set_lease_secret(absl::StrCat("fake-secret-", lease.task(), "-", lease.attempt(), "-",
+                                      absl::ToUnixNanos(absl::Now())));
+  state_.secrets[lease.task()] = lease.lease_secret();
   *lease.mutable_expire_time() = wire::ToProtoTime(absl::Now() + absl::Seconds(30));
   const int64_t ms = absl::ToInt64Milliseconds(options_.heartbeat_interval);
   lease.mutable_heartbeat_interval()->set_seconds(ms / 1000);
@@ -132,7 +142,7 @@ grpc::Status FakeWorkerQueue::TaskStream(
 bool FakeWorkerQueue::Handle(const v1::TaskStreamRequest& request, int messages,
                              v1::TaskStreamResponse* response, grpc::Status* end) {
   const std::string& task = request.task();
-  if (Fenced(task, request.attempt())) {
+  if (Fenced(task, request.attempt(), request.lease_secret())) {
     *end = grpc::Status(grpc::StatusCode::ABORTED, "stale lease");
     return false;
   }
@@ -200,7 +210,7 @@ grpc::Status FakeWorkerQueue::CompleteTask(grpc::ServerContext* context,
                                            const v1::CompleteTaskRequest* request,
                                            v1::CompleteTaskResponse* response) {
   absl::MutexLock lock(&mu_);
-  if (Fenced(request->task(), request->attempt())) {
+  if (Fenced(request->task(), request->attempt(), request->lease_secret())) {
     return grpc::Status(grpc::StatusCode::ABORTED, "stale lease");
   }
   if (options_.refuse_first_complete != grpc::StatusCode::OK && !refused_complete_) {
@@ -223,7 +233,7 @@ grpc::Status FakeWorkerQueue::FailTask(grpc::ServerContext* context,
                                        const v1::FailTaskRequest* request,
                                        v1::FailTaskResponse* response) {
   absl::MutexLock lock(&mu_);
-  if (Fenced(request->task(), request->attempt())) {
+  if (Fenced(request->task(), request->attempt(), request->lease_secret())) {
     return grpc::Status(grpc::StatusCode::ABORTED, "stale lease");
   }
   state_.live.erase(request->task());

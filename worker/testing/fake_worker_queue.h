@@ -1,5 +1,6 @@
 // A small in-memory WorkerQueue for the worker's tests: a queue of leases,
-// fencing by attempt, samples stored once per (point, tap), acks for every
+// fencing by attempt and lease secret (a write without the live lease's
+// secret is refused as stale), samples stored once per (point, tap), acks for every
 // message, and knobs for the server behaviours a worker must survive
 // (Cancel in answer to a heartbeat, a stream ended with ABORTED).
 //
@@ -50,6 +51,7 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     std::deque<tapsim::v1::Lease> queue;      // waiting to be leased
     std::map<std::string, int64_t> attempts;  // task -> attempts granted so far
     std::map<std::string, int64_t> live;      // task -> the attempt that may write; absent: none
+    std::map<std::string, std::string> secrets;  // task -> the secret of its latest lease
     std::map<std::string, tapsim::v1::Lease> base;  // task -> the lease as added
     // task -> (point, tap) -> the stored sample
     std::map<std::string, std::map<std::pair<int, int64_t>, tapsim::v1::Sample>> samples;
@@ -65,6 +67,7 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     int lease_calls = 0, leases = 0, heartbeats = 0, batches = 0, acks = 0, streams = 0,
         streams_ended = 0;
     int64_t duplicates = 0;
+    int wrong_secrets = 0;  // writes refused for a secret that was not the live lease's
     bool ids_increasing = true;       // message ids increased along every stream
     bool checkpoints_ordered = true;  // each checkpoint came after the samples of its taps
     // Each checkpoint came after the PointFinished of every point its taps finished.
@@ -109,7 +112,9 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
   bool Handle(const tapsim::v1::TaskStreamRequest& request, int messages,
               tapsim::v1::TaskStreamResponse* response, grpc::Status* end)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  bool Fenced(const std::string& task, int64_t attempt) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Whether a write under (attempt, secret) must be refused as stale.
+  bool Fenced(const std::string& task, int64_t attempt, const std::string& secret)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const Options options_;
   mutable absl::Mutex mu_;

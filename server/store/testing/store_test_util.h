@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -41,6 +42,16 @@ inline NewRun MakeRun(const std::string& hash, int tasks = 2, int64_t taps = 100
   r.code_version = "0.1.0";
   r.taps_per_task.assign(tasks, taps);
   return r;
+}
+
+// The identity the store tests lease as, unless a test says otherwise.
+inline constexpr char kIdentity[] = "alice";
+
+// A lease request of `worker` for `identity`, with a secret of its own (each
+// call a new one, as the service core makes them).
+inline LeaseRequest LeaseFor(const std::string& worker, const std::string& identity = kIdentity) {
+  static std::atomic<int> made{0};
+  return LeaseRequest{worker, identity, absl::StrCat("secret-", ++made, "-", worker), 0};
 }
 
 inline sim::Sample MakeSample(int point, int64_t tap) {
