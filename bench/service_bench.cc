@@ -143,6 +143,8 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
     for (int i = 0; i < batch; ++i) {
       sim::Sample s;
       s.tap = ++tap;
+      s.epsilon = 1;  // the point's (epsilon 1: A = 2)
+      s.expansion = 2;
       s.phi = 0.78 + 1e-9 * tap;
       *req.mutable_samples()->add_samples() = wire::ToProto(s);
     }

@@ -8,6 +8,7 @@ tapsim_cc_library(NAME tapsim_server
     api.cc
     auth.cc
     metrics.cc
+    result_checks.cc
     run_filter.cc
     service_core.cc
     run_watch.cc
@@ -16,6 +17,7 @@ tapsim_cc_library(NAME tapsim_server
     api.h
     auth.h
     metrics.h
+    result_checks.h
     run_filter.h
     service_core.h
     record_convert.h

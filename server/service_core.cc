@@ -10,10 +10,12 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/strip.h"
 #include "server/auth.h"
+#include "server/result_checks.h"
 #include "server/run_filter.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/spec_hash.h"
 #include "util/status_macros.h"
+#include "util/text.h"
 #include "wire/json.h"
 
 namespace tapsim::server {
@@ -285,6 +287,7 @@ absl::StatusOr<std::optional<LeaseGrant>> ServiceCore::LeaseTask(absl::string_vi
                                                                  absl::Duration wait) {
   if (identity.empty()) return absl::UnauthenticatedError("LeaseTask needs the caller's identity");
   if (worker.empty()) return absl::InvalidArgumentError("worker: must name the worker");
+  TAPSIM_RETURN_IF_ERROR(CheckText("worker", worker, kMaxWorkerBytes));
   if (wait <= absl::ZeroDuration() || wait > options_.max_lease_wait) wait = options_.max_lease_wait;
   const absl::Time deadline = absl::Now() + wait;
   int64_t seen = generation();
@@ -352,8 +355,27 @@ absl::StatusOr<ServiceCore::TaskPlan> ServiceCore::PlanOf(const store::LeaseToke
   if (token.task_index < 0 || token.task_index >= sim::TaskCount(spec)) {
     return absl::NotFoundError(absl::StrCat("run ", token.run_id, " has no task ", token.task_index));
   }
-  return TaskPlan{sim::PointsOfTask(spec, token.task_index),
-                  static_cast<int64_t>(spec.equilibrate) + spec.average};
+  std::vector<int> points = sim::PointsOfTask(spec, token.task_index);
+  const int64_t taps = static_cast<int64_t>(spec.equilibrate) + spec.average;
+  return TaskPlan{std::move(spec), std::move(points), taps};
+}
+
+absl::StatusOr<sim::PointSummary> ServiceCore::VerifiedSummary(const store::LeaseToken& token,
+                                                               const TaskPlan& plan,
+                                                               const sim::PointSummary& sent) {
+  if (std::find(plan.points.begin(), plan.points.end(), sent.point) == plan.points.end()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "summary.point: ", sent.point, " does not belong to task ", token.task_index));
+  }
+  // At most one stored sample per tap of the point.
+  TAPSIM_ASSIGN_OR_RETURN(
+      std::vector<sim::Sample> stored,
+      store_->SamplesAfter(token.run_id, sent.point, 0, static_cast<int>(plan.taps_per_point)));
+  sim::PointSummary mine = RecomputeSummary(plan.spec, sent.point, stored);
+  TAPSIM_RETURN_IF_ERROR(CheckSummary(plan.spec, sent, mine));
+  mine.arch_sizes = sent.arch_sizes;
+  mine.final_packing = sent.final_packing;
+  return mine;
 }
 
 absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
@@ -362,14 +384,7 @@ absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
   TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
   for (const sim::Sample& s : samples) {
-    if (std::find(plan.points.begin(), plan.points.end(), s.point) == plan.points.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "samples.point: ", s.point, " does not belong to task ", token.task_index));
-    }
-    if (s.tap < 1 || s.tap > plan.taps_per_point) {
-      return absl::InvalidArgumentError(absl::StrCat("samples.tap: must be in [1, ",
-                                                     plan.taps_per_point, "], got ", s.tap));
-    }
+    TAPSIM_RETURN_IF_ERROR(CheckSample(plan.spec, plan.points, s));
   }
   TAPSIM_ASSIGN_OR_RETURN(store::AppendResult r, store_->AppendSamples(token, samples));
   samples_stored_ += r.inserted;
@@ -387,14 +402,11 @@ absl::Status ServiceCore::SaveCheckpoint(const store::LeaseToken& token, absl::s
 
 absl::Status ServiceCore::FinishPoint(const store::LeaseToken& token,
                                       const sim::PointSummary& summary) {
+  // Checked before the point's samples are read to verify the summary.
   TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   TAPSIM_ASSIGN_OR_RETURN(TaskPlan plan, PlanOf(token));
-  if (std::find(plan.points.begin(), plan.points.end(), summary.point) == plan.points.end()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "point_finished.summary.point: ", summary.point, " does not belong to task ",
-        token.task_index));
-  }
-  TAPSIM_RETURN_IF_ERROR(store_->PutSummary(token, summary));
+  TAPSIM_ASSIGN_OR_RETURN(sim::PointSummary verified, VerifiedSummary(token, plan, summary));
+  TAPSIM_RETURN_IF_ERROR(store_->PutSummary(token, verified));
   Notify();
   return absl::OkStatus();
 }
@@ -416,7 +428,13 @@ absl::Status ServiceCore::CompleteTask(const store::LeaseToken& token,
         "summaries: need exactly one per point of task ", token.task_index, " (",
         want.size(), " points), got ", summaries.size()));
   }
-  TAPSIM_RETURN_IF_ERROR(store_->CompleteTask(token, summaries, Now()));
+  std::vector<sim::PointSummary> verified;
+  verified.reserve(summaries.size());
+  for (const sim::PointSummary& s : summaries) {
+    TAPSIM_ASSIGN_OR_RETURN(sim::PointSummary checked, VerifiedSummary(token, plan, s));
+    verified.push_back(std::move(checked));
+  }
+  TAPSIM_RETURN_IF_ERROR(store_->CompleteTask(token, verified, Now()));
   {
     absl::MutexLock lock(&mu_);
     live_.erase(TaskKey{token.run_id, token.task_index});
@@ -426,7 +444,9 @@ absl::Status ServiceCore::CompleteTask(const store::LeaseToken& token,
 }
 
 absl::StatusOr<bool> ServiceCore::FailTask(const store::LeaseToken& token, FailKind kind,
-                                           absl::string_view error) {
+                                           absl::string_view raw_error) {
+  const std::string error = TruncateUtf8(raw_error, kMaxErrorBytes);
+  TAPSIM_RETURN_IF_ERROR(CheckText("error", error, kMaxErrorBytes, TextKind::kMultiline));
   switch (kind) {
     case FailKind::kReleased:
       TAPSIM_RETURN_IF_ERROR(store_->ReleaseTask(token, Now()));

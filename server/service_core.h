@@ -9,8 +9,9 @@
 //
 // What the core adds to the store: specs are parsed and validated at the edge
 // (nothing invalid is stored), each lease gets a fresh random secret and is
-// bound to the identity that took it, samples and summaries are checked
-// against the task they are sent under, a long-poll lease waits for work, a cancelled
+// bound to the identity that took it, samples are range-checked against the
+// task they are sent under and summaries recomputed from the stored samples
+// (result_checks.h), a long-poll lease waits for work, a cancelled
 // task is ended when its worker next heartbeats (and told to stop), expired
 // leases are swept back to the queue, and watchers are woken on every change.
 //
@@ -237,10 +238,12 @@ class ServiceCore {
   // grant carried and whose identity is the authenticated caller's (the
   // faces fill it): ABORTED for a stale lease or a wrong secret,
   // PERMISSION_DENIED for another identity than the one that took the lease.
+  // What a write carries is checked before anything of it is stored
+  // (INVALID_ARGUMENT naming the field).
 
   // Waits up to `wait` (capped by max_lease_wait) for a queued task and
   // leases it to `identity` (the authenticated caller) under a new secret.
-  // `worker` names the worker in the watch.
+  // `worker` (1 to 256 bytes, one line) names the worker in the watch.
   // UNAVAILABLE while draining, and while the last write failed for a reason
   // of the database file (store::RunStore::WriteError) until the health check
   // finds it writable again; RESOURCE_EXHAUSTED while `identity` holds
@@ -250,21 +253,32 @@ class ServiceCore {
                                                       absl::Duration wait);
   absl::StatusOr<HeartbeatReply> Heartbeat(const store::LeaseToken& token, int64_t taps_done,
                                            int current_point, double taps_per_second);
+  // Each sample is range-checked (result_checks.h CheckSample); one bad
+  // sample refuses the batch whole.
   absl::StatusOr<store::AppendResult> AppendSamples(const store::LeaseToken& token,
                                                     absl::Span<const sim::Sample> samples);
   absl::Status SaveCheckpoint(const store::LeaseToken& token, absl::string_view blob,
                               int64_t taps_done);
   // A point of the task finished: its summary and (summary.final_packing,
   // may be empty) its packing, stored together; resending is harmless.
-  // INVALID_ARGUMENT for a point that is not the task's.
+  // INVALID_ARGUMENT for a point that is not the task's, or a summary that
+  // is not the one of the point's stored samples (result_checks.h
+  // CheckSummary). What is stored is the server's recomputation, with the
+  // worker's n(s) and packing.
   absl::Status FinishPoint(const store::LeaseToken& token, const sim::PointSummary& summary);
-  // REQUIRES of the request: one summary per point of the task; taps_done
-  // equals the task's total.
+  // REQUIRES of the request: one summary per point of the task, each checked
+  // and stored as FinishPoint's; taps_done equals the task's total.
   absl::Status CompleteTask(const store::LeaseToken& token,
                             absl::Span<const sim::PointSummary> summaries, int64_t taps_done);
-  // Returns whether the task was queued again.
+  // Returns whether the task was queued again. `error`: valid UTF-8 without
+  // control characters but newlines and tabs (INVALID_ARGUMENT otherwise),
+  // cut to kMaxErrorBytes.
   absl::StatusOr<bool> FailTask(const store::LeaseToken& token, FailKind kind,
                                 absl::string_view error);
+
+  // The longest worker id and failure text kept.
+  static constexpr size_t kMaxWorkerBytes = 256;
+  static constexpr size_t kMaxErrorBytes = 4096;
 
  private:
   friend class RunWatch;
@@ -274,6 +288,7 @@ class ServiceCore {
     double taps_per_second = 0;
   };
   struct TaskPlan {
+    sim::SweepSpec spec;
     std::vector<int> points;
     int64_t taps_per_point = 0;
   };
@@ -291,6 +306,12 @@ class ServiceCore {
   absl::StatusOr<wire::SubmittedSpec> SubmittedOf(int64_t run_id);
   absl::StatusOr<sim::SweepSpec> PhysicsOf(int64_t run_id);
   absl::StatusOr<TaskPlan> PlanOf(const store::LeaseToken& token);
+  // `sent` checked against the point's stored samples (INVALID_ARGUMENT for
+  // a point not of the task, or a mismatch); returns the summary to store:
+  // the recomputed one, with sent's n(s) and packing.
+  absl::StatusOr<sim::PointSummary> VerifiedSummary(const store::LeaseToken& token,
+                                                    const TaskPlan& plan,
+                                                    const sim::PointSummary& sent);
   absl::StatusOr<std::vector<TaskProgressInfo>> Tasks(int64_t run_id);
   // A task whose run was cancelled: ended now so its worker can be told.
   absl::Status EndCancelled(const store::LeaseToken& token);

@@ -1,8 +1,9 @@
 // ServiceCore over an in-memory SQLite store: submit validation and dedupe,
 // the long-poll lease, checks on what workers send (and the forged writes of
-// issue 15 without the lease's secret or from another identity),
-// cancellation reaching a heartbeat, retrying a failed or cancelled run, the
-// lease sweeper, and the watch stream.
+// issue 15: no lease secret, another identity, out-of-range samples,
+// summaries that are not their samples'), cancellation reaching a heartbeat,
+// retrying a failed or cancelled run, the lease sweeper, and the watch
+// stream.
 #include "server/service_core.h"
 
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include "server/store/sqlite_store.h"
 #include "server/store/testing/store_test_util.h"
 #include "sim/sweep/task_run.h"
+#include "util/text.h"
 
 namespace tapsim::server {
 namespace {
@@ -194,8 +196,7 @@ TEST_F(ServiceCoreTest, SamplesAndSummariesAreCheckedAgainstTheTask) {
   auto ok = core_->AppendSamples(t, {SampleAt(g.points[0], 3), SampleAt(g.points[0], 4)});
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_EQ(ok->inserted, 2);
-  sim::PointSummary s;
-  s.point = g.points[0];
+  const sim::PointSummary s = StoreMeasured(t, g.points[0]);
   EXPECT_EQ(core_->CompleteTask(t, {s}, 4).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(core_->CompleteTask(t, {}, 5).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(core_->CompleteTask(t, {s}, 5).ok());
@@ -267,9 +268,8 @@ TEST_F(ServiceCoreTest, RetryRequeuesAPermanentlyFailedTaskWithItsCheckpoint) {
   EXPECT_EQ(updates->back().run.state, store::RunState::kRunning);
   EXPECT_FALSE((*watch)->done());
 
-  sim::PointSummary s;
-  s.point = 0;
-  ASSERT_TRUE(core_->CompleteTask(again.lease.token, {s}, 5).ok());
+  ASSERT_TRUE(
+      core_->CompleteTask(again.lease.token, {StoreMeasured(again.lease.token, 0)}, 5).ok());
   EXPECT_EQ(core_->GetRun(id)->state, store::RunState::kSucceeded);
 }
 
@@ -293,9 +293,7 @@ TEST_F(ServiceCoreTest, RetryRefusesActiveAndSucceededRunsAndUnknownOnes) {
               HasSubstr("only a FAILED or CANCELLED run can be retried"));
   LeaseGrant g = Lease();
   EXPECT_EQ(core_->RetryRun(id).status().code(), absl::StatusCode::kFailedPrecondition);  // running
-  sim::PointSummary s;
-  s.point = 0;
-  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {StoreMeasured(g.lease.token, 0)}, 5).ok());
   refused = core_->RetryRun(id);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(refused.status().message()), HasSubstr("SUCCEEDED"));
@@ -335,10 +333,7 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
   std::vector<sim::Sample> samples;
   for (int tap = 1; tap <= 5; ++tap) samples.push_back(SampleAt(0, tap));
   ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
-  sim::PointSummary s;
-  s.point = 0;
-  s.samples = 3;
-  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {SummaryOf(0)}, 5).ok());
 
   std::vector<WatchUpdate> all;
   int64_t last_seq = (*first)[0].seq;
@@ -404,11 +399,12 @@ TEST_F(ServiceCoreTest, FinishedPointStoresItsPackingOnceAndGetPackingReadsIt) {
     return n;
   };
 
-  sim::PointSummary s;
-  s.point = 1 - point;  // not this task's
+  sim::PointSummary s = SummaryOf(1 - point);  // not this task's
   s.final_packing = "1\nc\nP 0.5 0 0.5 0.5\n";
   EXPECT_EQ(core_->FinishPoint(g.lease.token, s).code(), absl::StatusCode::kInvalidArgument);
-  s.point = point;
+  const std::string packing_xyz = s.final_packing;
+  s = StoreMeasured(g.lease.token, point);
+  s.final_packing = packing_xyz;
   ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());
   EXPECT_EQ(summaries_seen(), 1);
   ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());  // resent
@@ -527,6 +523,149 @@ TEST_F(ForgedWriteTest, WritesFromAnotherIdentityAreRefused) {
   EXPECT_EQ(before, Held());
 }
 
+TEST_F(ForgedWriteTest, OutOfRangeSamplesAreRefusedWholeBatchNamingTheField) {
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* field;
+    std::function<void(sim::Sample&)> forge;
+  };
+  const std::vector<Case> cases = {
+      {"phi", [](sim::Sample& s) { s.phi = 5; }},
+      {"phi", [&](sim::Sample& s) { s.phi = inf; }},
+      {"phi", [](sim::Sample& s) { s.phi = std::nan(""); }},
+      {"phi_half", [](sim::Sample& s) { s.phi_half = -0.1; }},
+      {"bed_height", [](sim::Sample& s) { s.bed_height = 1e308; }},
+      {"cm_height", [](sim::Sample& s) { s.cm_height = -1; }},
+      {"arches", [](sim::Sample& s) { s.arches = -7; }},
+      {"mean_arch_size", [&](sim::Sample& s) { s.mean_arch_size = inf; }},
+      {"in_arches", [](sim::Sample& s) { s.in_arches = 1.5; }},
+      {"epsilon", [](sim::Sample& s) { s.epsilon = std::nan(""); }},  // model C sets it
+      {"expansion", [](sim::Sample& s) { s.expansion = 0.5; }},
+      {"deposition_sweeps", [](sim::Sample& s) { s.deposition_sweeps = -1; }},
+      {"tap", [](sim::Sample& s) { s.tap = 0; }},
+      {"tap", [](sim::Sample& s) { s.tap = 6; }},
+      {"point", [&](sim::Sample& s) { s.point = 1 - s.point; }},
+      {"point", [](sim::Sample& s) { s.point = 7; }},
+  };
+  const Stored before = Held();
+  for (const Case& c : cases) {
+    std::vector<sim::Sample> batch = MeasuredSamples(point_);
+    c.forge(batch[1]);  // one bad sample among good ones
+    auto r = core_->AppendSamples(token_, batch);
+    ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << c.field;
+    EXPECT_THAT(std::string(r.status().message()),
+                HasSubstr(absl::StrCat("samples[point ", batch[1].point, ", tap ", batch[1].tap,
+                                       "].", c.field, ":")));
+  }
+  std::vector<sim::Sample> batch = MeasuredSamples(point_);
+  batch[0].phi = 5;
+  EXPECT_EQ(core_->AppendSamples(token_, batch).status().message(),
+            absl::StrCat("samples[point ", point_, ", tap 3].phi: must be finite and in [0, 1], "
+                         "got 5"));
+  batch[0].phi = 0.5;
+  batch[2].arches = -7;
+  EXPECT_EQ(core_->AppendSamples(token_, batch).status().message(),
+            absl::StrCat("samples[point ", point_, ", tap 5].arches: must be NaN or finite and "
+                         "in [0, 20], got -7"));
+  EXPECT_EQ(before, Held());
+  // The same batch, untouched, is taken.
+  auto r = core_->AppendSamples(token_, MeasuredSamples(point_));
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->inserted, 3);
+}
+
+TEST_F(ForgedWriteTest, EachArchObservableMayBeNaNWhereNoArchWasFound) {
+  std::vector<sim::Sample> batch = MeasuredSamples(point_);
+  batch[0].arches = 0;  // a model with arches that found none
+  batch[0].mean_arch_size = std::nan("");
+  batch[0].in_arches = 0;
+  EXPECT_TRUE(core_->AppendSamples(token_, batch).ok());
+}
+
+TEST_F(ForgedWriteTest, SummariesThatDoNotMatchTheStoredSamplesAreRefused) {
+  const sim::PointSummary honest = StoreMeasured(token_, point_);
+  const Stored before = Held();
+  struct Case {
+    const char* what;
+    std::function<void(sim::PointSummary&)> forge;
+  };
+  const std::vector<Case> cases = {
+      {"phi", [](sim::PointSummary& s) { s.phi.mean = 0.9; }},
+      {"phi", [](sim::PointSummary& s) { s.phi.err *= 2; }},
+      {"phi.n", [](sim::PointSummary& s) { s.phi.n = 99; }},
+      {"phi_half", [](sim::PointSummary& s) { s.phi_half.mean = 0.1; }},
+      {"epsilon", [](sim::PointSummary& s) { s.epsilon.mean = 3; }},
+      {"arches", [](sim::PointSummary& s) { s.arches = {12, 0.5, 3}; }},
+      {"samples", [](sim::PointSummary& s) { s.samples = 1000; }},
+      {"samples", [](sim::PointSummary& s) { s.capped_taps = 3; }},
+      {"expansion", [](sim::PointSummary& s) { s.expansion = 7; }},
+      // Model C measures no arches: no n(s) at all.
+      {"arch_sizes", [](sim::PointSummary& s) { s.arch_sizes = {{2, 1}}; }},
+  };
+  for (const Case& c : cases) {
+    sim::PointSummary forged = honest;
+    c.forge(forged);
+    for (const absl::Status& st : {core_->FinishPoint(token_, forged),
+                                   core_->CompleteTask(token_, {forged}, 5)}) {
+      EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << c.what << ": " << st;
+      EXPECT_THAT(std::string(st.message()),
+                  HasSubstr(absl::StrCat("summary[point ", point_, "].", c.what)));
+    }
+  }
+  EXPECT_EQ(before, Held());
+  // Within the tolerance, the server stores its own numbers.
+  sim::PointSummary close = honest;
+  close.phi.mean *= 1 + 1e-12;
+  ASSERT_TRUE(core_->CompleteTask(token_, {close}, 5).ok());
+  const sim::PointSummary stored = core_->GetSummaries(run_)->front();
+  EXPECT_EQ(stored.phi.mean, honest.phi.mean);
+  EXPECT_EQ(stored.phi.err, honest.phi.err);
+  EXPECT_EQ(stored.samples, 3);
+}
+
+TEST_F(ForgedWriteTest, ASummaryBeforeAllItsSamplesIsRefused) {
+  ASSERT_TRUE(core_->AppendSamples(token_, {SampleAt(point_, 3), SampleAt(point_, 4)}).ok());
+  sim::PointSummary early =
+      sim::Summarize(SmallSpec(2).spec, point_, {SampleAt(point_, 3), SampleAt(point_, 4)});
+  const absl::Status st = core_->FinishPoint(token_, early);
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << st;
+  EXPECT_THAT(std::string(st.message()), HasSubstr("measures 3 samples and 2 are stored"));
+  EXPECT_TRUE(core_->GetSummaries(run_)->empty());
+}
+
+// Model B measures arches: n(s) is checked against the bed's particles.
+TEST_F(ServiceCoreTest, ArchSizeHistogramsAreCheckedOnWrite) {
+  wire::SubmittedSpec spec = SmallSpec(1);
+  spec.spec.model = sim::ModelKind::kB;
+  Submit(spec);
+  LeaseGrant g = Lease();
+  std::vector<sim::Sample> samples = MeasuredSamples(0);
+  for (sim::Sample& s : samples) {
+    s.arches = 2;
+    s.mean_arch_size = 3;
+    s.in_arches = 0.3;
+  }
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
+  const sim::PointSummary honest = sim::Summarize(spec.spec, 0, samples);
+  // 3 samples of 20 particles: at most 30 arches, 60 particles in them.
+  for (const std::map<int, int64_t>& bad : std::vector<std::map<int, int64_t>>{
+           {{0, 5}}, {{1, 2}}, {{21, 1}}, {{2, -1}}, {{2, 31}}, {{10, 7}}, {{2, int64_t{1} << 62}}}) {
+    sim::PointSummary forged = honest;
+    forged.arch_sizes = bad;
+    const absl::Status st = core_->FinishPoint(g.lease.token, forged);
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << bad.begin()->first;
+    EXPECT_THAT(std::string(st.message()), HasSubstr("summary[point 0].arch_sizes"));
+  }
+  EXPECT_TRUE(core_->GetSummaries(g.lease.token.run_id)->empty());
+  sim::PointSummary fine = honest;
+  fine.arch_sizes = {{2, 4}, {3, 2}};
+  ASSERT_TRUE(core_->FinishPoint(g.lease.token, fine).ok());
+  // Every reader of the run still works.
+  auto summaries = core_->GetSummaries(g.lease.token.run_id);
+  ASSERT_TRUE(summaries.ok()) << summaries.status();
+  EXPECT_EQ(summaries->front().arch_sizes, fine.arch_sizes);
+}
+
 TEST_F(ServiceCoreTest, AnIdentityHoldsAtMostItsLimitOfLeases) {
   ServiceOptions opt;
   opt.max_leases_per_identity = 2;
@@ -547,6 +686,42 @@ TEST_F(ServiceCoreTest, AnIdentityHoldsAtMostItsLimitOfLeases) {
   ASSERT_TRUE(core.FailTask((*first)->lease.token, FailKind::kReleased, "").ok());
   auto again = lease(kWorker);
   ASSERT_TRUE(again.ok() && again->has_value()) << again.status();
+}
+
+TEST_F(ServiceCoreTest, TheWorkerIdIsOneLineOfAtMost256Bytes) {
+  Submit(SmallSpec(1));
+  for (const std::string& bad : {std::string(), std::string(257, 'w'), std::string("w\x1b]52;c"),
+                                 std::string("w\xff")}) {
+    auto r = core_->LeaseTask(kWorker, bad, absl::Milliseconds(10));
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << bad.size();
+    EXPECT_THAT(std::string(r.status().message()), HasSubstr("worker"));
+  }
+  EXPECT_EQ(core_->LeaseTask("", "w1", absl::Milliseconds(10)).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  auto ok = core_->LeaseTask(kWorker, std::string(256, 'w'), absl::Milliseconds(10));
+  ASSERT_TRUE(ok.ok() && ok->has_value()) << ok.status();
+}
+
+TEST_F(ServiceCoreTest, AFailuresTextIsCutTo4096BytesOfValidText) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant g = Lease();
+  EXPECT_EQ(core_->FailTask(g.lease.token, FailKind::kTransient, "bad \xff byte").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(core_->FailTask(g.lease.token, FailKind::kTransient, "a\x1b[2J").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // A long text is cut (not refused), between UTF-8 characters.
+  std::string error = "line one\n\tand \xc3\xa9";
+  while (error.size() < (512 << 10)) error += "\xc3\xa9";
+  auto failed = core_->FailTask(g.lease.token, FailKind::kPermanent, error);
+  ASSERT_TRUE(failed.ok()) << failed.status();
+  auto snap = core_->Snapshot(id);
+  ASSERT_TRUE(snap.ok());
+  const std::string& stored = snap->tasks[0].task.error;
+  EXPECT_LE(stored.size(), ServiceCore::kMaxErrorBytes);
+  EXPECT_GE(stored.size(), ServiceCore::kMaxErrorBytes - 1);
+  EXPECT_EQ(stored, error.substr(0, stored.size()));
+  EXPECT_TRUE(IsValidUtf8(stored));
+  EXPECT_LE(snap->run.error.size(), ServiceCore::kMaxErrorBytes + 100);
 }
 
 TEST_F(ServiceCoreTest, EmptyBatchesAndUnchangedHeartbeatsLogNoEvent) {

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "util/text.h"
 #include "wire/spec_convert.h"
 #include "wire/result_convert.h"
 #include "wire/queue_convert.h"
@@ -359,7 +360,8 @@ TaskRunner::Outcome TaskRunner::Fail(Kind kind, absl::string_view error) {
   request.set_attempt(lease_.attempt());
   request.set_lease_secret(lease_.lease_secret());
   request.set_kind(kind);
-  request.set_error(std::string(error));
+  // The server takes text without control characters (newlines aside).
+  request.set_error(TerminalSafe(error, /*keep_newlines=*/true));
   v1::FailTaskResponse response;
   const grpc::Status status = CallWithRetry(
       [&](grpc::ClientContext* context) { return stub_->FailTask(context, request, &response); });
