@@ -68,32 +68,32 @@ absl::Status CheckEstimate(int point, absl::string_view name, const sim::Estimat
   return absl::OkStatus();
 }
 
-// n(s) of one point, against the samples that measured arches there.
+// n(s) of one point, against the samples stored there: as many arches in
+// all as they found, each of 2 to N particles, no more particles in arches
+// than the samples that measured arches had.
 absl::Status CheckArchSizes(const sim::SweepSpec& spec, const sim::PointSummary& sent,
-                            int samples_with_arches) {
-  if (sent.arch_sizes.empty()) return absl::OkStatus();
-  if (samples_with_arches == 0) {
-    return BadSummary(sent.point, "arch_sizes",
-                      "must be empty: no stored sample of the point measured arches");
-  }
+                            const StoredPoint& mine) {
   const int64_t particles = std::max(spec.particles, 0);
-  // Every arch has at least 2 particles, and no particle is in two arches.
-  const int64_t max_arches = samples_with_arches * (particles / 2);
-  const int64_t max_in_arches = samples_with_arches * particles;
+  const int64_t max_in_arches = int64_t{mine.summary.arches.n} * particles;
   int64_t arches = 0, in_arches = 0;
   for (const auto& [size, count] : sent.arch_sizes) {
     if (size < 2 || size > particles) {
       return BadSummary(sent.point, "arch_sizes",
                         absl::StrCat("size ", size, " is not in [2, ", particles, "]"));
     }
-    if (count < 0 || count > max_arches - arches || count > (max_in_arches - in_arches) / size) {
-      return BadSummary(
-          sent.point, "arch_sizes",
-          absl::StrCat("count ", count, " of size ", size, " is negative or more than ",
-                       samples_with_arches, " samples of ", particles, " particles can hold"));
+    // Each bound is checked before the sums grow, so nothing overflows.
+    if (count < 0 || count > mine.arches - arches || count > (max_in_arches - in_arches) / size) {
+      return BadSummary(sent.point, "arch_sizes",
+                        absl::StrCat("count ", count, " of size ", size,
+                                     " is negative or more than the stored samples found"));
     }
     arches += count;
     in_arches += count * size;
+  }
+  if (arches != mine.arches) {
+    return BadSummary(sent.point, "arch_sizes",
+                      absl::StrCat("counts ", arches, " arches in all; the stored samples found ",
+                                   mine.arches));
   }
   return absl::OkStatus();
 }
@@ -111,9 +111,12 @@ absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> point
   if (std::find(points.begin(), points.end(), s.point) == points.end()) {
     return BadSample(s, "point", "not a point of the task");
   }
-  const int64_t taps = static_cast<int64_t>(spec.equilibrate) + spec.average;
-  if (s.tap < 1 || s.tap > taps) {
-    return BadSample(s, "tap", absl::StrCat("must be in [1, ", taps, "]"));
+  if (!IsMeasuredTap(spec, s.tap)) {
+    return BadSample(
+        s, "tap",
+        absl::StrCat("not a measured tap of the point: one of ", spec.equilibrate + spec.every,
+                     ", ", spec.equilibrate + 2 * spec.every, ", ... ",
+                     spec.equilibrate + int64_t{spec.every} * sim::SamplesPerPoint(spec)));
   }
   // Model D sets Gamma and measures epsilon and A; models A-C set them.
   const bool measured = std::isnan(sim::PointAt(spec, s.point).epsilon);
@@ -125,9 +128,17 @@ absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> point
   TAPSIM_RETURN_IF_ERROR(InRange(s, "bed_height", s.bed_height, 0, top, false));
   TAPSIM_RETURN_IF_ERROR(InRange(s, "cm_height", s.cm_height, 0, top, false));
   TAPSIM_RETURN_IF_ERROR(InRange(s, "epsilon", s.epsilon, 0, inf, measured));
-  TAPSIM_RETURN_IF_ERROR(InRange(s, "expansion", s.expansion, 1, inf, measured));
-  // NaN: a model without arches (or, for the mean size, none found).
-  TAPSIM_RETURN_IF_ERROR(InRange(s, "arches", s.arches, 0, n, true));
+  // A measured A is the bed's highest centre of mass over its rest height:
+  // positive, but not always above 1.
+  TAPSIM_RETURN_IF_ERROR(InRange(s, "expansion", s.expansion, measured ? kMinMeasuredExpansion : 1,
+                                 inf, measured));
+  // NaN: a model without arches (or, for the mean size, none found). An arch
+  // holds two particles or more, and no particle is in two.
+  TAPSIM_RETURN_IF_ERROR(InRange(s, "arches", s.arches, 0, std::floor(n / 2), true));
+  if (std::isfinite(s.arches) && s.arches != std::floor(s.arches)) {
+    return BadSample(s, "arches",
+                     absl::StrCat("must be a whole number, got ", ShortestDouble(s.arches)));
+  }
   TAPSIM_RETURN_IF_ERROR(InRange(s, "mean_arch_size", s.mean_arch_size, 0, n, true));
   TAPSIM_RETURN_IF_ERROR(InRange(s, "in_arches", s.in_arches, 0, 1, true));
   if (s.deposition_sweeps < 0) {
@@ -137,18 +148,24 @@ absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> point
   return absl::OkStatus();
 }
 
-sim::PointSummary RecomputeSummary(const sim::SweepSpec& spec, int point,
-                                   const std::vector<sim::Sample>& stored) {
+StoredPoint RecountPoint(const sim::SweepSpec& spec, int point,
+                         const std::vector<sim::Sample>& stored) {
   std::vector<sim::Sample> measured;
   measured.reserve(stored.size());
+  StoredPoint out;
   for (const sim::Sample& s : stored) {
-    if (s.point == point && IsMeasuredTap(spec, s.tap)) measured.push_back(s);
+    if (s.point != point || !IsMeasuredTap(spec, s.tap)) continue;
+    measured.push_back(s);
+    // Stored samples passed CheckSample: NaN or a whole number.
+    if (!std::isnan(s.arches)) out.arches += static_cast<int64_t>(s.arches);
   }
-  return sim::Summarize(spec, point, measured);
+  out.summary = sim::Summarize(spec, point, measured);
+  return out;
 }
 
 absl::Status CheckSummary(const sim::SweepSpec& spec, const sim::PointSummary& sent,
-                          const sim::PointSummary& mine) {
+                          const StoredPoint& stored) {
+  const sim::PointSummary& mine = stored.summary;
   const int p = sent.point;
   const int want = sim::SamplesPerPoint(spec);
   if (mine.samples != want) {
@@ -172,7 +189,7 @@ absl::Status CheckSummary(const sim::SweepSpec& spec, const sim::PointSummary& s
   TAPSIM_RETURN_IF_ERROR(
       CheckEstimate(p, "mean_arch_size", sent.mean_arch_size, mine.mean_arch_size));
   TAPSIM_RETURN_IF_ERROR(CheckEstimate(p, "in_arches", sent.in_arches, mine.in_arches));
-  return CheckArchSizes(spec, sent, mine.arches.n);
+  return CheckArchSizes(spec, sent, stored);
 }
 
 }  // namespace tapsim::server

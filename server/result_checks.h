@@ -14,6 +14,7 @@
 #ifndef TAPSIM_SERVER_RESULT_CHECKS_H_
 #define TAPSIM_SERVER_RESULT_CHECKS_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -33,33 +34,51 @@ inline constexpr double kSummaryTolerance = 1e-9;
 // height above this many diameters per particle is no measurement.
 inline constexpr double kMaxHeightPerParticle = 1e6;
 
+// The least expansion A a sample of model D (which measures it) may report:
+// A is the bed's highest centre of mass during the tap over its height at
+// rest, which a bed that compacts without lifting leaves a little below 1.
+inline constexpr double kMinMeasuredExpansion = 0.5;
+
 // OK if `s` could have been measured by a task of `spec` covering `points`:
-// its point is one of them, its tap in 1..equilibrate+average, and every
-// observable in its physical range (phi and phi_half finite in [0, 1];
-// heights finite in [0, kMaxHeightPerParticle * particles]; epsilon finite and >= 0 and expansion finite and
-// >= 1, NaN allowed for model D, which measures them; the arch observables
-// NaN or finite in [0, particles], in_arches in [0, 1]; deposition sweeps
-// >= 0).
+// its point is one of them, its tap one the spec measures (IsMeasuredTap),
+// and every observable in its physical range (phi and phi_half finite in
+// [0, 1]; heights finite in [0, kMaxHeightPerParticle * particles]; epsilon
+// finite and >= 0 and expansion finite and >= 1 where the spec sets them,
+// NaN or finite for model D, which measures them (A >= kMinMeasuredExpansion);
+// arches NaN or a whole number in [0, particles / 2], the mean arch size NaN
+// or in [0, particles], in_arches NaN or in [0, 1];
+// deposition sweeps >= 0).
 absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> points,
                          const sim::Sample& s);
 
-// Whether the spec measures a sample at `tap` of a point (the averaging
-// window's every-th taps).
+// Whether the spec measures a sample at `tap` of a point: the every-th taps
+// of the averaging window, as sim::TaskRun takes them.
 bool IsMeasuredTap(const sim::SweepSpec& spec, int64_t tap);
 
-// The summary of `point` from its stored samples (by tap; unmeasured taps
-// ignored), as the worker's sim::TaskRun made it, n(s) left empty.
-sim::PointSummary RecomputeSummary(const sim::SweepSpec& spec, int point,
-                                   const std::vector<sim::Sample>& stored);
+// What the server recounts of one point from the samples it stored.
+struct StoredPoint {
+  // sim::Summarize over the point's measured samples (n(s) empty: samples
+  // do not carry it).
+  sim::PointSummary summary;
+  // Arches found over those samples (each sample's count summed): the total
+  // of an honest n(s). Zero for a model without arches.
+  int64_t arches = 0;
+};
+
+// The point's StoredPoint from `stored` (its samples by tap; samples of
+// other points and unmeasured taps are ignored).
+StoredPoint RecountPoint(const sim::SweepSpec& spec, int point,
+                         const std::vector<sim::Sample>& stored);
 
 // OK if the worker's summary `sent` is the one of the point's stored samples
-// (`mine`, from RecomputeSummary): every sample of the point stored, the
-// same sample counts, means and errors within kSummaryTolerance (NaN only
-// against NaN), and an arch size distribution n(s) that the point's samples
-// can have (sizes in [2, particles], counts >= 0, no more arches than the
-// samples with arches can hold, none for a model without arches).
+// (`mine`, from RecountPoint): every sample of the point stored, the same
+// sample counts, means and errors within kSummaryTolerance (NaN only
+// against NaN), and an arch size distribution n(s) that those samples
+// have: sizes in [2, particles], counts >= 0, as many arches in all as the
+// samples found, no more particles in them than the samples had, none for
+// a model without arches.
 absl::Status CheckSummary(const sim::SweepSpec& spec, const sim::PointSummary& sent,
-                          const sim::PointSummary& mine);
+                          const StoredPoint& mine);
 
 }  // namespace tapsim::server
 

@@ -371,11 +371,13 @@ absl::StatusOr<sim::PointSummary> ServiceCore::VerifiedSummary(const store::Leas
   TAPSIM_ASSIGN_OR_RETURN(
       std::vector<sim::Sample> stored,
       store_->SamplesAfter(token.run_id, sent.point, 0, static_cast<int>(plan.taps_per_point)));
-  sim::PointSummary mine = RecomputeSummary(plan.spec, sent.point, stored);
+  StoredPoint mine = RecountPoint(plan.spec, sent.point, stored);
   TAPSIM_RETURN_IF_ERROR(CheckSummary(plan.spec, sent, mine));
-  mine.arch_sizes = sent.arch_sizes;
-  mine.final_packing = sent.final_packing;
-  return mine;
+  // What is stored follows from the stored samples; n(s) (checked against
+  // them) and the packing only the worker has.
+  mine.summary.arch_sizes = sent.arch_sizes;
+  mine.summary.final_packing = sent.final_packing;
+  return std::move(mine.summary);
 }
 
 absl::StatusOr<store::AppendResult> ServiceCore::AppendSamples(
@@ -445,6 +447,8 @@ absl::Status ServiceCore::CompleteTask(const store::LeaseToken& token,
 
 absl::StatusOr<bool> ServiceCore::FailTask(const store::LeaseToken& token, FailKind kind,
                                            absl::string_view raw_error) {
+  // Only the lease's holder hears what is wrong with its text.
+  TAPSIM_RETURN_IF_ERROR(store_->VerifyLease(token));
   const std::string error = TruncateUtf8(raw_error, kMaxErrorBytes);
   TAPSIM_RETURN_IF_ERROR(CheckText("error", error, kMaxErrorBytes, TextKind::kMultiline));
   switch (kind) {

@@ -13,6 +13,7 @@
 #include <limits>
 #include <optional>
 #include <thread>
+#include <tuple>
 
 #include <sqlite3.h>
 
@@ -21,6 +22,7 @@
 #include "server/store/sqlite_store.h"
 #include "server/store/testing/store_test_util.h"
 #include "sim/sweep/task_run.h"
+#include "sim/testing/small_specs.h"
 #include "util/text.h"
 
 namespace tapsim::server {
@@ -193,6 +195,9 @@ TEST_F(ServiceCoreTest, SamplesAndSummariesAreCheckedAgainstTheTask) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(core_->AppendSamples(t, {SampleAt(g.points[0], 6)}).status().code(),
             absl::StatusCode::kInvalidArgument);
+  // An equilibration tap is in the point's window but measures nothing.
+  EXPECT_EQ(core_->AppendSamples(t, {SampleAt(g.points[0], 2)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
   auto ok = core_->AppendSamples(t, {SampleAt(g.points[0], 3), SampleAt(g.points[0], 4)});
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_EQ(ok->inserted, 2);
@@ -330,9 +335,8 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
   EXPECT_EQ((*first)[0].snapshot.run.state, store::RunState::kQueued);
 
   LeaseGrant g = Lease();
-  std::vector<sim::Sample> samples;
-  for (int tap = 1; tap <= 5; ++tap) samples.push_back(SampleAt(0, tap));
-  ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
+  // The point's measured taps, as a worker sends them (3 to 5).
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, MeasuredSamples(0)).ok());
   ASSERT_TRUE(core_->CompleteTask(g.lease.token, {SummaryOf(0)}, 5).ok());
 
   std::vector<WatchUpdate> all;
@@ -355,7 +359,7 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
     if (u.kind == WatchUpdate::Kind::kSummary) ++summaries;
     if (u.kind == WatchUpdate::Kind::kProgress) ++progress;
   }
-  EXPECT_EQ(sample_count, 5);
+  EXPECT_EQ(sample_count, 3);
   EXPECT_EQ(summaries, 1);
   EXPECT_GE(progress, 1);
 
@@ -544,6 +548,9 @@ TEST_F(ForgedWriteTest, OutOfRangeSamplesAreRefusedWholeBatchNamingTheField) {
       {"deposition_sweeps", [](sim::Sample& s) { s.deposition_sweeps = -1; }},
       {"tap", [](sim::Sample& s) { s.tap = 0; }},
       {"tap", [](sim::Sample& s) { s.tap = 6; }},
+      {"tap", [](sim::Sample& s) { s.tap = 2; }},  // an equilibration tap
+      {"arches", [](sim::Sample& s) { s.arches = 11; }},  // 20 particles: 10 arches at most
+      {"arches", [](sim::Sample& s) { s.arches = 2.5; }},
       {"point", [&](sim::Sample& s) { s.point = 1 - s.point; }},
       {"point", [](sim::Sample& s) { s.point = 7; }},
   };
@@ -566,7 +573,7 @@ TEST_F(ForgedWriteTest, OutOfRangeSamplesAreRefusedWholeBatchNamingTheField) {
   batch[2].arches = -7;
   EXPECT_EQ(core_->AppendSamples(token_, batch).status().message(),
             absl::StrCat("samples[point ", point_, ", tap 5].arches: must be NaN or finite and "
-                         "in [0, 20], got -7"));
+                         "in [0, 10], got -7"));
   EXPECT_EQ(before, Held());
   // The same batch, untouched, is taken.
   auto r = core_->AppendSamples(token_, MeasuredSamples(point_));
@@ -647,9 +654,12 @@ TEST_F(ServiceCoreTest, ArchSizeHistogramsAreCheckedOnWrite) {
   }
   ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
   const sim::PointSummary honest = sim::Summarize(spec.spec, 0, samples);
-  // 3 samples of 20 particles: at most 30 arches, 60 particles in them.
+  // 3 samples of 20 particles that found 2 arches each: 6 arches in all, of 2 to 20
+  // particles, at most 60 particles in them.
   for (const std::map<int, int64_t>& bad : std::vector<std::map<int, int64_t>>{
-           {{0, 5}}, {{1, 2}}, {{21, 1}}, {{2, -1}}, {{2, 31}}, {{10, 7}}, {{2, int64_t{1} << 62}}}) {
+           {{0, 5}}, {{1, 2}}, {{21, 1}}, {{2, -1}}, {{2, 31}}, {{10, 7}}, {{2, int64_t{1} << 62}},
+           // The samples found 6 arches in all.
+           {{2, 5}}, {{2, 4}, {3, 1}}, {{2, 7}}}) {
     sim::PointSummary forged = honest;
     forged.arch_sizes = bad;
     const absl::Status st = core_->FinishPoint(g.lease.token, forged);
@@ -747,6 +757,68 @@ TEST_F(ServiceCoreTest, EmptyBatchesAndUnchangedHeartbeatsLogNoEvent) {
   // An empty batch under a stale lease is still refused.
   EXPECT_EQ(core_->AppendSamples(Guessed(g.lease.token), {}).status().code(),
             absl::StatusCode::kAborted);
+}
+
+// The other side of the checks: what sim's own runner makes (and so an
+// honest worker sends) passes them for every model, and what is stored is
+// the worker's summary bit for bit, n(s) included.
+TEST_F(ServiceCoreTest, AnHonestWorkersResultsPassForEveryModel) {
+  using sim::Boundary;
+  using sim::ModelKind;
+  const sim::SmallTaps taps{.equilibrate = 1, .average = 4, .every = 2};
+  std::vector<sim::SweepSpec> specs = {
+      sim::SmallSweep(ModelKind::kA, {3, 4, 4, Boundary::kPeriodic}, 80, {1}, taps, 11),
+      sim::SmallSweep(ModelKind::kB, {2, 6, 0, Boundary::kWalls}, 60, {0.5}, taps, 11),
+      sim::SmallSweep(ModelKind::kC, {2, 6, 0, Boundary::kWalls}, 30, {2}, taps, 11),
+      sim::SmallSweep(ModelKind::kD, {2, 6.0, 0, Boundary::kSoftWalls}, 48, {5.0}, {}, 7),
+  };
+  specs[3].intensity_kind = sim::IntensityKind::kGamma;
+  int with_arch_sizes = 0;
+  for (const sim::SweepSpec& spec : specs) {
+    SCOPED_TRACE(sim::ModelName(spec.model));
+    // Run first: the test's leases live 300 ms.
+    std::vector<sim::Sample> samples;
+    std::vector<sim::PointSummary> summaries;
+    ASSERT_TRUE(sim::RunTask(spec, 0,
+                             {[&](const sim::Sample& s) { samples.push_back(s); },
+                              [&](const sim::PointSummary& p) { summaries.push_back(p); }})
+                    .ok());
+    ASSERT_EQ(summaries.size(), 1u);
+    wire::SubmittedSpec submitted;
+    submitted.spec = spec;
+    const int64_t id = Submit(submitted);
+    const LeaseGrant g = Lease();
+    ASSERT_EQ(g.lease.token.run_id, id);
+    auto stored = core_->AppendSamples(g.lease.token, samples);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(stored->inserted, static_cast<int64_t>(samples.size()));
+    const absl::Status finished = core_->FinishPoint(g.lease.token, summaries[0]);
+    ASSERT_TRUE(finished.ok()) << finished;
+    const absl::Status completed =
+        core_->CompleteTask(g.lease.token, summaries, sim::TapsPerTask(spec, 0));
+    ASSERT_TRUE(completed.ok()) << completed;
+    auto kept = core_->GetSummaries(id);
+    ASSERT_TRUE(kept.ok() && kept->size() == 1u) << kept.status();
+    const sim::PointSummary& want = summaries[0];
+    const sim::PointSummary& got = kept->front();
+    for (const auto& [name, a, b] : std::vector<std::tuple<std::string, sim::Estimate, sim::Estimate>>{
+             {"epsilon", got.epsilon, want.epsilon},
+             {"phi", got.phi, want.phi},
+             {"phi_half", got.phi_half, want.phi_half},
+             {"arches", got.arches, want.arches},
+             {"mean_arch_size", got.mean_arch_size, want.mean_arch_size},
+             {"in_arches", got.in_arches, want.in_arches}}) {
+      SCOPED_TRACE(name);
+      EXPECT_EQ(a.n, b.n);
+      EXPECT_TRUE(a.mean == b.mean || (std::isnan(a.mean) && std::isnan(b.mean)));
+      EXPECT_TRUE(a.err == b.err || (std::isnan(a.err) && std::isnan(b.err)));
+    }
+    EXPECT_EQ(got.samples, want.samples);
+    EXPECT_EQ(got.arch_sizes, want.arch_sizes);
+    EXPECT_EQ(core_->GetRun(id)->state, store::RunState::kSucceeded);
+    with_arch_sizes += !want.arch_sizes.empty();
+  }
+  EXPECT_GE(with_arch_sizes, 1) << "no model found an arch: n(s) went unchecked";
 }
 
 TEST(RunNameTest, ParsesBothForms) {
