@@ -35,12 +35,15 @@ std::vector<GaugeFamily> ServiceGauges(ServiceCore& core) {
   }
   out.push_back(std::move(tasks));
   out.push_back({"tapsim_workers", "Workers holding a lease now.", "gauge",
-                 {{{}, static_cast<double>(stats->queue.workers.size())}}});
+                 {{{}, static_cast<double>(stats->queue.workers)}}});
+  // By identity (a token's user), never by worker id: an id names a host
+  // and pid, and is the worker's to choose.
   GaugeFamily age{"tapsim_worker_heartbeat_age_seconds",
-                  "Seconds since each worker holding a lease last heartbeat.", "gauge", {}};
+                  "Seconds since the workers of each identity holding a lease last heartbeat.",
+                  "gauge", {}};
   const absl::Time now = absl::Now();
-  for (const auto& [worker, last] : stats->queue.workers) {
-    age.samples.push_back({{{"worker", worker}}, absl::ToDoubleSeconds(now - last)});
+  for (const auto& [identity, last] : stats->queue.identities) {
+    age.samples.push_back({{{"identity", identity}}, absl::ToDoubleSeconds(now - last)});
   }
   out.push_back(std::move(age));
   out.push_back({"tapsim_taps_per_second",

@@ -143,8 +143,13 @@ struct HeartbeatResult {
 // The queue at a glance, for the server's metrics.
 struct QueueStats {
   std::map<TaskState, int64_t> tasks;  // tasks by state (states with none absent)
-  // Workers holding leases now, each with its latest heartbeat (or lease).
-  std::vector<std::pair<std::string, absl::Time>> workers;
+  // How many workers (distinct worker ids) hold leases now.
+  int64_t workers = 0;
+  // The identities holding leases now (the authenticated users their workers
+  // call as), each with the latest heartbeat (or lease) of its tasks. Not by
+  // worker id: an id is the worker's own text (it names a host and pid), and
+  // one label per id would let workers grow the list at will.
+  std::vector<std::pair<std::string, absl::Time>> identities;
   std::vector<std::pair<int64_t, int>> leased;  // (run id, task index) of LEASED tasks
 };
 

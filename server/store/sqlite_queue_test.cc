@@ -196,6 +196,24 @@ TEST_F(LeaseQueueTest, AnOldAttemptIsAbortedEvenWithTheNewSecret) {
   TAPSIM_EXPECT_OK(store_->Heartbeat(fresh.token, clock_.Now(), 1));
 }
 
+// The queue's gauges count workers and name identities, never worker ids
+// (which the workers choose, and which name their host and pid).
+TEST_F(LeaseQueueTest, QueueStatsCountWorkersAndNameIdentitiesOnly) {
+  Create("a", 4);
+  const std::string long_id = "host.example:4242/" + std::string(200, 'w');
+  for (const auto& [worker, identity] : std::vector<std::pair<std::string, std::string>>{
+           {long_id, "alice"}, {"node2:17/0", "alice"}, {"node3:9/0", "bob"}}) {
+    ASSERT_TRUE(
+        ValueOrDie(store_->LeaseTask(LeaseFor(worker, identity), kTtl, clock_.Now())).has_value());
+  }
+  const QueueStats stats = ValueOrDie(store_->GetQueueStats());
+  EXPECT_EQ(stats.workers, 3);
+  ASSERT_EQ(stats.identities.size(), 2u);
+  EXPECT_EQ(stats.identities[0].first, "alice");
+  EXPECT_EQ(stats.identities[1].first, "bob");
+  EXPECT_EQ(stats.leased.size(), 3u);
+}
+
 TEST_F(LeaseQueueTest, AnIdentityHoldsAtMostMaxLeases) {
   Create("a", 4);
   LeaseRequest req = LeaseFor("w1");

@@ -505,14 +505,20 @@ absl::StatusOr<QueueStats> SqliteStore::GetQueueStats() {
     stats.tasks[static_cast<TaskState>(by_state.Int(0))] = by_state.Int(1);
   }
   TAPSIM_ASSIGN_OR_RETURN(
-      Stmt workers, db_->Prepare("SELECT lease_owner, MAX(COALESCE(last_heartbeat_us, "
-                                 "lease_expires_us - lease_ttl_us, 0)) FROM tasks "
-                                 "WHERE state = ? GROUP BY lease_owner ORDER BY lease_owner"));
-  workers.Bind(1, TaskState::kLeased);
+      Stmt workers,
+      db_->Prepare("SELECT COUNT(DISTINCT lease_owner) FROM tasks WHERE state = ?"));
+  TAPSIM_ASSIGN_OR_RETURN(bool counted, workers.Bind(1, TaskState::kLeased).Step());
+  if (counted) stats.workers = workers.Int(0);
+  TAPSIM_ASSIGN_OR_RETURN(
+      Stmt identities, db_->Prepare("SELECT lease_identity, MAX(COALESCE(last_heartbeat_us, "
+                                    "lease_expires_us - lease_ttl_us, 0)) FROM tasks "
+                                    "WHERE state = ? GROUP BY lease_identity "
+                                    "ORDER BY lease_identity"));
+  identities.Bind(1, TaskState::kLeased);
   while (true) {
-    TAPSIM_ASSIGN_OR_RETURN(bool row, workers.Step());
+    TAPSIM_ASSIGN_OR_RETURN(bool row, identities.Step());
     if (!row) break;
-    stats.workers.emplace_back(workers.Text(0), absl::FromUnixMicros(workers.Int(1)));
+    stats.identities.emplace_back(identities.Text(0), absl::FromUnixMicros(identities.Int(1)));
   }
   TAPSIM_ASSIGN_OR_RETURN(Stmt leased,
                           db_->Prepare("SELECT run_id, task_index FROM tasks WHERE state = ?"));
