@@ -1,5 +1,6 @@
 #include "server/host/server.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -111,6 +112,10 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   if (options.service.code_version.empty()) {
     options.service.code_version = worker::WorkerCodeVersion();
   }
+  // The embedded workers share one identity: its lease cap must let all of
+  // them work.
+  options.service.max_leases_per_identity =
+      std::max(options.service.max_leases_per_identity, options.embedded_workers);
   s->options_ = std::move(options);
   store::TokenStore* tokens = store->get();
   s->auth_ = std::make_unique<Authenticator>(s->options_.require_tokens ? tokens : nullptr);

@@ -170,6 +170,13 @@ void AddLeaseOptions(CLI::App& app, Flags& f) {
                  "count again. Default 10")
       ->type_name("N")
       ->check(CLI::Range(1, 1000));
+  app.add_option("--max-leases-per-identity", f.opt.service.max_leases_per_identity,
+                 "one worker identity (a worker token's user) holds at most N leased tasks at "
+                 "once; a LeaseTask beyond them is refused with RESOURCE_EXHAUSTED and the "
+                 "worker retries later (default 16; at least --embedded-workers). Give each "
+                 "worker host its own token, or raise this for a token many hosts share")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1000000));
 }
 
 // Stopping, the database's size, checkpoints, and what the binary writes.
