@@ -96,6 +96,7 @@ class AuthMatrixTest : public ::testing::Test {
       tokens_[Caller::kSubmitterOther] = make("tom", Role::kSubmitter);
       tokens_[Caller::kWorker] = make("node1", Role::kWorker);
       tokens_[Caller::kAdmin] = make("ada", Role::kAdmin);
+      other_worker_token_ = make("node2", Role::kWorker);
     }
     server::ServerOptions opt;
     opt.db_path = db;
@@ -115,9 +116,13 @@ class AuthMatrixTest : public ::testing::Test {
   }
 
   std::unique_ptr<grpc::ClientContext> Context(Caller c) {
+    return ContextWithToken(tokens_.count(c) ? tokens_[c] : "");
+  }
+  // "": no token.
+  std::unique_ptr<grpc::ClientContext> ContextWithToken(const std::string& token) {
     auto ctx = std::make_unique<grpc::ClientContext>();
     ctx->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-    if (tokens_.count(c)) ctx->AddMetadata("authorization", "Bearer " + tokens_[c]);
+    if (!token.empty()) ctx->AddMetadata("authorization", "Bearer " + token);
     return ctx;
   }
   httplib::Headers Headers(Caller c) {
@@ -143,6 +148,7 @@ class AuthMatrixTest : public ::testing::Test {
   }
 
   std::map<Caller, std::string> tokens_;
+  std::string other_worker_token_;  // a second worker identity, node2
   std::unique_ptr<server::TapsimServer> server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<pb::TapSim::Stub> tapsim_;
@@ -259,13 +265,16 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
       grpc_row("WorkerQueue.LeaseTask", Kind::kWorkerCall,
                queue_->LeaseTask(Context(c).get(), req, &resp));
       if (resp.has_lease()) {  // give it back, so later callers see a queued task
+        // As its holder: a lease is bound to the identity that took it and
+        // fenced by its secret.
         pb::FailTaskRequest fail;
         fail.set_task(resp.lease().task());
         fail.set_attempt(resp.lease().attempt());
+        fail.set_lease_secret(resp.lease().lease_secret());
         fail.set_kind(pb::FailTaskRequest::RELEASED);
         pb::FailTaskResponse fr;
-        auto ctx = Context(Caller::kAdmin);
-        (void)queue_->FailTask(ctx.get(), fail, &fr);
+        const grpc::Status back = queue_->FailTask(Context(c).get(), fail, &fr);
+        EXPECT_TRUE(back.ok()) << back.error_message();
       }
     }
     {
@@ -336,6 +345,75 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
       EXPECT_TRUE(covered.count(name)) << name << " has no row in the role x method table";
     }
   }
+}
+
+// Issue 15: a lease is bound to the worker identity that took it. Another
+// worker token (or an admin's), even with the task, the attempt and the
+// lease's secret, is refused with PERMISSION_DENIED and changes nothing;
+// the holder's own writes go through.
+TEST_F(AuthMatrixTest, ALeaseIsBoundToTheWorkerIdentityThatTookIt) {
+  SamsRun(8);
+  pb::LeaseTaskRequest lease_req;
+  lease_req.set_worker("node1:4242/0");
+  pb::LeaseTaskResponse leased;
+  ASSERT_TRUE(queue_->LeaseTask(Context(Caller::kWorker).get(), lease_req, &leased).ok());
+  ASSERT_TRUE(leased.has_lease());
+  const pb::Lease& lease = leased.lease();
+  ASSERT_EQ(lease.lease_secret().size(), 32u);
+
+  // One heartbeat under the lease as `token`; the stream's end.
+  auto heartbeat = [&](const std::string& token, pb::TaskStreamResponse* ack) {
+    auto ctx = ContextWithToken(token);
+    auto stream = queue_->TaskStream(ctx.get());
+    pb::TaskStreamRequest req;
+    req.set_task(lease.task());
+    req.set_attempt(lease.attempt());
+    req.set_lease_secret(lease.lease_secret());
+    req.set_message_id(1);
+    req.mutable_heartbeat()->set_taps_done(1);
+    stream->Write(req);
+    stream->WritesDone();
+    pb::TaskStreamResponse resp;
+    while (stream->Read(&resp)) *ack = resp;
+    return stream->Finish();
+  };
+  for (const std::string& token : {other_worker_token_, tokens_[Caller::kAdmin]}) {
+    pb::TaskStreamResponse ack;
+    EXPECT_EQ(heartbeat(token, &ack).error_code(), grpc::StatusCode::PERMISSION_DENIED);
+    pb::CompleteTaskRequest complete;
+    complete.set_task(lease.task());
+    complete.set_attempt(lease.attempt());
+    complete.set_lease_secret(lease.lease_secret());
+    complete.set_taps_done(3);
+    pb::CompleteTaskResponse completed;
+    EXPECT_EQ(queue_->CompleteTask(ContextWithToken(token).get(), complete, &completed).error_code(),
+              grpc::StatusCode::PERMISSION_DENIED);
+    pb::FailTaskRequest fail;
+    fail.set_task(lease.task());
+    fail.set_attempt(lease.attempt());
+    fail.set_lease_secret(lease.lease_secret());
+    fail.set_kind(pb::FailTaskRequest::PERMANENT);
+    fail.set_error("not yours");
+    pb::FailTaskResponse failed;
+    EXPECT_EQ(queue_->FailTask(ContextWithToken(token).get(), fail, &failed).error_code(),
+              grpc::StatusCode::PERMISSION_DENIED);
+  }
+  // The holder's lease is as it was: its heartbeat is acked, and it gives
+  // the task back.
+  pb::TaskStreamResponse ack;
+  const grpc::Status own = heartbeat(tokens_[Caller::kWorker], &ack);
+  EXPECT_TRUE(own.ok()) << own.error_message();
+  EXPECT_TRUE(ack.has_ack());
+  pb::FailTaskRequest release;
+  release.set_task(lease.task());
+  release.set_attempt(lease.attempt());
+  release.set_lease_secret(lease.lease_secret());
+  release.set_kind(pb::FailTaskRequest::RELEASED);
+  pb::FailTaskResponse released;
+  const grpc::Status back =
+      queue_->FailTask(Context(Caller::kWorker).get(), release, &released);
+  EXPECT_TRUE(back.ok()) << back.error_message();
+  EXPECT_TRUE(released.requeued());
 }
 
 TEST_F(AuthMatrixTest, TheOwnerOfARunIsTheTokensUserNeverAHeader) {
