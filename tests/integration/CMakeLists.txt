@@ -10,7 +10,7 @@ add_dependencies(tapsim_integration_test tapsim)
 tapsim_cc_test(NAME tapsim_service_e2e_test LABEL integration
   SRCS service_test.cc
   DEPS tapsim_testing tapsim_testing_grpc tapsim_client tapsim_report tapsim_wire tapsim_sim SQLite::SQLite3
-    protobuf::libprotobuf absl::strings absl::time)
+    tapsim_proto gRPC::grpc++ PkgConfig::HTTPLIB protobuf::libprotobuf absl::strings absl::time)
 target_compile_definitions(tapsim_service_e2e_test PRIVATE TAPSIM_BINARY="$<TARGET_FILE:tapsim>")
 
 # Faults injected into that service: workers and the server killed or

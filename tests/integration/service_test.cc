@@ -1,8 +1,11 @@
 // End to end: a real tapsim-server on 127.0.0.1 (an OS-chosen port, a
 // temporary database), real tapsim-worker processes and the real tapsim CLI.
 // Every process is stopped by its pid.
+#include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,21 +14,29 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
 #include "absl/time/clock.h"
 #include "client/packing_file.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
+#include "grpcpp/create_channel.h"
+#include "grpcpp/security/credentials.h"
 #include "gtest/gtest.h"
+#include "proto/tapsim/v1/tapsim.grpc.pb.h"
+#include "proto/tapsim/v1/worker_queue.grpc.pb.h"
 #include "report/results_format.h"
 #include "sim/sweep/task_run.h"
 #include "tests/testing/db_query.h"
 #include "tests/testing/service_harness.h"
 #include "tests/testing/subprocess.h"
+// Last: it brings <resolv.h>, whose _res macro breaks Eigen's headers.
+#include <httplib.h>
 
 namespace tapsim {
 namespace {
 
+namespace v1 = ::tapsim::v1;
 using ::tapsim::testing::ProcessResult;
 using ::tapsim::testing::Query;
 using ::testing::HasSubstr;
@@ -206,6 +217,234 @@ TEST_F(ServiceTest, RetryOfACancelledRunCompletesIt) {
   StopServer();
   EXPECT_THAT(Query(db_, "SELECT state FROM runs"), ::testing::ElementsAre("3"));
   EXPECT_THAT(SampleCounts(), ::testing::ElementsAre("0|20|20", "1|20|20", "2|20|20", "3|20|20"));
+}
+
+// --- Issue 15: workers are trusted only for what they leased ---------------
+
+// A deadline for each call of the test's own worker-queue client.
+std::unique_ptr<grpc::ClientContext> CallContext() {
+  auto c = std::make_unique<grpc::ClientContext>();
+  c->set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  return c;
+}
+
+// One task-stream message under `lease` with `secret`; the stream's end.
+grpc::Status SendOnStream(v1::WorkerQueue::Stub& queue, const v1::Lease& lease,
+                          const std::string& secret, v1::TaskStreamRequest req) {
+  req.set_task(lease.task());
+  req.set_attempt(lease.attempt());
+  req.set_lease_secret(secret);
+  req.set_message_id(1);
+  auto ctx = CallContext();
+  auto stream = queue.TaskStream(ctx.get());
+  stream->Write(req);
+  stream->WritesDone();
+  v1::TaskStreamResponse resp;
+  while (stream->Read(&resp)) {
+  }
+  return stream->Finish();
+}
+
+// A sample of FourPoints at `tap` of `point`, in range (model C sets
+// epsilon and A = 1 + epsilon^2, and measures no arches).
+v1::Sample InRangeSample(int point, int64_t tap) {
+  v1::Sample s;
+  s.set_point(point);
+  s.set_tap(tap);
+  s.set_epsilon(0.5 * (point + 1));
+  s.set_expansion(1 + s.epsilon() * s.epsilon());
+  s.set_phi(0.8);
+  s.set_phi_half(0.8);
+  s.set_bed_height(8);
+  s.set_cm_height(4);
+  s.set_arches(std::nan(""));
+  s.set_mean_arch_size(std::nan(""));
+  s.set_in_arches(std::nan(""));
+  return s;
+}
+
+// The test takes a lease as a worker would. A forger who knows what any
+// watcher sees (the task and its attempt) writes samples, a checkpoint, a
+// made-up CompleteTask and a 512 KB failure into it: each is refused as
+// stale. The holder's own out-of-range sample, made-up summaries and n(s)
+// are refused naming the field; an empty batch and an unchanged heartbeat
+// write no event. Nothing of it is stored, and the secret shows up in no
+// watch event, REST reply, /metrics, database row or server log, and
+// neither does the worker id's host. Then a real worker runs the sweep to
+// the samples of sim's own runner.
+// The test holds its lease through calls that take seconds (the watch):
+// longer leases than ServiceTest's.
+class LeaseFencingTest : public ::tapsim::testing::ServiceHarness {
+ protected:
+  LeaseFencingTest() : ServiceHarness({.server_flags = {"--lease-ttl", "60"}}) {}
+};
+
+TEST_F(LeaseFencingTest, OnlyTheLeaseHolderWritesAndItsSecretGoesNowhere) {
+  StartServer({"--http", "127.0.0.1:0", "--http-port-file", dir_ + "/http-port"});
+  const std::string http_port = ::tapsim::testing::WaitForFile(dir_ + "/http-port", 30);
+  int http = 0;
+  ASSERT_TRUE(absl::SimpleAtoi(absl::StripAsciiWhitespace(http_port), &http)) << http_port;
+  const ::tapsim::testing::DiskSweep sweep = FourPoints();
+  const std::string run = Submit(sweep);
+  auto channel = grpc::CreateChannel(address_, grpc::InsecureChannelCredentials());
+  auto queue = v1::WorkerQueue::NewStub(channel);
+
+  v1::LeaseTaskRequest lease_req;
+  lease_req.set_worker(std::string(1 << 20, 'w'));  // a 1 MB worker id
+  v1::LeaseTaskResponse leased;
+  grpc::Status st = queue->LeaseTask(CallContext().get(), lease_req, &leased);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("worker"));
+  lease_req.set_worker("forge-host.example:4242/0");
+  ASSERT_TRUE(queue->LeaseTask(CallContext().get(), lease_req, &leased).ok());
+  ASSERT_TRUE(leased.has_lease());
+  const v1::Lease lease = leased.lease();
+  const std::string secret = lease.lease_secret();
+  ASSERT_EQ(secret.size(), 32u);
+  EXPECT_EQ(secret.find_first_not_of("0123456789abcdef"), std::string::npos) << secret;
+  const int point = lease.points(0);
+  const int64_t first_tap = 12;  // equilibrate 10, a sample every 2
+
+  // The forger: no secret, or a guessed one.
+  for (const std::string& forged : {std::string(), std::string(32, '0')}) {
+    v1::TaskStreamRequest samples;
+    *samples.mutable_samples()->add_samples() = InRangeSample(point, first_tap);
+    EXPECT_EQ(SendOnStream(*queue, lease, forged, samples).error_code(),
+              grpc::StatusCode::ABORTED);
+    v1::TaskStreamRequest checkpoint;
+    v1::TaskCheckpointState state;
+    state.set_run_state("forged");
+    checkpoint.mutable_checkpoint()->set_task(lease.task());
+    checkpoint.mutable_checkpoint()->set_attempt(lease.attempt());
+    checkpoint.mutable_checkpoint()->set_taps_done(20);
+    checkpoint.mutable_checkpoint()->set_state(state.SerializeAsString());
+    EXPECT_EQ(SendOnStream(*queue, lease, forged, checkpoint).error_code(),
+              grpc::StatusCode::ABORTED);
+    v1::CompleteTaskRequest complete;
+    complete.set_task(lease.task());
+    complete.set_attempt(lease.attempt());
+    complete.set_lease_secret(forged);
+    complete.set_taps_done(50);
+    v1::PointSummary* made_up = complete.add_summaries();
+    made_up->set_point(point);
+    made_up->set_samples(20);
+    made_up->mutable_phi()->set_mean(0.99);
+    v1::CompleteTaskResponse completed;
+    EXPECT_EQ(queue->CompleteTask(CallContext().get(), complete, &completed).error_code(),
+              grpc::StatusCode::ABORTED);
+    v1::FailTaskRequest fail;
+    fail.set_task(lease.task());
+    fail.set_attempt(lease.attempt());
+    fail.set_lease_secret(forged);
+    fail.set_kind(v1::FailTaskRequest::PERMANENT);
+    fail.set_error(std::string(512 << 10, 'x'));
+    v1::FailTaskResponse failed;
+    EXPECT_EQ(queue->FailTask(CallContext().get(), fail, &failed).error_code(),
+              grpc::StatusCode::ABORTED);
+  }
+
+  // The holder, with the secret: bad values are refused naming the field.
+  v1::TaskStreamRequest bad;
+  *bad.mutable_samples()->add_samples() = InRangeSample(point, first_tap);
+  v1::Sample* phi5 = bad.mutable_samples()->add_samples();
+  *phi5 = InRangeSample(point, first_tap + 2);
+  phi5->set_phi(5);
+  st = SendOnStream(*queue, lease, secret, bad);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("].phi: must be finite and in [0, 1], got 5"));
+  v1::TaskStreamRequest histogram;
+  v1::PointSummary* summary = histogram.mutable_point_finished()->mutable_summary();
+  summary->set_point(point);
+  summary->set_samples(20);
+  (*summary->mutable_arch_size_distribution())[0] = 5;
+  st = SendOnStream(*queue, lease, secret, histogram);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("summary[point"));
+  v1::CompleteTaskRequest complete;
+  complete.set_task(lease.task());
+  complete.set_attempt(lease.attempt());
+  complete.set_lease_secret(secret);
+  complete.set_taps_done(50);
+  *complete.add_summaries() = *summary;
+  complete.mutable_summaries(0)->clear_arch_size_distribution();
+  v1::CompleteTaskResponse completed;
+  st = queue->CompleteTask(CallContext().get(), complete, &completed);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(st.error_message(), HasSubstr("send every sample before the summary"));
+  // Nothing new to store: no event row.
+  const std::vector<std::string> events_before = Query(db_, "SELECT COUNT(*) FROM events");
+  v1::TaskStreamRequest empty;
+  empty.mutable_samples();
+  EXPECT_TRUE(SendOnStream(*queue, lease, secret, empty).ok());
+  v1::TaskStreamRequest unchanged;
+  unchanged.mutable_heartbeat()->set_taps_done(0);
+  unchanged.mutable_heartbeat()->set_current_point(point);
+  EXPECT_TRUE(SendOnStream(*queue, lease, secret, unchanged).ok());
+  EXPECT_TRUE(SendOnStream(*queue, lease, secret, unchanged).ok());
+  EXPECT_EQ(Query(db_, "SELECT COUNT(*) FROM events"), events_before);
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM samples"), ::testing::ElementsAre("0"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM summaries"), ::testing::ElementsAre("0"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM checkpoints"), ::testing::ElementsAre("0"));
+
+  // Where the secret must not be: the watch (with samples), the REST face,
+  // /metrics, the database, the server's log.
+  std::string seen;
+  {
+    auto tapsim = v1::TapSim::NewStub(channel);
+    v1::WatchRunRequest watch_req;
+    watch_req.set_name(run);
+    watch_req.set_include_samples(true);
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    auto reader = tapsim->WatchRun(&ctx, watch_req);
+    v1::WatchRunEvent event;
+    int events = 0;
+    while (reader->Read(&event)) {
+      absl::StrAppend(&seen, event.DebugString());
+      ++events;
+    }
+    EXPECT_GE(events, 1);  // the snapshot
+  }
+  httplib::Client rest("127.0.0.1", http);
+  const std::string id = run.substr(std::string("runs/").size());
+  std::string metrics;
+  for (const std::string& path :
+       {"/v1/runs/" + id, "/v1/runs/" + id + "/points", "/v1/runs", std::string("/metrics")}) {
+    auto r = rest.Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 200) << path << ": " << r->body;
+    absl::StrAppend(&seen, r->body);
+    if (path == "/metrics") metrics = r->body;
+  }
+  EXPECT_THAT(seen, ::testing::Not(HasSubstr(secret)));
+  // /metrics names the identity holding the lease, not the worker's host.
+  EXPECT_THAT(metrics, HasSubstr("tapsim_worker_heartbeat_age_seconds{identity=\"anonymous\"}"));
+  EXPECT_THAT(metrics, HasSubstr("tapsim_workers 1"));
+  EXPECT_THAT(metrics, ::testing::Not(HasSubstr("forge-host")));
+  const std::string like = absl::StrCat("'%", secret, "%'");
+  EXPECT_THAT(Query(db_, absl::StrCat("SELECT COUNT(*) FROM tasks WHERE lease_owner LIKE ", like,
+                                      " OR error LIKE ", like, " OR lease_secret_hash LIKE ",
+                                      like)),
+              ::testing::ElementsAre("0"));
+  EXPECT_THAT(Query(db_, absl::StrCat("SELECT COUNT(*) FROM events WHERE payload LIKE ", like)),
+              ::testing::ElementsAre("0"));
+
+  // The holder gives the task back; a real worker runs the sweep.
+  v1::FailTaskRequest release;
+  release.set_task(lease.task());
+  release.set_attempt(lease.attempt());
+  release.set_lease_secret(secret);
+  release.set_kind(v1::FailTaskRequest::RELEASED);
+  v1::FailTaskResponse released;
+  ASSERT_TRUE(queue->FailTask(CallContext().get(), release, &released).ok());
+  EXPECT_TRUE(released.requeued());
+  StartWorker("w1");
+  FinishRun(run, ::tapsim::testing::ReferenceSamplesCsv(sweep.Spec()), "a forged write was stored");
+  EXPECT_THAT(server_->err(), ::testing::Not(HasSubstr(secret)));
+  EXPECT_THAT(Query(db_, "SELECT state, error FROM runs"), ::testing::ElementsAre("3|"));
+  EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM events WHERE payload LIKE '%xxxx%'"),
+              ::testing::ElementsAre("0"));
+  EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
 }
 
 TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
