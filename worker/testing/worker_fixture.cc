@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "gtest/gtest.h"
+
 namespace tapsim::worker::testing {
 
 void WorkerFixture::Start(std::vector<tapsim::v1::Lease> tasks, WorkerOptions options) {
@@ -14,7 +16,12 @@ void WorkerFixture::Start(std::vector<tapsim::v1::Lease> tasks, WorkerOptions op
 FakeWorkerQueue::State WorkerFixture::Stop() {
   worker_->Shutdown();
   worker_->Wait();
-  return fake_.Snapshot();
+  FakeWorkerQueue::State state = fake_.Snapshot();
+  // Whatever the test did: every write the worker made under a live lease
+  // carried that lease's secret, and no secret reached the log.
+  EXPECT_EQ(state.wrong_secrets, 0);
+  EXPECT_EQ(log_.Count("fake-secret-"), 0) << log_.All();
+  return state;
 }
 
 }  // namespace tapsim::worker::testing

@@ -38,7 +38,9 @@ class WorkerFixture {
   bool Await(const std::function<bool(const FakeWorkerQueue::State&)>& done) {
     return fake_.Await(done, kPatience);
   }
-  // Shuts the worker down and waits for it; what the fake saw then.
+  // Shuts the worker down and waits for it; what the fake saw then. Fails
+  // the test if a write under a live lease lacked its secret, or a secret
+  // was logged.
   FakeWorkerQueue::State Stop();
 
   FakeWorkerQueue& fake() { return fake_; }
