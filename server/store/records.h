@@ -96,13 +96,13 @@ struct TaskRecord {
 };
 
 // Names one leased task, the lease's attempt number, its secret and the
-// identity of its holder. Every write made under a lease carries it. A token
-// whose attempt is not the task's current one, whose secret is not the one
-// the lease was made with (the store keeps only its SHA-256), or whose task
-// is no longer LEASED, is refused with ABORTED; one whose identity is not
-// the one that took the lease, with PERMISSION_DENIED. Neither the secret
-// nor its hash is ever put in an error message, an event or a record read
-// back.
+// identity of its holder. Every write made under a lease carries it, and is
+// refused: with ABORTED if the task is no longer LEASED under that attempt;
+// then with PERMISSION_DENIED if the identity is not the one that took the
+// lease (whatever the secret); then with ABORTED if the secret is not the
+// one the lease was made with (the store keeps only its SHA-256). Neither
+// the secret nor its hash is ever put in an error message, an event or a
+// record read back.
 struct LeaseToken {
   int64_t run_id = 0;
   int task_index = 0;

@@ -16,11 +16,11 @@
 // - Time is passed in (`now`); the store reads no clock, so tests drive it.
 // - Errors: NOT_FOUND for an unknown run or task; ABORTED for a write under a
 //   stale lease token (the task was re-leased, expired or finished: stop and
-//   drop the task) or one without the lease's secret; PERMISSION_DENIED for a
-//   write from another identity than the lease holder's; FAILED_PRECONDITION for an operation the run's state
-//   forbids; INVALID_ARGUMENT for malformed input (page tokens included);
-//   UNAVAILABLE when the database is busy (retry); others as the database
-//   reports them.
+//   drop the task) or one without the lease's secret; PERMISSION_DENIED for
+//   a write from another identity than the lease holder's;
+//   FAILED_PRECONDITION for an operation the run's state forbids;
+//   INVALID_ARGUMENT for malformed input (page tokens included); UNAVAILABLE
+//   when the database is busy (retry); others as the database reports them.
 // - Thread-safe: any thread may call any method.
 #ifndef TAPSIM_SERVER_STORE_RUN_STORE_H_
 #define TAPSIM_SERVER_STORE_RUN_STORE_H_
