@@ -133,7 +133,9 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
   grpc::ClientContext ctx;
   auto stream = queue->TaskStream(&ctx);
   const int batch = static_cast<int>(state.range(0));
-  int64_t tap = 0, stored = 0, id = 0;
+  // The server takes samples at the taps the spec measures only: from the
+  // first after equilibration, every tap (every = 1).
+  int64_t tap = spec.equilibrate, stored = 0, id = 0;
   for (auto _ : state) {
     pb::TaskStreamRequest req;
     req.set_task(lease.lease().task());
