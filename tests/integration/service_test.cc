@@ -404,6 +404,7 @@ TEST_F(LeaseFencingTest, OnlyTheLeaseHolderWritesAndItsSecretGoesNowhere) {
       ++events;
     }
     EXPECT_GE(events, 1);  // the snapshot
+    (void)reader->Finish();  // DEADLINE_EXCEEDED: the run goes on
   }
   httplib::Client rest("127.0.0.1", http);
   const std::string id = run.substr(std::string("runs/").size());
