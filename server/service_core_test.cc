@@ -81,7 +81,7 @@ class ServiceCoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ServiceOptions opt;
-    opt.lease_ttl = absl::Milliseconds(300);
+    opt.lease_ttl = lease_ttl_;
     opt.sweep_interval = absl::Milliseconds(50);
     opt.code_version = "test";
     core_ = std::make_unique<ServiceCore>(std::move(*store::SqliteStore::Open(":memory:")), opt);
@@ -108,7 +108,17 @@ class ServiceCoreTest : public ::testing::Test {
     return SummaryOf(point);
   }
 
+  // Short, so the sweeper tests see leases expire; a fixture that holds a
+  // lease through many calls sets a longer one in its constructor.
+  absl::Duration lease_ttl_ = absl::Milliseconds(300);
   std::unique_ptr<ServiceCore> core_;
+};
+
+// For tests that hold one lease through many calls (on a loaded machine
+// they may take longer than ServiceCoreTest's leases live).
+class LongLeaseTest : public ServiceCoreTest {
+ protected:
+  LongLeaseTest() { lease_ttl_ = absl::Seconds(60); }
 };
 
 TEST_F(ServiceCoreTest, SubmitStoresTheSpecAsSubmitted) {
@@ -442,10 +452,10 @@ struct Stored {
   bool operator==(const Stored&) const = default;
 };
 
-class ForgedWriteTest : public ServiceCoreTest {
+class ForgedWriteTest : public LongLeaseTest {
  protected:
   void SetUp() override {
-    ServiceCoreTest::SetUp();
+    LongLeaseTest::SetUp();
     run_ = Submit(SmallSpec(2));
     grant_ = Lease();
     token_ = grant_.lease.token;
@@ -641,7 +651,7 @@ TEST_F(ForgedWriteTest, ASummaryBeforeAllItsSamplesIsRefused) {
 }
 
 // Model B measures arches: n(s) is checked against the bed's particles.
-TEST_F(ServiceCoreTest, ArchSizeHistogramsAreCheckedOnWrite) {
+TEST_F(LongLeaseTest, ArchSizeHistogramsAreCheckedOnWrite) {
   wire::SubmittedSpec spec = SmallSpec(1);
   spec.spec.model = sim::ModelKind::kB;
   Submit(spec);
@@ -762,7 +772,7 @@ TEST_F(ServiceCoreTest, EmptyBatchesAndUnchangedHeartbeatsLogNoEvent) {
 // The other side of the checks: what sim's own runner makes (and so an
 // honest worker sends) passes them for every model, and what is stored is
 // the worker's summary bit for bit, n(s) included.
-TEST_F(ServiceCoreTest, AnHonestWorkersResultsPassForEveryModel) {
+TEST_F(LongLeaseTest, AnHonestWorkersResultsPassForEveryModel) {
   using sim::Boundary;
   using sim::ModelKind;
   const sim::SmallTaps taps{.equilibrate = 1, .average = 4, .every = 2};
@@ -776,7 +786,6 @@ TEST_F(ServiceCoreTest, AnHonestWorkersResultsPassForEveryModel) {
   int with_arch_sizes = 0;
   for (const sim::SweepSpec& spec : specs) {
     SCOPED_TRACE(sim::ModelName(spec.model));
-    // Run first: the test's leases live 300 ms.
     std::vector<sim::Sample> samples;
     std::vector<sim::PointSummary> summaries;
     ASSERT_TRUE(sim::RunTask(spec, 0,
