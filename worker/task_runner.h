@@ -22,10 +22,10 @@
 //
 // Every message names the lease with its secret (Lease.lease_secret), which
 // is never logged. Every unary call (CompleteTask, FailTask) has
-// options.rpc_deadline. The
-// stream has none: it lives as long as the task (hours for a paper-size
-// sweep); a dead server shows up as a failed read or write, and the
-// channel's keepalive pings (MakeWorkerChannel) find a silent one.
+// options.rpc_deadline. The stream has none: it lives as long as the task
+// (hours for a paper-size sweep); a dead server shows up as a failed read or
+// write, and the channel's keepalive pings (MakeWorkerChannel) find a silent
+// one.
 //
 // How a run ends (Outcome):
 //   kCompleted  every sample and finished point acked, then
