@@ -118,8 +118,15 @@ absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> point
                      ", ", spec.equilibrate + 2 * spec.every, ", ... ",
                      spec.equilibrate + int64_t{spec.every} * sim::SamplesPerPoint(spec)));
   }
-  // Model D sets Gamma and measures epsilon and A; models A-C set them.
-  const bool measured = std::isnan(sim::PointAt(spec, s.point).epsilon);
+  // Model D sets Gamma and measures epsilon and A; models A-C set them, and
+  // a sample carries the point's epsilon as it is.
+  const sim::PointIntensity at = sim::PointAt(spec, s.point);
+  const bool measured = std::isnan(at.epsilon);
+  if (!measured && s.epsilon != at.epsilon) {
+    return BadSample(s, "epsilon",
+                     absl::StrCat("must be the point's, ", ShortestDouble(at.epsilon), ", got ",
+                                  ShortestDouble(s.epsilon)));
+  }
   const double n = std::max(spec.particles, 0);
   const double inf = std::numeric_limits<double>::infinity();
   const double top = kMaxHeightPerParticle * std::max(n, 1.0);
@@ -127,7 +134,9 @@ absl::Status CheckSample(const sim::SweepSpec& spec, absl::Span<const int> point
   TAPSIM_RETURN_IF_ERROR(InRange(s, "phi_half", s.phi_half, 0, 1, false));
   TAPSIM_RETURN_IF_ERROR(InRange(s, "bed_height", s.bed_height, 0, top, false));
   TAPSIM_RETURN_IF_ERROR(InRange(s, "cm_height", s.cm_height, 0, top, false));
-  TAPSIM_RETURN_IF_ERROR(InRange(s, "epsilon", s.epsilon, 0, inf, measured));
+  if (measured) {
+    TAPSIM_RETURN_IF_ERROR(InRange(s, "epsilon", s.epsilon, 0, inf, true));
+  }
   // A measured A is the bed's highest centre of mass over its rest height:
   // positive, but not always above 1.
   TAPSIM_RETURN_IF_ERROR(InRange(s, "expansion", s.expansion, measured ? kMinMeasuredExpansion : 1,

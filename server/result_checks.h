@@ -43,8 +43,9 @@ inline constexpr double kMinMeasuredExpansion = 0.5;
 // its point is one of them, its tap one the spec measures (IsMeasuredTap),
 // and every observable in its physical range (phi and phi_half finite in
 // [0, 1]; heights finite in [0, kMaxHeightPerParticle * particles]; epsilon
-// finite and >= 0 and expansion finite and >= 1 where the spec sets them,
-// NaN or finite for model D, which measures them (A >= kMinMeasuredExpansion);
+// the point's and expansion finite and >= 1 where the spec sets them, NaN
+// or finite for model D, which measures them (epsilon >= 0, A >=
+// kMinMeasuredExpansion);
 // arches NaN or a whole number in [0, particles / 2], the mean arch size NaN
 // or in [0, particles], in_arches NaN or in [0, 1];
 // deposition sweeps >= 0).

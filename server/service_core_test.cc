@@ -554,6 +554,7 @@ TEST_F(ForgedWriteTest, OutOfRangeSamplesAreRefusedWholeBatchNamingTheField) {
       {"mean_arch_size", [&](sim::Sample& s) { s.mean_arch_size = inf; }},
       {"in_arches", [](sim::Sample& s) { s.in_arches = 1.5; }},
       {"epsilon", [](sim::Sample& s) { s.epsilon = std::nan(""); }},  // model C sets it
+      {"epsilon", [](sim::Sample& s) { s.epsilon += 0.25; }},  // not the point's
       {"expansion", [](sim::Sample& s) { s.expansion = 0.5; }},
       {"deposition_sweeps", [](sim::Sample& s) { s.deposition_sweeps = -1; }},
       {"tap", [](sim::Sample& s) { s.tap = 0; }},
