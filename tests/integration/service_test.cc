@@ -1,6 +1,8 @@
 // End to end: a real tapsim-server on 127.0.0.1 (an OS-chosen port, a
 // temporary database), real tapsim-worker processes and the real tapsim CLI.
 // Every process is stopped by its pid.
+#include <sqlite3.h>
+
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -446,6 +448,42 @@ TEST_F(LeaseFencingTest, OnlyTheLeaseHolderWritesAndItsSecretGoesNowhere) {
   EXPECT_THAT(Query(db_, "SELECT COUNT(*) FROM events WHERE payload LIKE '%xxxx%'"),
               ::testing::ElementsAre("0"));
   EXPECT_THAT(SampleCounts(), ::testing::ElementsAreArray(sweep.ExpectedCounts()));
+}
+
+// Runs `sql` on the database at `path` (the server stopped), as an older
+// server, or a forger with a lease before the checks, could have left it.
+void ExecSql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* error = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &error), SQLITE_OK)
+      << sql << ": " << (error ? error : "");
+  sqlite3_free(error);
+  sqlite3_close(db);
+}
+
+// Issue 15: one PointFinished with n(s) {0: 5} made its run's points, CSV,
+// plot and watch fail with DATA_LOSS for good. The core refuses such an
+// n(s) now; one already stored is skipped and logged, and the run stays
+// readable, the rest of its n(s) included.
+TEST_F(ServiceTest, AnUnreadableStoredArchHistogramLeavesTheRunReadable) {
+  StartServer();
+  StartWorker("w1");
+  const ::tapsim::testing::DiskSweep sweep = FourPoints();
+  const std::string run = Submit(sweep);
+  FinishRun(run, ::tapsim::testing::ReferenceSamplesCsv(sweep.Spec()), "service and runner differ");
+  ExecSql(db_, "UPDATE summaries SET arch_sizes = '0:5 2:3' WHERE point = 0");
+  StartServer();
+  ProcessResult points = Cli({"results", run, "--format", "csv"});
+  EXPECT_EQ(points.exit_code, 0) << points.out << points.err;
+  const std::vector<std::string> rows = absl::StrSplit(points.out, '\n', absl::SkipEmpty());
+  EXPECT_EQ(rows.size(), 5u) << points.out;  // the header and every point
+  ProcessResult json = Cli({"results", run, "--format", "json"});
+  EXPECT_EQ(json.exit_code, 0) << json.err;
+  ProcessResult watch = Cli({"watch", run});
+  EXPECT_EQ(watch.exit_code, 0) << watch.out << watch.err;
+  StopServer();
+  EXPECT_THAT(server_->err(), HasSubstr("skipped unreadable entries of arch_sizes: '0:5'"));
 }
 
 TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
