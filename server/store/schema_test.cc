@@ -158,13 +158,16 @@ TEST(SchemaTest, ReopeningKeepsDataAndDoesNotRerunMigrations) {
 TEST(SchemaTest, NewerSchemaIsRefusedWithAClearError) {
   TempDbPath db;
   { ValueOrDie(SqliteStore::Open(db.path())); }
-  EXPECT_EQ(QueryOne(db.path(),
-                     "INSERT INTO schema_migrations(version, description) "
-                     "VALUES (7, 'from the future') RETURNING version"),
-            "7");
+  // One version past this build's newest, whatever that is.
+  EXPECT_EQ(QueryOne(db.path(), absl::StrCat("INSERT INTO schema_migrations(version, description) "
+                                             "VALUES (",
+                                             kNext, ", 'from the future') RETURNING version")),
+            kNextText);
   absl::Status st = SqliteStore::Open(db.path()).status();
   EXPECT_THAT(st, StatusIs(absl::StatusCode::kFailedPrecondition));
-  EXPECT_NE(st.message().find("schema version 7 is newer"), std::string::npos) << st;
+  EXPECT_NE(st.message().find(absl::StrCat("schema version ", kNext, " is newer")),
+            std::string::npos)
+      << st;
   EXPECT_NE(st.message().find(db.path()), std::string::npos) << st;
   EXPECT_NE(st.message().find("upgrade tapsim"), std::string::npos) << st;
 }
