@@ -171,7 +171,9 @@ void Check(const std::string& what, Caller c, Want want, int grpc_code, int http
     case Want::kAllowed:
       EXPECT_NE(got, unauth);
       EXPECT_NE(got, denied);
-      if (is_http) EXPECT_NE(got, -1) << "no HTTP response";
+      if (is_http) {
+        EXPECT_NE(got, -1) << "no HTTP response";
+      }
       break;
     case Want::kUnauthenticated:
       EXPECT_EQ(got, unauth);

@@ -412,7 +412,8 @@ TEST_F(LeaseFencingTest, OnlyTheLeaseHolderWritesAndItsSecretGoesNowhere) {
   const std::string id = run.substr(std::string("runs/").size());
   std::string metrics;
   for (const std::string& path :
-       {"/v1/runs/" + id, "/v1/runs/" + id + "/points", "/v1/runs", std::string("/metrics")}) {
+       std::vector<std::string>{"/v1/runs/" + id, "/v1/runs/" + id + "/points", "/v1/runs",
+                                "/metrics"}) {
     auto r = rest.Get(path);
     ASSERT_TRUE(r) << path;
     EXPECT_EQ(r->status, 200) << path << ": " << r->body;
