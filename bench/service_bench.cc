@@ -201,15 +201,20 @@ void BM_IngestThroughTaskStream(benchmark::State& state) {
   served.Authorize(ctx);
   auto stream = queue->TaskStream(&ctx);
   const int batch = static_cast<int>(state.range(0));
-  int64_t tap = 0, stored = 0, id = 0;
+  // The server takes samples at the taps the spec measures only: from the
+  // first after equilibration, every tap (every = 1).
+  int64_t tap = spec.equilibrate, stored = 0, id = 0;
   for (auto _ : state) {
     pb::TaskStreamRequest req;
     req.set_task(lease.lease().task());
     req.set_attempt(lease.lease().attempt());
+    req.set_lease_secret(lease.lease().lease_secret());
     req.set_message_id(++id);
     for (int i = 0; i < batch; ++i) {
       sim::Sample s;
       s.tap = ++tap;
+      s.epsilon = 1;  // the point's (epsilon 1: A = 2)
+      s.expansion = 2;
       s.phi = 0.78 + 1e-9 * tap;
       *req.mutable_samples()->add_samples() = wire::ToProto(s);
     }

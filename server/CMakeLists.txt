@@ -8,6 +8,7 @@ tapsim_cc_library(NAME tapsim_server
     api.cc
     auth.cc
     metrics.cc
+    result_checks.cc
     run_filter.cc
     run_limits.cc
     service_core.cc
@@ -18,6 +19,7 @@ tapsim_cc_library(NAME tapsim_server
     api.h
     auth.h
     metrics.h
+    result_checks.h
     run_filter.h
     run_limits.h
     service_core.h

@@ -8,8 +8,10 @@
 //   TAPSIM_ASSIGN_OR_RETURN(SubmitResult r, core->Submit({submitted, "alice@lab", "", false}));
 //
 // What the core adds to the store: specs are parsed and validated at the edge
-// (nothing invalid is stored), samples and summaries are checked against the
-// task they are sent under, a long-poll lease waits for work, a cancelled
+// (nothing invalid is stored), each lease gets a fresh random secret and is
+// bound to the identity that took it, samples are range-checked against the
+// task they are sent under and summaries recomputed from the stored samples
+// (result_checks.h), a long-poll lease waits for work, a cancelled
 // task is ended when its worker next heartbeats (and told to stop), expired
 // leases are swept back to the queue, and watchers are woken on every change.
 //
@@ -53,6 +55,9 @@ struct ServiceOptions {
   absl::Duration max_lease_wait = absl::Seconds(30);
   // How often expired leases are swept back to the queue.
   absl::Duration sweep_interval = absl::Seconds(1);
+  // One identity may hold at most this many leased tasks at once; LeaseTask
+  // is refused (RESOURCE_EXHAUSTED) beyond it.
+  int max_leases_per_identity = 16;
   // Recorded with each run ("0.1.0 A1 B1 C1 D1").
   std::string code_version;
   // The time source (tests pass a fake); waits still use the real clock.
@@ -159,7 +164,8 @@ class RunWatch {
   std::map<int, int64_t> last_tap_sent_;  // by point
 };
 
-// What a worker gets with a lease.
+// What a worker gets with a lease. lease.token.secret is the lease's fencing
+// secret: it goes to the worker that took it and nowhere else.
 struct LeaseGrant {
   store::Lease lease;
   wire::SubmittedSpec spec;
@@ -239,29 +245,51 @@ class ServiceCore {
   absl::StatusOr<wire::SubmittedSpec> SpecOf(const store::RunRecord& run);
 
   // --- Workers ---------------------------------------------------------------
-  // Waits up to `wait` (capped by max_lease_wait) for a queued task.
+  // Every write names its lease with a token whose secret is the one its
+  // grant carried and whose identity is the authenticated caller's (the
+  // faces fill it): ABORTED for a stale lease or a wrong secret,
+  // PERMISSION_DENIED for another identity than the one that took the lease.
+  // What a write carries is checked before anything of it is stored
+  // (INVALID_ARGUMENT naming the field).
+
+  // Waits up to `wait` (capped by max_lease_wait) for a queued task and
+  // leases it to `identity` (the authenticated caller) under a new secret.
+  // `worker` (1 to 256 bytes, one line) names the worker in the watch.
   // UNAVAILABLE while draining, and while the last write failed for a reason
   // of the database file (store::RunStore::WriteError) until the health check
-  // finds it writable again.
-  absl::StatusOr<std::optional<LeaseGrant>> LeaseTask(absl::string_view worker,
+  // finds it writable again; RESOURCE_EXHAUSTED while `identity` holds
+  // max_leases_per_identity leased tasks.
+  absl::StatusOr<std::optional<LeaseGrant>> LeaseTask(absl::string_view identity,
+                                                      absl::string_view worker,
                                                       absl::Duration wait);
   absl::StatusOr<HeartbeatReply> Heartbeat(const store::LeaseToken& token, int64_t taps_done,
                                            int current_point, double taps_per_second);
+  // Each sample is range-checked (result_checks.h CheckSample); one bad
+  // sample refuses the batch whole.
   absl::StatusOr<store::AppendResult> AppendSamples(const store::LeaseToken& token,
                                                     absl::Span<const sim::Sample> samples);
   absl::Status SaveCheckpoint(const store::LeaseToken& token, absl::string_view blob,
                               int64_t taps_done);
   // A point of the task finished: its summary and (summary.final_packing,
   // may be empty) its packing, stored together; resending is harmless.
-  // INVALID_ARGUMENT for a point that is not the task's.
+  // INVALID_ARGUMENT for a point that is not the task's, or a summary that
+  // is not the one of the point's stored samples (result_checks.h
+  // CheckSummary). What is stored is the server's recomputation, with the
+  // worker's n(s) and packing.
   absl::Status FinishPoint(const store::LeaseToken& token, const sim::PointSummary& summary);
-  // REQUIRES of the request: one summary per point of the task; taps_done
-  // equals the task's total.
+  // REQUIRES of the request: one summary per point of the task, each checked
+  // and stored as FinishPoint's; taps_done equals the task's total.
   absl::Status CompleteTask(const store::LeaseToken& token,
                             absl::Span<const sim::PointSummary> summaries, int64_t taps_done);
-  // Returns whether the task was queued again.
+  // Returns whether the task was queued again. `error`: valid UTF-8 without
+  // control characters but newlines and tabs (INVALID_ARGUMENT otherwise),
+  // cut to kMaxErrorBytes.
   absl::StatusOr<bool> FailTask(const store::LeaseToken& token, FailKind kind,
                                 absl::string_view error);
+
+  // The longest worker id and failure text kept.
+  static constexpr size_t kMaxWorkerBytes = 256;
+  static constexpr size_t kMaxErrorBytes = 4096;
 
  private:
   friend class RunWatch;
@@ -271,6 +299,7 @@ class ServiceCore {
     double taps_per_second = 0;
   };
   struct TaskPlan {
+    sim::SweepSpec spec;
     std::vector<int> points;
     int64_t taps_per_point = 0;
   };
@@ -288,6 +317,12 @@ class ServiceCore {
   absl::StatusOr<wire::SubmittedSpec> SubmittedOf(int64_t run_id);
   absl::StatusOr<sim::SweepSpec> PhysicsOf(int64_t run_id);
   absl::StatusOr<TaskPlan> PlanOf(const store::LeaseToken& token);
+  // `sent` checked against the point's stored samples (INVALID_ARGUMENT for
+  // a point not of the task, or a mismatch); returns the summary to store:
+  // the recomputed one, with sent's n(s) and packing.
+  absl::StatusOr<sim::PointSummary> VerifiedSummary(const store::LeaseToken& token,
+                                                    const TaskPlan& plan,
+                                                    const sim::PointSummary& sent);
   absl::StatusOr<std::vector<TaskProgressInfo>> Tasks(int64_t run_id);
   // A task whose run was cancelled: ended now so its worker can be told.
   absl::Status EndCancelled(const store::LeaseToken& token);

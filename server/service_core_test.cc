@@ -1,11 +1,19 @@
 // ServiceCore over an in-memory SQLite store: submit validation and dedupe,
-// the long-poll lease, checks on what workers send, cancellation reaching a
-// heartbeat, retrying a failed or cancelled run, the lease sweeper, and the
-// watch stream.
+// the long-poll lease, checks on what workers send (and the forged writes of
+// issue 15: no lease secret, another identity, out-of-range samples,
+// summaries that are not their samples'), cancellation reaching a heartbeat,
+// retrying a failed or cancelled run, the lease sweeper, and the watch
+// stream.
 #include "server/service_core.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <functional>
+#include <limits>
 #include <optional>
 #include <thread>
+#include <tuple>
 
 #include <sqlite3.h>
 
@@ -13,6 +21,9 @@
 #include "gtest/gtest.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/testing/store_test_util.h"
+#include "sim/sweep/task_run.h"
+#include "sim/testing/small_specs.h"
+#include "util/text.h"
 
 namespace tapsim::server {
 namespace {
@@ -35,19 +46,42 @@ wire::SubmittedSpec SmallSpec(int points = 2) {
   return s;
 }
 
+// The identity the tests' workers authenticate as.
+constexpr char kWorker[] = "lab-worker";
+
+// A sample of SmallSpec's point, in range: model C sets epsilon (and A = 1 +
+// epsilon^2) and measures no arches.
 sim::Sample SampleAt(int point, int64_t tap) {
   sim::Sample s;
   s.point = point;
   s.tap = tap;
+  s.epsilon = 0.5 + point;
+  s.expansion = 1 + s.epsilon * s.epsilon;
   s.phi = 0.8 + 0.001 * tap;
+  s.phi_half = 0.79;
+  s.bed_height = 6.5;
+  s.cm_height = 3.25;
+  s.arches = s.mean_arch_size = s.in_arches = std::numeric_limits<double>::quiet_NaN();
   return s;
+}
+
+// The samples SmallSpec measures at a point (taps 3 to 5).
+std::vector<sim::Sample> MeasuredSamples(int point) {
+  std::vector<sim::Sample> out;
+  for (int64_t tap = 3; tap <= 5; ++tap) out.push_back(SampleAt(point, tap));
+  return out;
+}
+
+// The summary an honest worker sends for the point of those samples.
+sim::PointSummary SummaryOf(int point) {
+  return sim::Summarize(SmallSpec(point + 1).spec, point, MeasuredSamples(point));
 }
 
 class ServiceCoreTest : public ::testing::Test {
  protected:
   void SetUp() override {
     ServiceOptions opt;
-    opt.lease_ttl = absl::Milliseconds(300);
+    opt.lease_ttl = lease_ttl_;
     opt.sweep_interval = absl::Milliseconds(50);
     opt.code_version = "test";
     core_ = std::make_unique<ServiceCore>(std::move(*store::SqliteStore::Open(":memory:")), opt);
@@ -60,13 +94,31 @@ class ServiceCoreTest : public ::testing::Test {
     return r.ok() ? r->run.id : 0;
   }
 
-  LeaseGrant Lease() {
-    auto g = core_->LeaseTask("w1", absl::Seconds(2));
-    EXPECT_TRUE(g.ok() && g->has_value());
+  LeaseGrant Lease(const std::string& identity = kWorker) {
+    auto g = core_->LeaseTask(identity, "w1", absl::Seconds(2));
+    EXPECT_TRUE(g.ok() && g->has_value()) << g.status();
     return **g;
   }
 
+  // Stores the point's samples as an honest worker streams them, and
+  // returns the summary it then sends.
+  sim::PointSummary StoreMeasured(const store::LeaseToken& t, int point) {
+    auto stored = core_->AppendSamples(t, MeasuredSamples(point));
+    EXPECT_TRUE(stored.ok()) << stored.status();
+    return SummaryOf(point);
+  }
+
+  // Short, so the sweeper tests see leases expire; a fixture that holds a
+  // lease through many calls sets a longer one in its constructor.
+  absl::Duration lease_ttl_ = absl::Milliseconds(300);
   std::unique_ptr<ServiceCore> core_;
+};
+
+// For tests that hold one lease through many calls (on a loaded machine
+// they may take longer than ServiceCoreTest's leases live).
+class LongLeaseTest : public ServiceCoreTest {
+ protected:
+  LongLeaseTest() { lease_ttl_ = absl::Seconds(60); }
 };
 
 TEST_F(ServiceCoreTest, SubmitStoresTheSpecAsSubmitted) {
@@ -123,7 +175,7 @@ TEST_F(ServiceCoreTest, ListFiltersAndRefusesBadFilters) {
 TEST_F(ServiceCoreTest, LongPollLeaseWakesWhenARunIsSubmitted) {
   std::optional<LeaseGrant> got;
   std::thread poller([&] {
-    auto g = core_->LeaseTask("w1", absl::Seconds(10));
+    auto g = core_->LeaseTask(kWorker, "w1", absl::Seconds(10));
     ASSERT_TRUE(g.ok());
     got = *g;
   });
@@ -139,7 +191,7 @@ TEST_F(ServiceCoreTest, LongPollLeaseWakesWhenARunIsSubmitted) {
 }
 
 TEST_F(ServiceCoreTest, EmptyQueueLeaseReturnsNothingAfterTheWait) {
-  auto g = core_->LeaseTask("w1", absl::Milliseconds(50));
+  auto g = core_->LeaseTask(kWorker, "w1", absl::Milliseconds(50));
   ASSERT_TRUE(g.ok());
   EXPECT_FALSE(g->has_value());
 }
@@ -153,11 +205,13 @@ TEST_F(ServiceCoreTest, SamplesAndSummariesAreCheckedAgainstTheTask) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(core_->AppendSamples(t, {SampleAt(g.points[0], 6)}).status().code(),
             absl::StatusCode::kInvalidArgument);
+  // An equilibration tap is in the point's window but measures nothing.
+  EXPECT_EQ(core_->AppendSamples(t, {SampleAt(g.points[0], 2)}).status().code(),
+            absl::StatusCode::kInvalidArgument);
   auto ok = core_->AppendSamples(t, {SampleAt(g.points[0], 3), SampleAt(g.points[0], 4)});
   ASSERT_TRUE(ok.ok()) << ok.status();
   EXPECT_EQ(ok->inserted, 2);
-  sim::PointSummary s;
-  s.point = g.points[0];
+  const sim::PointSummary s = StoreMeasured(t, g.points[0]);
   EXPECT_EQ(core_->CompleteTask(t, {s}, 4).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(core_->CompleteTask(t, {}, 5).code(), absl::StatusCode::kInvalidArgument);
   EXPECT_TRUE(core_->CompleteTask(t, {s}, 5).ok());
@@ -204,7 +258,7 @@ TEST_F(ServiceCoreTest, RetryRequeuesAPermanentlyFailedTaskWithItsCheckpoint) {
   absl::Duration waited;
   std::thread worker([&] {
     const absl::Time start = absl::Now();
-    polled = core_->LeaseTask("w2", absl::Seconds(10));
+    polled = core_->LeaseTask(kWorker, "w2", absl::Seconds(10));
     waited = absl::Now() - start;
   });
   absl::SleepFor(absl::Milliseconds(200));  // the worker is long-polling
@@ -229,9 +283,8 @@ TEST_F(ServiceCoreTest, RetryRequeuesAPermanentlyFailedTaskWithItsCheckpoint) {
   EXPECT_EQ(updates->back().run.state, store::RunState::kRunning);
   EXPECT_FALSE((*watch)->done());
 
-  sim::PointSummary s;
-  s.point = 0;
-  ASSERT_TRUE(core_->CompleteTask(again.lease.token, {s}, 5).ok());
+  ASSERT_TRUE(
+      core_->CompleteTask(again.lease.token, {StoreMeasured(again.lease.token, 0)}, 5).ok());
   EXPECT_EQ(core_->GetRun(id)->state, store::RunState::kSucceeded);
 }
 
@@ -255,9 +308,7 @@ TEST_F(ServiceCoreTest, RetryRefusesActiveAndSucceededRunsAndUnknownOnes) {
               HasSubstr("only a FAILED or CANCELLED run can be retried"));
   LeaseGrant g = Lease();
   EXPECT_EQ(core_->RetryRun(id).status().code(), absl::StatusCode::kFailedPrecondition);  // running
-  sim::PointSummary s;
-  s.point = 0;
-  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {StoreMeasured(g.lease.token, 0)}, 5).ok());
   refused = core_->RetryRun(id);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(std::string(refused.status().message()), HasSubstr("SUCCEEDED"));
@@ -268,7 +319,7 @@ TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {
   Submit(SmallSpec(1));
   LeaseGrant first = Lease();
   // No heartbeat: the 300 ms lease expires and the sweeper requeues it.
-  auto second = core_->LeaseTask("w2", absl::Seconds(5));
+  auto second = core_->LeaseTask(kWorker, "w2", absl::Seconds(5));
   ASSERT_TRUE(second.ok() && second->has_value());
   EXPECT_EQ((*second)->lease.token.attempt, first.lease.token.attempt + 1);
   EXPECT_EQ(core_->Heartbeat(first.lease.token, 1, 0, 1).status().code(),
@@ -278,7 +329,7 @@ TEST_F(ServiceCoreTest, SweeperRequeuesAnExpiredLeaseWithTheNextAttempt) {
 TEST_F(ServiceCoreTest, DrainingStopsLeasing) {
   Submit(SmallSpec(1));
   core_->Drain();
-  EXPECT_EQ(core_->LeaseTask("w1", absl::Seconds(1)).status().code(),
+  EXPECT_EQ(core_->LeaseTask(kWorker, "w1", absl::Seconds(1)).status().code(),
             absl::StatusCode::kUnavailable);
   EXPECT_EQ(core_->CheckHealth().code(), absl::StatusCode::kUnavailable);
 }
@@ -294,13 +345,9 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
   EXPECT_EQ((*first)[0].snapshot.run.state, store::RunState::kQueued);
 
   LeaseGrant g = Lease();
-  std::vector<sim::Sample> samples;
-  for (int tap = 1; tap <= 5; ++tap) samples.push_back(SampleAt(0, tap));
-  ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
-  sim::PointSummary s;
-  s.point = 0;
-  s.samples = 3;
-  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {s}, 5).ok());
+  // The point's measured taps, as a worker sends them (3 to 5).
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, MeasuredSamples(0)).ok());
+  ASSERT_TRUE(core_->CompleteTask(g.lease.token, {SummaryOf(0)}, 5).ok());
 
   std::vector<WatchUpdate> all;
   int64_t last_seq = (*first)[0].seq;
@@ -322,7 +369,7 @@ TEST_F(ServiceCoreTest, WatchStreamsSnapshotProgressSamplesSummaryAndTheFinalRun
     if (u.kind == WatchUpdate::Kind::kSummary) ++summaries;
     if (u.kind == WatchUpdate::Kind::kProgress) ++progress;
   }
-  EXPECT_EQ(sample_count, 5);
+  EXPECT_EQ(sample_count, 3);
   EXPECT_EQ(summaries, 1);
   EXPECT_GE(progress, 1);
 
@@ -366,11 +413,12 @@ TEST_F(ServiceCoreTest, FinishedPointStoresItsPackingOnceAndGetPackingReadsIt) {
     return n;
   };
 
-  sim::PointSummary s;
-  s.point = 1 - point;  // not this task's
+  sim::PointSummary s = SummaryOf(1 - point);  // not this task's
   s.final_packing = "1\nc\nP 0.5 0 0.5 0.5\n";
   EXPECT_EQ(core_->FinishPoint(g.lease.token, s).code(), absl::StatusCode::kInvalidArgument);
-  s.point = point;
+  const std::string packing_xyz = s.final_packing;
+  s = StoreMeasured(g.lease.token, point);
+  s.final_packing = packing_xyz;
   ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());
   EXPECT_EQ(summaries_seen(), 1);
   ASSERT_TRUE(core_->FinishPoint(g.lease.token, s).ok());  // resent
@@ -385,6 +433,402 @@ TEST_F(ServiceCoreTest, FinishedPointStoresItsPackingOnceAndGetPackingReadsIt) {
   EXPECT_EQ(core_->GetPacking(id, point)->data, s.final_packing);
   ASSERT_EQ(core_->GetSummaries(id)->size(), 1u);
   EXPECT_EQ(core_->GetSummaries(id)->front().final_packing, "");
+}
+
+// --- Forged writes (issue 15) ------------------------------------------------
+
+// A token for the same lease with another secret, as a client that read the
+// task and attempt off the watch would make one.
+store::LeaseToken Guessed(store::LeaseToken t) {
+  t.secret = "00000000000000000000000000000000";
+  return t;
+}
+
+// What a run holds, to check that a refused write stored nothing.
+struct Stored {
+  size_t samples = 0, summaries = 0;
+  int64_t last_event_seq = 0;
+  int64_t taps_done = 0;
+  bool operator==(const Stored&) const = default;
+};
+
+class ForgedWriteTest : public LongLeaseTest {
+ protected:
+  void SetUp() override {
+    LongLeaseTest::SetUp();
+    run_ = Submit(SmallSpec(2));
+    grant_ = Lease();
+    token_ = grant_.lease.token;
+    point_ = grant_.points.front();
+  }
+
+  Stored Held() {
+    Stored s;
+    auto samples = core_->GetSamples(run_, std::nullopt, {});
+    EXPECT_TRUE(samples.ok()) << samples.status();
+    if (samples.ok()) s.samples = samples->samples.size();
+    s.summaries = core_->GetSummaries(run_)->size();
+    auto run = core_->GetRun(run_);
+    s.last_event_seq = run->last_event_seq;
+    s.taps_done = run->taps_done;
+    return s;
+  }
+
+  int64_t run_ = 0;
+  LeaseGrant grant_;
+  store::LeaseToken token_;
+  int point_ = 0;
+};
+
+TEST_F(ForgedWriteTest, EachLeaseHasItsOwnSecretOf128Bits) {
+  EXPECT_EQ(token_.secret.size(), 32u);
+  EXPECT_TRUE(std::all_of(token_.secret.begin(), token_.secret.end(),
+                          [](char c) { return std::isxdigit(static_cast<unsigned char>(c)); }));
+  EXPECT_EQ(token_.identity, kWorker);
+  LeaseGrant other = Lease();
+  EXPECT_NE(other.lease.token.secret, token_.secret);
+  EXPECT_EQ(other.lease.token.attempt, token_.attempt);  // attempt 1 of another task
+}
+
+// Everything a client with only the watch's view (task, attempt) tried.
+TEST_F(ForgedWriteTest, WritesWithoutTheLeaseSecretAreRefusedAndStoreNothing) {
+  const store::LeaseToken forged = Guessed(token_);
+  const Stored before = Held();
+  EXPECT_EQ(core_->AppendSamples(forged, MeasuredSamples(point_)).status().code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->SaveCheckpoint(forged, "forged", 2).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->Heartbeat(forged, 4, point_, 1).status().code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->FailTask(forged, FailKind::kPermanent, std::string(512 << 10, 'x'))
+                .status()
+                .code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->FailTask(forged, FailKind::kReleased, "").status().code(),
+            absl::StatusCode::kAborted);
+  EXPECT_EQ(before, Held());
+
+  // The real holder's samples and summary are stored; the forger still
+  // cannot finish or complete the point with them.
+  const sim::PointSummary honest = StoreMeasured(token_, point_);
+  const Stored with_samples = Held();
+  EXPECT_EQ(with_samples.samples, 3u);
+  EXPECT_EQ(core_->FinishPoint(forged, honest).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(core_->CompleteTask(forged, {honest}, 5).code(), absl::StatusCode::kAborted);
+  EXPECT_EQ(with_samples, Held());
+  EXPECT_EQ(core_->GetRun(run_)->state, store::RunState::kRunning);
+
+  // No checkpoint was left for the next attempt to resume from.
+  ASSERT_TRUE(core_->FailTask(token_, FailKind::kReleased, "").ok());
+  LeaseGrant next = Lease();
+  ASSERT_EQ(next.lease.token.task_index, token_.task_index);
+  EXPECT_TRUE(next.lease.checkpoint.empty());
+}
+
+TEST_F(ForgedWriteTest, WritesFromAnotherIdentityAreRefused) {
+  store::LeaseToken other = token_;
+  other.identity = "mallory";
+  const Stored before = Held();
+  EXPECT_EQ(core_->AppendSamples(other, MeasuredSamples(point_)).status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->Heartbeat(other, 3, point_, 1).status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->SaveCheckpoint(other, "forged", 2).code(), absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(core_->FailTask(other, FailKind::kPermanent, "no").status().code(),
+            absl::StatusCode::kPermissionDenied);
+  EXPECT_EQ(before, Held());
+}
+
+TEST_F(ForgedWriteTest, OutOfRangeSamplesAreRefusedWholeBatchNamingTheField) {
+  const double inf = std::numeric_limits<double>::infinity();
+  struct Case {
+    const char* field;
+    std::function<void(sim::Sample&)> forge;
+  };
+  const std::vector<Case> cases = {
+      {"phi", [](sim::Sample& s) { s.phi = 5; }},
+      {"phi", [&](sim::Sample& s) { s.phi = inf; }},
+      {"phi", [](sim::Sample& s) { s.phi = std::nan(""); }},
+      {"phi_half", [](sim::Sample& s) { s.phi_half = -0.1; }},
+      {"bed_height", [](sim::Sample& s) { s.bed_height = 1e308; }},
+      {"cm_height", [](sim::Sample& s) { s.cm_height = -1; }},
+      {"arches", [](sim::Sample& s) { s.arches = -7; }},
+      {"mean_arch_size", [&](sim::Sample& s) { s.mean_arch_size = inf; }},
+      {"in_arches", [](sim::Sample& s) { s.in_arches = 1.5; }},
+      {"epsilon", [](sim::Sample& s) { s.epsilon = std::nan(""); }},  // model C sets it
+      {"epsilon", [](sim::Sample& s) { s.epsilon += 0.25; }},  // not the point's
+      {"expansion", [](sim::Sample& s) { s.expansion = 0.5; }},
+      {"deposition_sweeps", [](sim::Sample& s) { s.deposition_sweeps = -1; }},
+      {"tap", [](sim::Sample& s) { s.tap = 0; }},
+      {"tap", [](sim::Sample& s) { s.tap = 6; }},
+      {"tap", [](sim::Sample& s) { s.tap = 2; }},  // an equilibration tap
+      {"arches", [](sim::Sample& s) { s.arches = 11; }},  // 20 particles: 10 arches at most
+      {"arches", [](sim::Sample& s) { s.arches = 2.5; }},
+      {"point", [&](sim::Sample& s) { s.point = 1 - s.point; }},
+      {"point", [](sim::Sample& s) { s.point = 7; }},
+  };
+  const Stored before = Held();
+  for (const Case& c : cases) {
+    std::vector<sim::Sample> batch = MeasuredSamples(point_);
+    c.forge(batch[1]);  // one bad sample among good ones
+    auto r = core_->AppendSamples(token_, batch);
+    ASSERT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << c.field;
+    EXPECT_THAT(std::string(r.status().message()),
+                HasSubstr(absl::StrCat("samples[point ", batch[1].point, ", tap ", batch[1].tap,
+                                       "].", c.field, ":")));
+  }
+  std::vector<sim::Sample> batch = MeasuredSamples(point_);
+  batch[0].phi = 5;
+  EXPECT_EQ(core_->AppendSamples(token_, batch).status().message(),
+            absl::StrCat("samples[point ", point_, ", tap 3].phi: must be finite and in [0, 1], "
+                         "got 5"));
+  batch[0].phi = 0.5;
+  batch[2].arches = -7;
+  EXPECT_EQ(core_->AppendSamples(token_, batch).status().message(),
+            absl::StrCat("samples[point ", point_, ", tap 5].arches: must be NaN or finite and "
+                         "in [0, 10], got -7"));
+  EXPECT_EQ(before, Held());
+  // The same batch, untouched, is taken.
+  auto r = core_->AppendSamples(token_, MeasuredSamples(point_));
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->inserted, 3);
+}
+
+TEST_F(ForgedWriteTest, EachArchObservableMayBeNaNWhereNoArchWasFound) {
+  std::vector<sim::Sample> batch = MeasuredSamples(point_);
+  batch[0].arches = 0;  // a model with arches that found none
+  batch[0].mean_arch_size = std::nan("");
+  batch[0].in_arches = 0;
+  EXPECT_TRUE(core_->AppendSamples(token_, batch).ok());
+}
+
+TEST_F(ForgedWriteTest, SummariesThatDoNotMatchTheStoredSamplesAreRefused) {
+  const sim::PointSummary honest = StoreMeasured(token_, point_);
+  const Stored before = Held();
+  struct Case {
+    const char* what;
+    std::function<void(sim::PointSummary&)> forge;
+  };
+  const std::vector<Case> cases = {
+      {"phi", [](sim::PointSummary& s) { s.phi.mean = 0.9; }},
+      {"phi", [](sim::PointSummary& s) { s.phi.err *= 2; }},
+      {"phi.n", [](sim::PointSummary& s) { s.phi.n = 99; }},
+      {"phi_half", [](sim::PointSummary& s) { s.phi_half.mean = 0.1; }},
+      {"epsilon", [](sim::PointSummary& s) { s.epsilon.mean = 3; }},
+      {"arches", [](sim::PointSummary& s) { s.arches = {12, 0.5, 3}; }},
+      {"samples", [](sim::PointSummary& s) { s.samples = 1000; }},
+      {"samples", [](sim::PointSummary& s) { s.capped_taps = 3; }},
+      {"expansion", [](sim::PointSummary& s) { s.expansion = 7; }},
+      // Model C measures no arches: no n(s) at all.
+      {"arch_sizes", [](sim::PointSummary& s) { s.arch_sizes = {{2, 1}}; }},
+  };
+  for (const Case& c : cases) {
+    sim::PointSummary forged = honest;
+    c.forge(forged);
+    for (const absl::Status& st : {core_->FinishPoint(token_, forged),
+                                   core_->CompleteTask(token_, {forged}, 5)}) {
+      EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << c.what << ": " << st;
+      EXPECT_THAT(std::string(st.message()),
+                  HasSubstr(absl::StrCat("summary[point ", point_, "].", c.what)));
+    }
+  }
+  EXPECT_EQ(before, Held());
+  // Within the tolerance, the server stores its own numbers.
+  sim::PointSummary close = honest;
+  close.phi.mean *= 1 + 1e-12;
+  ASSERT_TRUE(core_->CompleteTask(token_, {close}, 5).ok());
+  const sim::PointSummary stored = core_->GetSummaries(run_)->front();
+  EXPECT_EQ(stored.phi.mean, honest.phi.mean);
+  EXPECT_EQ(stored.phi.err, honest.phi.err);
+  EXPECT_EQ(stored.samples, 3);
+}
+
+TEST_F(ForgedWriteTest, ASummaryBeforeAllItsSamplesIsRefused) {
+  ASSERT_TRUE(core_->AppendSamples(token_, {SampleAt(point_, 3), SampleAt(point_, 4)}).ok());
+  sim::PointSummary early =
+      sim::Summarize(SmallSpec(2).spec, point_, {SampleAt(point_, 3), SampleAt(point_, 4)});
+  const absl::Status st = core_->FinishPoint(token_, early);
+  EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << st;
+  EXPECT_THAT(std::string(st.message()), HasSubstr("measures 3 samples and 2 are stored"));
+  EXPECT_TRUE(core_->GetSummaries(run_)->empty());
+}
+
+// Model B measures arches: n(s) is checked against the bed's particles.
+TEST_F(LongLeaseTest, ArchSizeHistogramsAreCheckedOnWrite) {
+  wire::SubmittedSpec spec = SmallSpec(1);
+  spec.spec.model = sim::ModelKind::kB;
+  Submit(spec);
+  LeaseGrant g = Lease();
+  std::vector<sim::Sample> samples = MeasuredSamples(0);
+  for (sim::Sample& s : samples) {
+    s.arches = 2;
+    s.mean_arch_size = 3;
+    s.in_arches = 0.3;
+  }
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, samples).ok());
+  const sim::PointSummary honest = sim::Summarize(spec.spec, 0, samples);
+  // 3 samples of 20 particles that found 2 arches each: 6 arches in all, of 2 to 20
+  // particles, at most 60 particles in them.
+  for (const std::map<int, int64_t>& bad : std::vector<std::map<int, int64_t>>{
+           {{0, 5}}, {{1, 2}}, {{21, 1}}, {{2, -1}}, {{2, 31}}, {{10, 7}}, {{2, int64_t{1} << 62}},
+           // The samples found 6 arches in all.
+           {{2, 5}}, {{2, 4}, {3, 1}}, {{2, 7}}}) {
+    sim::PointSummary forged = honest;
+    forged.arch_sizes = bad;
+    const absl::Status st = core_->FinishPoint(g.lease.token, forged);
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << bad.begin()->first;
+    EXPECT_THAT(std::string(st.message()), HasSubstr("summary[point 0].arch_sizes"));
+  }
+  EXPECT_TRUE(core_->GetSummaries(g.lease.token.run_id)->empty());
+  sim::PointSummary fine = honest;
+  fine.arch_sizes = {{2, 4}, {3, 2}};
+  ASSERT_TRUE(core_->FinishPoint(g.lease.token, fine).ok());
+  // Every reader of the run still works.
+  auto summaries = core_->GetSummaries(g.lease.token.run_id);
+  ASSERT_TRUE(summaries.ok()) << summaries.status();
+  EXPECT_EQ(summaries->front().arch_sizes, fine.arch_sizes);
+}
+
+TEST_F(ServiceCoreTest, AnIdentityHoldsAtMostItsLimitOfLeases) {
+  ServiceOptions opt;
+  opt.max_leases_per_identity = 2;
+  opt.code_version = "test";
+  ServiceCore core(std::move(*store::SqliteStore::Open(":memory:")), opt);
+  ASSERT_TRUE(core.Submit({SmallSpec(4), "alice@lab", "", false}).ok());
+  auto lease = [&](const char* identity) {
+    return core.LeaseTask(identity, "w", absl::Milliseconds(50));
+  };
+  auto first = lease(kWorker);
+  ASSERT_TRUE(first.ok() && first->has_value());
+  ASSERT_TRUE(lease(kWorker).ok());
+  auto third = lease(kWorker);
+  EXPECT_EQ(third.status().code(), absl::StatusCode::kResourceExhausted) << third.status();
+  EXPECT_THAT(std::string(third.status().message()), HasSubstr("holds 2 leased tasks"));
+  auto other = lease("other-worker");  // someone else's limit is their own
+  ASSERT_TRUE(other.ok() && other->has_value()) << other.status();
+  ASSERT_TRUE(core.FailTask((*first)->lease.token, FailKind::kReleased, "").ok());
+  auto again = lease(kWorker);
+  ASSERT_TRUE(again.ok() && again->has_value()) << again.status();
+}
+
+TEST_F(ServiceCoreTest, TheWorkerIdIsOneLineOfAtMost256Bytes) {
+  Submit(SmallSpec(1));
+  for (const std::string& bad : {std::string(), std::string(257, 'w'), std::string("w\x1b]52;c"),
+                                 std::string("w\xff")}) {
+    auto r = core_->LeaseTask(kWorker, bad, absl::Milliseconds(10));
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << bad.size();
+    EXPECT_THAT(std::string(r.status().message()), HasSubstr("worker"));
+  }
+  EXPECT_EQ(core_->LeaseTask("", "w1", absl::Milliseconds(10)).status().code(),
+            absl::StatusCode::kUnauthenticated);
+  auto ok = core_->LeaseTask(kWorker, std::string(256, 'w'), absl::Milliseconds(10));
+  ASSERT_TRUE(ok.ok() && ok->has_value()) << ok.status();
+}
+
+TEST_F(ServiceCoreTest, AFailuresTextIsCutTo4096BytesOfValidText) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant g = Lease();
+  EXPECT_EQ(core_->FailTask(g.lease.token, FailKind::kTransient, "bad \xff byte").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(core_->FailTask(g.lease.token, FailKind::kTransient, "a\x1b[2J").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // A long text is cut (not refused), between UTF-8 characters.
+  std::string error = "line one\n\tand \xc3\xa9";
+  while (error.size() < (512 << 10)) error += "\xc3\xa9";
+  auto failed = core_->FailTask(g.lease.token, FailKind::kPermanent, error);
+  ASSERT_TRUE(failed.ok()) << failed.status();
+  auto snap = core_->Snapshot(id);
+  ASSERT_TRUE(snap.ok());
+  const std::string& stored = snap->tasks[0].task.error;
+  EXPECT_LE(stored.size(), ServiceCore::kMaxErrorBytes);
+  EXPECT_GE(stored.size(), ServiceCore::kMaxErrorBytes - 1);
+  EXPECT_EQ(stored, error.substr(0, stored.size()));
+  EXPECT_TRUE(IsValidUtf8(stored));
+  EXPECT_LE(snap->run.error.size(), ServiceCore::kMaxErrorBytes + 100);
+}
+
+TEST_F(ServiceCoreTest, EmptyBatchesAndUnchangedHeartbeatsLogNoEvent) {
+  const int64_t id = Submit(SmallSpec(1));
+  LeaseGrant g = Lease();
+  ASSERT_TRUE(core_->Heartbeat(g.lease.token, 1, 0, 1).ok());
+  const int64_t seq = core_->GetRun(id)->last_event_seq;
+  for (int i = 0; i < 5; ++i) {
+    auto empty = core_->AppendSamples(g.lease.token, {});
+    ASSERT_TRUE(empty.ok()) << empty.status();
+    EXPECT_EQ(empty->inserted, 0);
+    ASSERT_TRUE(core_->Heartbeat(g.lease.token, 1, 0, 1).ok());
+  }
+  EXPECT_EQ(core_->GetRun(id)->last_event_seq, seq);
+  // A resent batch stores nothing new either.
+  ASSERT_TRUE(core_->AppendSamples(g.lease.token, MeasuredSamples(0)).ok());
+  const int64_t after_batch = core_->GetRun(id)->last_event_seq;
+  EXPECT_GT(after_batch, seq);
+  auto resent = core_->AppendSamples(g.lease.token, MeasuredSamples(0));
+  ASSERT_TRUE(resent.ok());
+  EXPECT_EQ(resent->duplicates, 3);
+  EXPECT_EQ(core_->GetRun(id)->last_event_seq, after_batch);
+  // An empty batch under a stale lease is still refused.
+  EXPECT_EQ(core_->AppendSamples(Guessed(g.lease.token), {}).status().code(),
+            absl::StatusCode::kAborted);
+}
+
+// The other side of the checks: what sim's own runner makes (and so an
+// honest worker sends) passes them for every model, and what is stored is
+// the worker's summary bit for bit, n(s) included.
+TEST_F(LongLeaseTest, AnHonestWorkersResultsPassForEveryModel) {
+  using sim::Boundary;
+  using sim::ModelKind;
+  const sim::SmallTaps taps{.equilibrate = 1, .average = 4, .every = 2};
+  std::vector<sim::SweepSpec> specs = {
+      sim::SmallSweep(ModelKind::kA, {3, 4, 4, Boundary::kPeriodic}, 80, {1}, taps, 11),
+      sim::SmallSweep(ModelKind::kB, {2, 6, 0, Boundary::kWalls}, 60, {0.5}, taps, 11),
+      sim::SmallSweep(ModelKind::kC, {2, 6, 0, Boundary::kWalls}, 30, {2}, taps, 11),
+      sim::SmallSweep(ModelKind::kD, {2, 6.0, 0, Boundary::kSoftWalls}, 48, {5.0}, {}, 7),
+  };
+  specs[3].intensity_kind = sim::IntensityKind::kGamma;
+  int with_arch_sizes = 0;
+  for (const sim::SweepSpec& spec : specs) {
+    SCOPED_TRACE(sim::ModelName(spec.model));
+    std::vector<sim::Sample> samples;
+    std::vector<sim::PointSummary> summaries;
+    ASSERT_TRUE(sim::RunTask(spec, 0,
+                             {[&](const sim::Sample& s) { samples.push_back(s); },
+                              [&](const sim::PointSummary& p) { summaries.push_back(p); }})
+                    .ok());
+    ASSERT_EQ(summaries.size(), 1u);
+    wire::SubmittedSpec submitted;
+    submitted.spec = spec;
+    const int64_t id = Submit(submitted);
+    const LeaseGrant g = Lease();
+    ASSERT_EQ(g.lease.token.run_id, id);
+    auto stored = core_->AppendSamples(g.lease.token, samples);
+    ASSERT_TRUE(stored.ok()) << stored.status();
+    EXPECT_EQ(stored->inserted, static_cast<int64_t>(samples.size()));
+    const absl::Status finished = core_->FinishPoint(g.lease.token, summaries[0]);
+    ASSERT_TRUE(finished.ok()) << finished;
+    const absl::Status completed =
+        core_->CompleteTask(g.lease.token, summaries, sim::TapsPerTask(spec, 0));
+    ASSERT_TRUE(completed.ok()) << completed;
+    auto kept = core_->GetSummaries(id);
+    ASSERT_TRUE(kept.ok() && kept->size() == 1u) << kept.status();
+    const sim::PointSummary& want = summaries[0];
+    const sim::PointSummary& got = kept->front();
+    for (const auto& [name, a, b] : std::vector<std::tuple<std::string, sim::Estimate, sim::Estimate>>{
+             {"epsilon", got.epsilon, want.epsilon},
+             {"phi", got.phi, want.phi},
+             {"phi_half", got.phi_half, want.phi_half},
+             {"arches", got.arches, want.arches},
+             {"mean_arch_size", got.mean_arch_size, want.mean_arch_size},
+             {"in_arches", got.in_arches, want.in_arches}}) {
+      SCOPED_TRACE(name);
+      EXPECT_EQ(a.n, b.n);
+      EXPECT_TRUE(a.mean == b.mean || (std::isnan(a.mean) && std::isnan(b.mean)));
+      EXPECT_TRUE(a.err == b.err || (std::isnan(a.err) && std::isnan(b.err)));
+    }
+    EXPECT_EQ(got.samples, want.samples);
+    EXPECT_EQ(got.arch_sizes, want.arch_sizes);
+    EXPECT_EQ(core_->GetRun(id)->state, store::RunState::kSucceeded);
+    with_arch_sizes += !want.arch_sizes.empty();
+  }
+  EXPECT_GE(with_arch_sizes, 1) << "no model found an arch: n(s) went unchecked";
 }
 
 TEST(RunNameTest, ParsesBothForms) {
@@ -419,7 +863,7 @@ TEST(ServiceCoreDatabaseTest, NoLeasesWhileTheDatabaseCannotBeWritten) {
   const absl::Status health = core.CheckHealth();
   EXPECT_EQ(health.code(), absl::StatusCode::kUnavailable) << health;
   EXPECT_THAT(std::string(health.message()), HasSubstr("database " + db.path()));
-  auto refused = core.LeaseTask("w1", absl::Milliseconds(100));
+  auto refused = core.LeaseTask(kWorker, "w1", absl::Milliseconds(100));
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable) << refused.status();
   EXPECT_THAT(std::string(refused.status().message()),
               HasSubstr("no task is leased until it can be written again"));
@@ -427,7 +871,7 @@ TEST(ServiceCoreDatabaseTest, NoLeasesWhileTheDatabaseCannotBeWritten) {
   sqlite3_close(other);
 
   EXPECT_TRUE(core.CheckHealth().ok());
-  auto lease = core.LeaseTask("w1", absl::Seconds(1));
+  auto lease = core.LeaseTask(kWorker, "w1", absl::Seconds(1));
   ASSERT_TRUE(lease.ok()) << lease.status();
   EXPECT_TRUE(lease->has_value());
 }

@@ -1,5 +1,6 @@
 #include "server/host/server.h"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -36,12 +37,15 @@ std::vector<GaugeFamily> ServiceGauges(ServiceCore& core) {
   }
   out.push_back(std::move(tasks));
   out.push_back({"tapsim_workers", "Workers holding a lease now.", "gauge",
-                 {{{}, static_cast<double>(stats->queue.workers.size())}}});
+                 {{{}, static_cast<double>(stats->queue.workers)}}});
+  // By identity (a token's user), never by worker id: an id names a host
+  // and pid, and is the worker's to choose.
   GaugeFamily age{"tapsim_worker_heartbeat_age_seconds",
-                  "Seconds since each worker holding a lease last heartbeat.", "gauge", {}};
+                  "Seconds since the workers of each identity holding a lease last heartbeat.",
+                  "gauge", {}};
   const absl::Time now = absl::Now();
-  for (const auto& [worker, last] : stats->queue.workers) {
-    age.samples.push_back({{{"worker", worker}}, absl::ToDoubleSeconds(now - last)});
+  for (const auto& [identity, last] : stats->queue.identities) {
+    age.samples.push_back({{{"identity", identity}}, absl::ToDoubleSeconds(now - last)});
   }
   out.push_back(std::move(age));
   out.push_back({"tapsim_taps_per_second",
@@ -98,6 +102,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   store_options.max_attempts = options.max_attempts;
   store_options.max_lease_losses = options.max_lease_losses;
   store_options.max_bytes = options.db_max_bytes;
+  store_options.log = options.log;
   auto store = store::SqliteStore::Open(options.db_path, store_options);
   if (!store.ok()) {
     return absl::Status(store.status().code(), absl::StrCat("--db ", options.db_path, ": ",
@@ -110,6 +115,10 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   if (options.service.code_version.empty()) {
     options.service.code_version = worker::WorkerCodeVersion();
   }
+  // The embedded workers share one identity: its lease cap must let all of
+  // them work.
+  options.service.max_leases_per_identity =
+      std::max(options.service.max_leases_per_identity, options.embedded_workers);
   s->options_ = std::move(options);
   store::TokenStore* tokens = store->get();
   s->auth_ = std::make_unique<Authenticator>(s->options_.require_tokens ? tokens : nullptr);

@@ -99,16 +99,36 @@ struct TaskRecord {
   std::string error;  // the last FailTask text
 };
 
-// Names one leased task and the lease's attempt number. Every write made under
-// a lease carries it; a token whose attempt is not the task's current one, or
-// whose task is no longer LEASED, is refused with ABORTED.
+// Names one leased task, the lease's attempt number, its secret and the
+// identity of its holder. Every write made under a lease carries it, and is
+// refused: with ABORTED if the task is no longer LEASED under that attempt;
+// then with PERMISSION_DENIED if the identity is not the one that took the
+// lease (whatever the secret); then with ABORTED if the secret is not the
+// one the lease was made with (the store keeps only its SHA-256). Neither
+// the secret nor its hash is ever put in an error message, an event or a
+// record read back.
 struct LeaseToken {
   int64_t run_id = 0;
   int task_index = 0;
-  int64_t attempt = 0;
+  int64_t attempt = 0;  // for messages and display; the secret fences
+  std::string secret;
+  std::string identity;  // the authenticated caller
+};
+
+// What a worker asks the lease queue for.
+struct LeaseRequest {
+  std::string worker;    // the worker's own id, shown as the lease owner
+  std::string identity;  // the authenticated caller; writes must come from it
+  // The lease's fencing secret, made by the caller (random, at least 16
+  // bytes of entropy); the store keeps its SHA-256 only.
+  std::string secret;
+  // The identity may hold at most this many leased tasks (RESOURCE_EXHAUSTED
+  // beyond); 0: no limit.
+  int max_leases = 0;
 };
 
 // What LeaseTask hands a worker: everything it needs to start or resume.
+// token.secret and token.identity are the request's.
 struct Lease {
   LeaseToken token;
   std::string worker;
@@ -127,8 +147,13 @@ struct HeartbeatResult {
 // The queue at a glance, for the server's metrics.
 struct QueueStats {
   std::map<TaskState, int64_t> tasks;  // tasks by state (states with none absent)
-  // Workers holding leases now, each with its latest heartbeat (or lease).
-  std::vector<std::pair<std::string, absl::Time>> workers;
+  // How many workers (distinct worker ids) hold leases now.
+  int64_t workers = 0;
+  // The identities holding leases now (the authenticated users their workers
+  // call as), each with the latest heartbeat (or lease) of its tasks. Not by
+  // worker id: an id is the worker's own text (it names a host and pid), and
+  // one label per id would let workers grow the list at will.
+  std::vector<std::pair<std::string, absl::Time>> identities;
   std::vector<std::pair<int64_t, int>> leased;  // (run id, task index) of LEASED tasks
 };
 

@@ -25,6 +25,7 @@
 #define TAPSIM_SERVER_STORE_SQLITE_STORE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,6 +61,9 @@ class SqliteStore final : public RunStore, public TokenStore {
     // never below its size at Open); 0: no limit. Past it every write that
     // needs a new page fails with RESOURCE_EXHAUSTED, as on a full disk.
     int64_t max_bytes = 0;
+    // Where the store reports what it skipped while reading (a stored value
+    // this build cannot read); may be empty. Called from any thread.
+    std::function<void(absl::string_view)> log;
   };
 
   // Opens or creates the database at `path` (":memory:" for a private
@@ -91,8 +95,9 @@ class SqliteStore final : public RunStore, public TokenStore {
   absl::Status CancelRun(int64_t run_id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status RetryRun(int64_t run_id, absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
 
-  absl::StatusOr<std::optional<Lease>> LeaseTask(absl::string_view worker, absl::Duration ttl,
+  absl::StatusOr<std::optional<Lease>> LeaseTask(const LeaseRequest& request, absl::Duration ttl,
                                                  absl::Time now) override ABSL_LOCKS_EXCLUDED(mu_);
+  absl::Status VerifyLease(const LeaseToken& token) override ABSL_LOCKS_EXCLUDED(mu_);
   absl::StatusOr<HeartbeatResult> Heartbeat(const LeaseToken& token, absl::Time now,
                                             std::optional<int64_t> taps_done) override
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -150,6 +155,8 @@ class SqliteStore final : public RunStore, public TokenStore {
     int64_t lease_expires_us = 0;
     int64_t taps_done = 0, taps_total = 0;
     std::string lease_owner;
+    std::string lease_secret_hash;  // SHA-256 (hex) of the live lease's secret; '' unless LEASED
+    std::string lease_identity;
   };
   enum class AttemptEnd { kSucceeded, kFailed, kFailedForGood, kReleased, kExpired };
 
@@ -186,10 +193,11 @@ class SqliteStore final : public RunStore, public TokenStore {
   absl::Status StopRun(int64_t run_id, RunState state, absl::Time now, absl::string_view error)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
-  // NOT_FOUND for no such task; ABORTED unless it is LEASED under
-  // token.attempt.
   absl::StatusOr<std::optional<TaskRow>> LoadTask(const TaskRef& ref)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // NOT_FOUND for no such task; ABORTED unless it is LEASED under
+  // token.attempt with token.secret; PERMISSION_DENIED if token.identity is
+  // not the one that took the lease.
   absl::StatusOr<TaskRow> CheckLease(const LeaseToken& token) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Ends the task's lease in `state` (QUEUED, SUCCEEDED, FAILED, CANCELLED).
   // `failures` and `lease_losses` are the task's counts afterwards.
