@@ -7,6 +7,7 @@
 #include <atomic>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <string>
 #include <thread>
@@ -22,6 +23,7 @@
 #include "server/store/testing/store_test_util.h"
 #include "server/watch_slots.h"
 #include "sim/sweep/presets.h"
+#include "sim/sweep/task_run.h"
 #include "wire/spec_convert.h"
 
 namespace tapsim::server {
@@ -289,14 +291,34 @@ TEST_F(ServiceLimitsTest, TheWatchSnapshotIsPaged) {
 }
 
 TEST_F(ServiceLimitsTest, TheWatchSnapshotPagesSummariesToo) {
-  auto run = core_->Submit({MakeSpec(250), "ada", "", false});
+  const wire::SubmittedSpec spec = MakeSpec(250);
+  auto run = core_->Submit({spec, "ada", "", false});
   ASSERT_TRUE(run.ok()) << run.status();
   for (int i = 0; i < 250; ++i) {
-    auto g = core_->LeaseTask(absl::StrCat("w", i), absl::Milliseconds(100));
+    // One identity each: an identity holds at most 16 leases.
+    auto g = core_->LeaseTask(absl::StrCat("w", i), absl::StrCat("w", i), absl::Milliseconds(100));
     ASSERT_TRUE(g.ok() && g->has_value());
-    sim::PointSummary s;
-    s.point = (*g)->points.front();
-    ASSERT_TRUE(core_->FinishPoint((*g)->lease.token, s).ok());
+    // The server keeps only summaries of stored samples: an honest point's
+    // samples (taps 3 to 5 of equilibrate 2 + average 3) and their summary.
+    const int point = (*g)->points.front();
+    std::vector<sim::Sample> samples;
+    for (int64_t tap = 3; tap <= 5; ++tap) {
+      sim::Sample x;
+      x.point = point;
+      x.tap = tap;
+      x.epsilon = spec.spec.intensities[point];
+      x.expansion = 1 + x.epsilon;
+      x.phi = 0.8;
+      x.phi_half = 0.79;
+      x.bed_height = 6.5;
+      x.cm_height = 3.25;
+      x.arches = x.mean_arch_size = x.in_arches = std::numeric_limits<double>::quiet_NaN();
+      samples.push_back(x);
+    }
+    ASSERT_TRUE(core_->AppendSamples((*g)->lease.token, samples).ok());
+    const absl::Status finished = core_->FinishPoint(
+        (*g)->lease.token, sim::Summarize(spec.spec, point, samples));
+    ASSERT_TRUE(finished.ok()) << finished;
   }
   auto watch = core_->Watch(run->run.id, 0, false);
   ASSERT_TRUE(watch.ok());

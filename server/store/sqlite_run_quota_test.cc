@@ -42,7 +42,7 @@ TEST_F(RunQuotaTest, CountsQueuedAndRunningRunsOfOneOwnerOnly) {
   EXPECT_EQ(ValueOrDie(store_->CountActiveRuns("bob")), 1);
   EXPECT_EQ(ValueOrDie(store_->CountActiveRuns("nobody")), 0);
   // A leased task makes its run RUNNING: still counted.
-  ASSERT_TRUE(ValueOrDie(store_->LeaseTask("w", absl::Seconds(30), clock_.Now())).has_value());
+  ASSERT_TRUE(ValueOrDie(store_->LeaseTask(testing::LeaseFor("w"), absl::Seconds(30), clock_.Now())).has_value());
   EXPECT_EQ(ValueOrDie(store_->GetRun(a1)).state, RunState::kRunning);
   EXPECT_EQ(ValueOrDie(store_->CountActiveRuns("alice")), 3);
   // A finished run is not.
