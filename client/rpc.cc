@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -50,8 +51,19 @@ std::string DefaultServer() {
   return env != nullptr && *env != '\0' ? env : kDefaultServer;
 }
 
+std::string OwnerName(absl::string_view login, absl::string_view host) {
+  std::string name = absl::StrCat(login, "@", host);
+  for (char& c : name) {
+    const bool ok = absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
+                    c == '@' || c == '-';
+    if (!ok) c = '_';
+  }
+  if (name.size() > 64) name.resize(64);
+  return name;
+}
+
 std::string DefaultOwner() {
-  static const std::string* const kOwner = new std::string(LoginName() + "@" + HostName());
+  static const std::string* const kOwner = new std::string(OwnerName(LoginName(), HostName()));
   return *kOwner;
 }
 

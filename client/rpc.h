@@ -51,8 +51,13 @@ struct CallOptions {
 // $TAPSIM_SERVER if set and not empty, else kDefaultServer.
 std::string DefaultServer();
 // "$USER@hostname" (the login name from the password database when $USER is
-// unset; "unknown" for a part that cannot be found).
+// unset; "unknown" for a part that cannot be found), made a user name the
+// server accepts: characters other than letters, digits and . _ @ - become
+// '_', and it is cut to 64 bytes. `tapsim run` names its embedded server's
+// local user so, and a long or odd host name must not stop it.
 std::string DefaultOwner();
+// The same from given parts (exposed for tests).
+std::string OwnerName(absl::string_view login, absl::string_view host);
 
 // The largest response the CLI accepts (gRPC's default is 4 MiB; a packing
 // of a large bed is bigger). The server takes up to 64 MiB from workers.

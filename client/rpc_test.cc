@@ -79,6 +79,17 @@ TEST(DefaultOwnerTest, IsUserAtHost) {
   EXPECT_GT(owner.find('@'), 0u);
 }
 
+// The server takes 1 to 64 bytes of letters, digits and . _ @ - as a user
+// name (server::CheckUserName): `tapsim run` must not fail on a host name
+// that is long or odd.
+TEST(DefaultOwnerTest, IsAlwaysAUserNameTheServerTakes) {
+  EXPECT_EQ(OwnerName("ada", "lab-7.example.org"), "ada@lab-7.example.org");
+  EXPECT_EQ(OwnerName("first last", "h\x01st"), "first_last@h_st");
+  const std::string long_name = OwnerName("ada", std::string(100, 'h'));
+  EXPECT_EQ(long_name.size(), 64u);
+  EXPECT_EQ(long_name.substr(0, 5), "ada@h");
+}
+
 TEST(CallContextTest, OwnerMetadataAndDeadlineArrive) {
   FakeTapSimServer fake;
   fake.service().runs = {MakeRun(1, v1::Run::RUNNING)};
