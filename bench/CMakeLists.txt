@@ -32,3 +32,9 @@ tapsim_apply_flags(tapsim_bench_store)
   target_link_libraries(tapsim_bench_service PRIVATE tapsim_host tapsim_server tapsim_store benchmark::benchmark
     tapsim_wire benchmark::benchmark_main)
   tapsim_apply_flags(tapsim_bench_service)
+
+# Model C's stopping-rule study (issue 19): one point a call, driven by
+# bench/model-c-stopping.
+add_executable(tapsim_model_c_stopping model_c_stopping.cc)
+target_link_libraries(tapsim_model_c_stopping PRIVATE tapsim_sim)
+tapsim_apply_flags(tapsim_model_c_stopping)
