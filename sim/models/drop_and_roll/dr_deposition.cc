@@ -42,6 +42,17 @@ class Deposition {
       }
       return st_;
     }
+    if (p_.order == DrOrder::kRandomToRest) {
+      while (!unstable_.empty()) {
+        const int i =
+            unstable_.at(static_cast<int>(rng.Below(static_cast<uint32_t>(unstable_.size()))));
+        while (unstable_.contains(i)) {
+          if (Capped()) return st_;
+          Step(i, rng, hook);
+        }
+      }
+      return st_;
+    }
     for (int i = 0; i < bed_.size(); ++i) {
       if (unstable_.contains(i)) queue_.push({bed_.pos[i].z(), i});
     }

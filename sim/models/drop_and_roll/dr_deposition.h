@@ -3,8 +3,8 @@
 // the current (possibly unstable) positions of the others, until every
 // sphere rests on three supports or on the floor. Which sphere moves next is
 // DrParams::order (DrOrder): a uniform draw among the unstable ones for
-// every step, or the lowest unstable sphere, step after step, until it is
-// stable.
+// every step; the lowest unstable sphere, step after step, until it is
+// stable; or a sphere drawn at random, step after step, until it is stable.
 //
 // One move (step) of an unstable sphere i:
 // - no support: it falls by up to delta (Fall). A sphere it stops on becomes
@@ -53,6 +53,13 @@ enum class DrOrder : int8_t {
   // next lowest. Spheres it takes a support from join the queue at their
   // height.
   kSequential = 1,
+  // A sphere drawn uniformly among the unstable ones moves, step after step,
+  // until it is stable (resting on spheres that may themselves be
+  // unstable), then the next draw; spheres it takes a support from rejoin
+  // the draw. The paper's "moved in sequence, able to roll in contact with
+  // spheres in either stable or unstable positions": unlike kSequential,
+  // the sphere moving often meets spheres that have not settled yet.
+  kRandomToRest = 2,
 };
 
 struct DrParams {

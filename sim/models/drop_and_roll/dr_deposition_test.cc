@@ -245,8 +245,47 @@ TEST(DrDepositionTest, InSequenceTheLowestSphereMovesToRestBeforeTheNext) {
   EXPECT_TRUE(met);
 }
 
+// A random sphere to rest, then the next draw: the movers come in runs, and
+// a run ends only when its sphere is stable. Drawn first, the upper sphere
+// falls onto the lower one while that is still in the air: the order meets
+// unstable spheres, as the paper's words say (for some of these seeds).
+TEST(DrDepositionTest, ARandomSphereMovesToRestBeforeTheNextDraw) {
+  int met_in_air = 0, upper_first = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    SCOPED_TRACE(seed);
+    Bed bed = MakeBed({Vec3(3, 3, 2), Vec3(3, 3, 3.005)});
+    Supports s = Supports::Unsupported(2, 3);
+    RandomStream rng(seed, StreamId::kBallistic, 0, 0);
+    DrParams p;
+    p.order = DrOrder::kRandomToRest;
+    std::vector<int> movers;
+    bool last_stable = false, met = false;
+    int broken_runs = 0;
+    const DrStats st = DrDeposit(bed, s, p, rng, [&](int id, const Vec3&, const Vec3&) {
+      if (!movers.empty() && movers.back() != id && !last_stable) ++broken_runs;
+      movers.push_back(id);
+      last_stable = s.IsStable(id);
+      if (id == 1 && s.of[1][0] == 0 && !s.OnFloor(0)) met = true;
+    });
+    EXPECT_FALSE(st.capped);
+    const absl::Status valid = CheckDeposit3D(bed, s, kBudget);
+    EXPECT_TRUE(valid.ok()) << valid;
+    ASSERT_FALSE(movers.empty());
+    EXPECT_EQ(broken_runs, 0);
+    met_in_air += met;
+    upper_first += movers.front() == 1;
+  }
+  EXPECT_GT(upper_first, 0);
+  EXPECT_LT(upper_first, 12);
+  EXPECT_GT(met_in_air, 0);
+}
+
 TEST(DrDepositionTest, EverySequentialDepositOfARandomColumnIsValidAndRepeatable) {
-  for (uint64_t seed : {1, 2}) {
+  for (const auto& [seed, order] :
+       {std::pair{uint64_t{1}, DrOrder::kSequential}, std::pair{uint64_t{2}, DrOrder::kSequential},
+        std::pair{uint64_t{1}, DrOrder::kRandomToRest},
+        std::pair{uint64_t{3}, DrOrder::kRandomToRest}}) {
+    SCOPED_TRACE(static_cast<int>(order));
     const Container box{3, 4, 4, Boundary::kPeriodic};
     Bed beds[2];
     Supports sups[2] = {Supports::Unsupported(150, 3), Supports::Unsupported(150, 3)};
@@ -258,7 +297,7 @@ TEST(DrDepositionTest, EverySequentialDepositOfARandomColumnIsValidAndRepeatable
       McCompact(*bed, {}, mc);
       RandomStream rng(seed, StreamId::kBallistic, 0, 0);
       DrParams p;
-      p.order = DrOrder::kSequential;
+      p.order = order;
       const DrStats st = DrDeposit(*bed, sups[copy], p, rng);
       EXPECT_FALSE(st.capped);
       const absl::Status valid = CheckDeposit3D(*bed, sups[copy], kBudget);
@@ -322,31 +361,34 @@ TEST(HybridModelTest, TheSameSeedGivesTheSameBedAndACheckpointContinuesBitIdenti
 }
 
 TEST(HybridModelTest, InSequenceEveryTapIsValidAndACheckpointContinuesBitIdentically) {
-  SweepSpec spec = SmallA();
-  spec.params["order"] = 1;
-  HybridModel a(spec, 0), b(spec, 0);
-  ASSERT_TRUE(a.Prepare().ok());
-  ASSERT_TRUE(b.Prepare().ok());
-  for (uint32_t tap = 1; tap <= 2; ++tap) {
-    ASSERT_TRUE(a.Tap(1 + tap * tap, tap).ok());
-    ASSERT_TRUE(b.Tap(1 + tap * tap, tap).ok());
-    const absl::Status valid = CheckDeposit3D(a.bed(), *a.supports(), kBudget);
-    ASSERT_TRUE(valid.ok()) << "tap " << tap << ": " << valid;
-    EXPECT_FALSE(a.last_stats().capped);
+  for (int order : {1, 2}) {
+    SCOPED_TRACE(order);
+    SweepSpec spec = SmallA();
+    spec.params["order"] = order;
+    HybridModel a(spec, 0), b(spec, 0);
+    ASSERT_TRUE(a.Prepare().ok());
+    ASSERT_TRUE(b.Prepare().ok());
+    for (uint32_t tap = 1; tap <= 2; ++tap) {
+      ASSERT_TRUE(a.Tap(1 + tap * tap, tap).ok());
+      ASSERT_TRUE(b.Tap(1 + tap * tap, tap).ok());
+      const absl::Status valid = CheckDeposit3D(a.bed(), *a.supports(), kBudget);
+      ASSERT_TRUE(valid.ok()) << "tap " << tap << ": " << valid;
+      EXPECT_FALSE(a.last_stats().capped);
+    }
+    EXPECT_EQ(a.SaveState(), b.SaveState());
+    const std::string saved = a.SaveState();
+    ASSERT_TRUE(a.Tap(5, 3).ok());
+    HybridModel c(spec, 0);
+    ASSERT_TRUE(c.RestoreState(saved).ok());
+    ASSERT_TRUE(c.Tap(5, 3).ok());
+    EXPECT_EQ(a.SaveState(), c.SaveState());
+    // The order is part of the model: the random-step bed differs.
+    HybridModel d(SmallA(), 0);
+    ASSERT_TRUE(d.Prepare().ok());
+    ASSERT_TRUE(d.Tap(2, 1).ok());
+    ASSERT_TRUE(d.Tap(5, 2).ok());
+    EXPECT_NE(d.bed().pos, b.bed().pos);
   }
-  EXPECT_EQ(a.SaveState(), b.SaveState());
-  const std::string saved = a.SaveState();
-  ASSERT_TRUE(a.Tap(5, 3).ok());
-  HybridModel c(spec, 0);
-  ASSERT_TRUE(c.RestoreState(saved).ok());
-  ASSERT_TRUE(c.Tap(5, 3).ok());
-  EXPECT_EQ(a.SaveState(), c.SaveState());
-  // The order is part of the model: the random-step bed differs.
-  HybridModel d(SmallA(), 0);
-  ASSERT_TRUE(d.Prepare().ok());
-  ASSERT_TRUE(d.Tap(2, 1).ok());
-  ASSERT_TRUE(d.Tap(5, 2).ok());
-  EXPECT_NE(d.bed().pos, b.bed().pos);
 }
 
 TEST(HybridModelTest, ACorruptCheckpointIsRefused) {
@@ -420,6 +462,11 @@ TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
   EXPECT_EQ(Param(spec, "delta"), 0.01);
   EXPECT_EQ(Param(spec, "column_phi"), 0.2);
   EXPECT_EQ(Param(spec, "order"), 0);
+  SweepSpec third = spec;
+  third.params["order"] = 2;
+  EXPECT_TRUE(Validate(third).ok()) << Validate(third);
+  third.params["order"] = 3;
+  EXPECT_FALSE(Validate(third).ok());
   EXPECT_GT(Param(spec, "max_moves_per_sphere"), 0);
   auto model = MakeModel(spec, 0);
   ASSERT_TRUE(model.ok()) << model.status();

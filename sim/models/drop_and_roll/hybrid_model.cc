@@ -31,10 +31,11 @@ const std::vector<ParamDef>& HybridParamDefs() {
       {"max_moves_per_sphere", 1e6, 1, 1e12, false, "moves",
        "cap on drop-and-roll moves per deposition, per sphere; a capped deposition is "
        "reported (capped column)"},
-      {"order", 0, 0, 1, true, "",
+      {"order", 0, 0, 2, true, "",
        "drop-and-roll order: 0 = one step of a random unstable sphere at a time, all falling "
-       "together; 1 = the lowest unstable sphere rolls until it is stable, then the next "
-       "(the paper's 'moved in sequence'; reproduce/model-a-variants.sh compares them)"},
+       "together; 1 = the lowest unstable sphere rolls until it is stable, then the next; "
+       "2 = a random unstable sphere rolls until it is stable, then the next draw "
+       "(reproduce/model-a-variants.sh compares them)"},
       {"column_phi", 0.2, 0.01, 0.5, false, "",
        "packing fraction of the dilute random column the first deposit starts from"},
   };
