@@ -389,6 +389,13 @@ void AddArches(CLI::App& app, ArchesOptions& o) {
                   "told apart by the supports field). Default: recorded when the file has\n"
                   "support columns, else geometric")
       ->type_name("recorded|geometric|both");
+  cmd->add_option(
+         "--link-cut", o.link_cuts,
+         "the wedge diagnostic: for each height H (in d), the arches again without the\n"
+         "mutual links whose contact lies more than H above the lower particle's centre\n"
+         "(rows \"<supports>-hH\", after the full count), e.g. --link-cut 0.05,0.1,0.2,0.3")
+      ->delimiter(',')
+      ->type_name("H[,H...]");
   cmd->add_option("--picture", o.picture,
                   "draw the packing, each arch in its colour, supports as segments:\n"
                   "FILE.png or FILE.svg (3D: projected on x-z); with --supports both, the\n"

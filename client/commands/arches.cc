@@ -200,6 +200,21 @@ int RunAnalyses(const ArchesOptions& o, const Packing& packing, const sim::Bed& 
     }
     analyses.push_back(Analyse(kGeometric, *std::move(geometric)));
   }
+  if (!o.link_cuts.empty()) {
+    std::vector<Analysis> with_cuts;
+    for (Analysis& full : analyses) {
+      std::vector<Analysis> cuts;
+      for (double h : o.link_cuts) {
+        Analysis cut = Analyse(absl::StrCat(full.source, "-h", ShortestDouble(h)),
+                               sim::WithoutHighMutualLinks(bed, full.supports, h));
+        cut.stable = full.stable;  // the cut leaves arches out, not supports
+        cuts.push_back(std::move(cut));
+      }
+      with_cuts.push_back(std::move(full));
+      for (Analysis& cut : cuts) with_cuts.push_back(std::move(cut));
+    }
+    analyses = std::move(with_cuts);
+  }
   return 0;
 }
 
@@ -238,6 +253,17 @@ int ArchesCommand(const ArchesOptions& o, std::FILE* out) {
   if (!(o.max_overlap >= 0) || !std::isfinite(o.max_overlap)) {
     return ReportBadInput(kCommand, absl::StrCat("--max-overlap: want a finite number >= 0, got ",
                                                  ShortestDouble(o.max_overlap)));
+  }
+  if (static_cast<int>(o.link_cuts.size()) > kMaxLinkCuts) {
+    return ReportBadInput(kCommand, absl::StrCat("--link-cut: at most ", kMaxLinkCuts,
+                                                 " heights, got ", o.link_cuts.size()));
+  }
+  for (double h : o.link_cuts) {
+    if (!(h >= 0) || !std::isfinite(h)) {
+      return ReportBadInput(
+          kCommand,
+          absl::StrCat("--link-cut: want finite heights >= 0 (in d), got ", ShortestDouble(h)));
+    }
   }
   if (!o.picture.empty()) {
     if (absl::Status st = CheckFigurePath(o.picture, "--picture"); !st.ok())

@@ -15,6 +15,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "client/packing_file.h"
 #include "sim/analysis/supports.h"
@@ -40,7 +41,15 @@ struct ArchesOptions {
   // `tolerance`), "both" (each, recorded first), or "": recorded when the
   // file has support columns usable for the bed's dim, else geometric.
   std::string supports;
+  // The wedge diagnostic (sim::WithoutHighMutualLinks): for each H, every
+  // analysis again with the mutual links whose contact lies more than H d
+  // above the lower particle's centre left out, as source "<source>-hH"
+  // (recorded-h0.3), after the full count. Each H finite, >= 0; at most
+  // kMaxLinkCuts of them.
+  std::vector<double> link_cuts;
 };
+
+inline constexpr int kMaxLinkCuts = 16;
 
 // Prints the summary on `out`, per analysis: which supports (recorded or
 // geometric), particles, stable particles, arches, mean arch size, particles
@@ -50,7 +59,8 @@ struct ArchesOptions {
 // particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches,supports
 // and one row per analysis; json: an object with those fields and
 // "size_counts": {"2": n, ...} (mean_arch_size null when there is no arch),
-// with both an array of the two objects.
+// with both (or --link-cut) an array of the objects. With link_cuts, each
+// analysis is followed by its cut ones; "stable" stays the full count.
 // The picture draws the chosen supports (with both: the recorded ones).
 // Exit 2 for bad flags, a malformed or missing packing file, or recorded
 // supports asked of a file without them (or of a 3D record projected by

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/analysis/arches.h"
@@ -444,6 +445,48 @@ TEST(ArchesCommandTest, MaxOverlapMustBeAFiniteFractionAtLeastZero) {
     o.max_overlap = bad;
     EXPECT_EQ(RunArches(o, &out), 2) << bad;
   }
+}
+
+// Issue 18's wedge diagnostic: the level pair of the leaning disks stays an
+// arch at every cut; a wedge (a mutual contact 0.35 d above the lower disk's
+// centre) is dropped at 0.3. Rows come after the full count, named by their
+// height.
+TEST(ArchesCommandTest, LinkCutsReportEachHeightAfterTheFullCount) {
+  const std::string level = TempPath("level.csv");
+  WriteText(level, "x,z,r\n2,0.5,0.5\n4.6,0.5,0.5\n2.8,1.1,0.5\n3.8,1.1,0.5\n");
+  ArchesOptions o = Options(level, "csv");
+  o.container.width = 10;
+  o.link_cuts = {0, 0.3};
+  std::string out;
+  ASSERT_EQ(RunArches(o, &out), 0);
+  EXPECT_EQ(out,
+            "particles,stable,arches,mean_arch_size,in_arches,fraction_in_arches,supports\n"
+            "4,4,1,2,2,0.5,geometric\n4,4,1,2,2,0.5,geometric-h0\n4,4,1,2,2,0.5,geometric-h0.3\n");
+
+  // Recorded supports: disk 1 rests on the floor disk 0 and on disk 2, whose
+  // centre is 0.7 d above its own (contact 0.35 d up); disk 2 rests on 1 and
+  // on the floor disk 3. Mutual 1-2: a wedge.
+  const double dx = std::sqrt(1 - 0.7 * 0.7);
+  const std::string wedge = TempPath("wedge.xyz");
+  WriteText(wedge,
+            absl::StrCat("4\nProperties=species:S:1:pos:R:3:radius:R:1:arch:I:1:support1:I:1:"
+                         "support2:I:1\n",
+                         "P 2 0 0.5 0.5 -1 -2 -2\n", "P 2 0 1.5 0.5 -1 0 2\n",
+                         absl::StrFormat("P %.17g 0 2.2 0.5 -1 1 3\n", 2 + dx),
+                         absl::StrFormat("P %.17g 0 1.6 0.5 -1 -2 -2\n", 2 + dx + 0.8)));
+  ArchesOptions w = Options(wedge, "csv");
+  w.container.width = 10;
+  w.link_cuts = {0.3, 0.4};
+  ASSERT_EQ(RunArches(w, &out), 0);
+  EXPECT_THAT(out, HasSubstr(",1,2,2,0.5,recorded\n"));
+  EXPECT_THAT(out, HasSubstr(",0,,0,0,recorded-h0.3\n"));
+  EXPECT_THAT(out, HasSubstr(",1,2,2,0.5,recorded-h0.4\n"));
+
+  o.link_cuts = {-0.1};
+  ::testing::internal::CaptureStderr();
+  EXPECT_EQ(RunArches(o, &out), 2);
+  EXPECT_THAT(::testing::internal::GetCapturedStderr(),
+              HasSubstr("--link-cut: want finite heights >= 0"));
 }
 
 }  // namespace

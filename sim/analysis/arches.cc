@@ -77,4 +77,24 @@ double MeanArchSize(const std::map<int, int64_t>& n) {
   return first > 0 ? second / first : std::numeric_limits<double>::quiet_NaN();
 }
 
+Supports WithoutHighMutualLinks(const Bed& bed, const Supports& supports, double max_height) {
+  Supports out = supports;
+  const int n = supports.size();
+  const int slots = supports.slots();
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < slots; ++k) {
+      const int j = supports.of[i][k];
+      // Each pair once, from its lower member (ties: the smaller index).
+      if (!IsParticleId(j) || j >= n || j == i || !supports.HasSupport(j, i)) continue;
+      const Vec3 d = bed.container.Separation(bed.pos[i], bed.pos[j]);
+      const bool i_lower = d.z() > 0 || (d.z() == 0 && i < j);
+      if (!i_lower) continue;
+      const double dist = d.norm();
+      const double height = dist > 0 ? bed.radius[i] * d.z() / dist : 0.0;
+      if (height > max_height) out.of[i][k] = kNone;
+    }
+  }
+  return out;
+}
+
 }  // namespace tapsim::sim

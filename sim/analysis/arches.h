@@ -49,6 +49,20 @@ struct ArchStats {
 // keeps the conventions. Time O(N alpha(N)).
 ArchStats FindArches(const Supports& supports);
 
+// The wedge diagnostic of model A (issue 18): `supports` with every mutual
+// link left out whose contact point lies more than `max_height` (in the
+// bed's length unit, d) above the centre of the lower particle of the pair.
+// The lower particle's slot holding the upper one is emptied, so the pair is
+// no longer mutually stable and FindArches does not join it; nothing else
+// changes. The contact point of two touching particles i below j lies on the
+// line of centres at r_i from c_i, so its height above c_i is
+// r_i dz / |c_j - c_i| (minimum image on periodic axes); a level pair is at
+// height 0 and kept at every max_height >= 0. (Any mutually stable pair of
+// equal spheres has its lower member held by a contact above its centre:
+// only a cut at some height, reported beside the full count, tells wedges
+// from arches.) REQUIRES: bed.size() == supports.size().
+Supports WithoutHighMutualLinks(const Bed& bed, const Supports& supports, double max_height);
+
 // sum s^2 n(s) / sum s n(s) over the sizes s >= 2 of `n` (size -> count);
 // sizes below 2 are ignored. REQUIRES: counts >= 0.
 //

@@ -273,5 +273,70 @@ TEST(MeanArchSizeTest, LargeCountsStayExact) {
   EXPECT_DOUBLE_EQ(MeanArchSize({{2, 3'000'000'000LL}, {3, 1'000'000'000LL}}), 21.0 / 9.0);
 }
 
+// ---- The wedge diagnostic (WithoutHighMutualLinks) ----
+
+// Spheres (d = 1) in a periodic 3 x 3 box at the given centres.
+Bed Spheres(const std::vector<Vec3>& centres) {
+  Bed bed;
+  bed.container = Container{.dim = 3, .width = 3, .depth = 3, .boundary = Boundary::kPeriodic};
+  for (const Vec3& c : centres) {
+    bed.pos.push_back(c);
+    bed.radius.push_back(0.5);
+  }
+  return bed;
+}
+
+// Spheres 2 and 3 lean on each other level (their contact at the height of
+// both centres), each also on two floor spheres (0, 1 and 4, 5): hand-built
+// records, the geometry is only what the cut reads.
+TEST(ArchesTest, ALevelPairIsCountedAtEveryCutHeight) {
+  const Bed bed = Spheres({Vec3(0.5, 1, 0.5), Vec3(0.5, 2, 0.5), Vec3(1, 1.5, 1.2),
+                           Vec3(2, 1.5, 1.2), Vec3(2.5, 1, 0.5), Vec3(2.5, 2, 0.5)});
+  const Supports s = Given(3, {{kFloor, kFloor, kFloor},
+                               {kFloor, kFloor, kFloor},
+                               {0, 1, 3},
+                               {2, 4, 5},
+                               {kFloor, kFloor, kFloor},
+                               {kFloor, kFloor, kFloor}});
+  ASSERT_EQ(FindArches(s).arches, 1);
+  for (double h : {0.0, 0.05, 0.1, 0.2, 0.3}) {
+    SCOPED_TRACE(h);
+    const Supports cut = WithoutHighMutualLinks(bed, s, h);
+    EXPECT_EQ(cut.of, s.of);
+    const ArchStats a = FindArches(cut);
+    EXPECT_EQ(a.arches, 1);
+    EXPECT_EQ(a.particles_in_arches, 2);
+  }
+}
+
+// A wedge: sphere 1 is held by sphere 2, whose centre is 0.7 d above its
+// own, so their contact lies 0.35 d above sphere 1's centre; 2 rests on 1
+// too. Counted up to a cut of 0.35 d, dropped at 0.3 (and below); across a
+// periodic boundary the same.
+TEST(ArchesTest, AWedgePointThreeFiveAboveIsDroppedAtACutOfPointThree) {
+  const double dx = std::sqrt(1 - 0.7 * 0.7);
+  for (double x0 : {1.0, 2.9}) {
+    SCOPED_TRACE(x0);
+    // Sphere 1 on sphere 0; sphere 2 up and to the right by dx (wrapped).
+    const Bed bed = Spheres(
+        {Vec3(x0, 1.5, 0.5), Vec3(x0, 1.5, 1.5), Vec3(Container::WrapNear(x0 + dx, 3), 1.5, 2.2)});
+    const Supports s = Given(3, {{kFloor, kFloor, kFloor}, {0, 2, kNone}, {1, kNone, kNone}});
+    ASSERT_EQ(FindArches(s).arches, 1);
+    for (double h : {0.35 + 1e-9, 0.4, 1.0}) {
+      SCOPED_TRACE(h);
+      EXPECT_EQ(FindArches(WithoutHighMutualLinks(bed, s, h)).arches, 1);
+    }
+    for (double h : {0.0, 0.05, 0.1, 0.2, 0.3, 0.34}) {
+      SCOPED_TRACE(h);
+      const Supports cut = WithoutHighMutualLinks(bed, s, h);
+      EXPECT_EQ(FindArches(cut).arches, 0);
+      // Only the lower sphere's slot of the upper one is emptied.
+      EXPECT_EQ(cut.of[1], (Slots{0, kNone, kNone}));
+      EXPECT_EQ(cut.of[2], s.of[2]);
+      EXPECT_EQ(cut.of[0], s.of[0]);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tapsim::sim
