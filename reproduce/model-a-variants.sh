@@ -1,54 +1,83 @@
 #!/usr/bin/env bash
-# Model A's open choices, side by side: what the paper leaves unsaid about
-# Barker and Mehta's algorithm decides its arches (issue 6). Each variant is
-# a reduced model-A sweep (PARTICLES spheres, default 400, in 5 x 5,
-# epsilon 0.5 to 4, 20 + 40 taps measured every 2nd: shorter than
-# model-a-spheres.sh, enough to tell the variants apart) and gets one line
-# with the four numbers of the paper's Figs. 3 and 7 beside the paper's.
+# Model A's open choices decided by measurement (issue 18; MODELS.md,
+# "Model A"): every combination of the drop-and-roll order and the
+# Metropolis length is run with one protocol, scored against criteria fixed
+# in advance from the paper's text (reproduce/model-a-score.awk lists them),
+# and the packings are read again without high mutual links (the wedge
+# diagnostic, tapsim arches --link-cut).
 #
-#   default        random single steps (order=0), 200 Metropolis sweeps (MODELS.md)
-#   sequential     order=1: the lowest unstable sphere rolls until it is stable, then the next
-#   sweeps-1000    order=0 with mc_sweeps=1000
-#   sweeps-2000    order=0 with mc_sweeps=2000
+#   orders:  o0 one step of a random unstable sphere at a time (order=0)
+#            o1 the lowest unstable sphere to rest, then the next (order=1)
+#            o2 a random unstable sphere to rest, then the next draw (order=2)
+#   sweeps:  s200, s1000, s2000 Metropolis sweeps after each expansion
 #
-# Measured (2026-12-13 21:08 UTC, build-ar, 3m46s wall on two cores), the
-# script's last lines:
-#   paper        phi(4) ~0.58          | min phi at eps ~2      | size(0.5) ~5        | size at min ~12
-#   default      phi(4) 0.5746+-0.0010 | min phi 0.5243 at eps 1   | size(0.5) 16.5+-1.5 | size at min 6.0+-0.2
-#   sequential   phi(4) 0.5822+-0.0013 | min phi 0.5803 at eps 3   | size(0.5) 2.1+-0.0  | size at min 0.0+-0.0
-#   sweeps-1000  phi(4) 0.5725+-0.0011 | min phi 0.5454 at eps 1.5 | size(0.5) 17.4+-2.0 | size at min 12.3+-1.2
-#   sweeps-2000  phi(4) 0.5734+-0.0010 | min phi 0.5620 at eps 2   | size(0.5) 19.4+-3.9 | size at min 17.5+-2.7
-# The sequential order's phi is flat (0.580 to 0.583 from epsilon 1 to 4,
-# 0.593 at 0.5): no minimum, and no arches beyond epsilon 2 (3 per tap of
-# size 2 at 0.5). More Metropolis sweeps move the random-step minimum from
-# epsilon 1 to 2 and raise phi at 0.5 to 0.61-0.62 (the paper: ~0.6).
-# None gives all four: the sequential order has no minimum and almost no
-# arches; in every random-step variant the largest arches come at taps
-# gentler than the minimum's (where the Metropolis phase has closed the bed
-# up), and at epsilon 0.5 they hold three quarters of the spheres.
+# The protocol: PARTICLES spheres (default 400) in WIDTH x WIDTH (default 5),
+# epsilon 0.5 to 4 in steps of 0.5, 20 + 40 taps measured every 2nd, seed
+# 2008; model C3 with the same bed and protocol gives the minimum criterion
+# c3. The paper's size is PARTICLES=1000 WIDTH=7 (for the finalists:
+# VARIANTS="o2-s1000 o0-s2000", say).
 #
-# Usage: [TAPSIM_BUILD_DIR=build-ar] [PARTICLES=N] reproduce/model-a-variants.sh [more 'tapsim run' options]
-# Writes reproduce/out/model-a-<variant>.csv; runs are kept in reproduce/out/reproduce.db.
+# Output: reproduce/out/model-a-variants-N/ holds each variant's summary CSV
+# and packings; the script prints the score table (markdown) and the wedge
+# table: for each variant, at the lowest epsilon and at its phi minimum, the
+# number of arches and mean size of the point's final packing with all
+# mutual links and without those above h = 0.05, 0.1, 0.2, 0.3 d.
+# Runs are kept in reproduce/out/reproduce.db: a second call reuses them.
+#
+# Usage: [TAPSIM_BUILD_DIR=build] [PARTICLES=N] [WIDTH=W] [VARIANTS="o0-s200 ..."]
+#        [EQUILIBRATE=20] [AVERAGE=40] [EVERY=2]
+#        reproduce/model-a-variants.sh [more 'tapsim run' options]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-out=$root/reproduce/out
-mkdir -p "$out"
 build=${TAPSIM_BUILD_DIR:-$root/build}
 [[ -n ${TAPSIM_BUILD_DIR:-} ]] || "$root/scripts/build" >/dev/null
 tapsim=$build/client/tapsim
+particles=${PARTICLES:-400}
+width=${WIDTH:-5}
+out=$root/reproduce/out/model-a-variants-$particles
+mkdir -p "$out"
+eps=0.5,1,1.5,2,2.5,3,3.5,4
+protocol=(--particles "$particles" --width "$width" --depth "$width" --eps "$eps"
+          --equilibrate "${EQUILIBRATE:-20}" --average "${AVERAGE:-40}" --every "${EVERY:-2}" --seed 2008 --db "$root/reproduce/out/reproduce.db")
+variants=${VARIANTS:-"o0-s200 o0-s1000 o0-s2000 o1-s200 o1-s1000 o1-s2000 o2-s200 o2-s1000 o2-s2000"}
 
-variants=("default:" "sequential:order=1" "sweeps-1000:mc_sweeps=1000" "sweeps-2000:mc_sweeps=2000")
-for v in "${variants[@]}"; do
-  name=${v%%:*} param=${v#*:}
-  extra=()
-  [[ -z $param ]] || extra=(--param "$param")
-  echo "model-a-variants: $name ${param:-(defaults)}" >&2
-  "$tapsim" run --preset paper-A --particles "${PARTICLES:-400}" --width 5 --depth 5 \
-    --eps 0.5,1,1.5,2,2.5,3,4 --equilibrate 20 --average 40 --every 2 --seed 2008 \
-    --db "$out/reproduce.db" --format csv --out "$out/model-a-$name.csv" "${extra[@]}" "$@" >/dev/null
+echo "model-a-variants: model C3, the same bed and protocol" >&2
+"$tapsim" run --preset paper-C3 "${protocol[@]}" --format csv --out "$out/c3.csv" "$@" >/dev/null
+c3min=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+                 m == "" || $c["phi"] < m { m = $c["phi"]; e = $c["epsilon"] } END { print e }' "$out/c3.csv")
+
+for v in $variants; do
+  order=${v%%-*}; order=${order#o}
+  sweeps=${v#*-s}
+  echo "model-a-variants: $v (order=$order, mc_sweeps=$sweeps)" >&2
+  mkdir -p "$out/$v"
+  "$tapsim" run --preset paper-A "${protocol[@]}" --param "order=$order" --param "mc_sweeps=$sweeps" \
+    --packings "$out/$v" --format csv --out "$out/$v.csv" "$@" >/dev/null
 done
-printf '%-22s %s\n' paper "phi(4) ~0.58 | min phi at eps ~2 | size(0.5) ~5 | size at min ~12"
-for v in "${variants[@]}"; do
-  name=${v%%:*}
-  awk -F, -v name="$name" -f "$root/reproduce/paper-a-numbers.awk" "$out/model-a-$name.csv"
+
+echo "## Model A variants: $particles spheres in $width x $width, epsilon $eps (C3's minimum at $c3min)"
+echo
+echo "| variant | c1 phi(>=3.5) in [0.57,0.59] | c2 max phi in [0.59,0.62] | c3 min within 0.5 of C3 | c4 size(lowest) in [3.5,7] | c5 size(min) in [9,15] | c6 size grows | c7 number not rising | c8 fraction flat 15% | c9 both fall beyond | passed |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+for v in $variants; do
+  awk -F, -v name="$v" -v c3min="$c3min" -f "$root/reproduce/model-a-score.awk" "$out/$v.csv"
+done
+
+echo
+echo "## Wedge diagnostic: arches (number / mean size) of each point's final packing"
+echo
+echo "| variant | eps | all links | h <= 0.3 | h <= 0.2 | h <= 0.1 | h <= 0.05 |"
+echo "|---|---|---|---|---|---|---|"
+for v in $variants; do
+  # The lowest epsilon's point and the point of min phi.
+  points=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+                    { if (lo == "" || $c["epsilon"] < le) { lo = $c["point"]; le = $c["epsilon"] }
+                      if (m == "" || $c["phi"] < mp) { m = $c["point"]; mp = $c["phi"]; me = $c["epsilon"] } }
+                    END { print lo ":" le; if (m != lo) print m ":" me }' "$out/$v.csv")
+  for pe in $points; do
+    p=${pe%%:*} e=${pe#*:}
+    "$tapsim" arches "$out/$v/point-$p.xyz" --link-cut 0.3,0.2,0.1,0.05 --format csv |
+      awk -F, -v name="$v" -v e="$e" 'NR > 1 { cell[NR - 1] = sprintf("%d / %s", $3, $4 == "" ? "-" : sprintf("%.1f", $4)) }
+        END { printf "| %s | %s | %s | %s | %s | %s | %s |\n", name, e, cell[1], cell[2], cell[3], cell[4], cell[5] }'
+  done
 done
