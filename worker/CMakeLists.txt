@@ -11,7 +11,7 @@ target_compile_definitions(tapsim_worker PRIVATE TAPSIM_VERSION="${PROJECT_VERSI
 
 # CLI11 is slow to compile: it lives in worker_main.cc alone.
 add_executable(tapsim-worker worker_main.cc)
-target_link_libraries(tapsim-worker PRIVATE tapsim_worker tapsim_wire CLI11::CLI11)
+target_link_libraries(tapsim-worker PRIVATE tapsim_worker tapsim_wire tapsim_util CLI11::CLI11)
 tapsim_apply_flags(tapsim-worker)
 
 if(TAPSIM_BUILD_TESTS)

@@ -80,15 +80,64 @@ void Worker::Start() {
     absl::MutexLock lock(&mu_);
     if (started_) return;
     started_ = true;
+    idle_since_ = absl::Now();
   }
   for (int slot = 0; slot < static_cast<int>(runners_.size()); ++slot) {
     threads_.emplace_back([this, slot] { SlotLoop(slot); });
   }
+  if (options_.exit_when_idle > absl::ZeroDuration() ||
+      options_.give_up_after > absl::ZeroDuration()) {
+    threads_.emplace_back([this] { WatchdogLoop(); });
+  }
 }
 
-void Worker::Shutdown() {
+void Worker::Shutdown() { StopFor(StopReason::kShutdown, ""); }
+
+Worker::StopReason Worker::stop_reason() const {
+  absl::MutexLock lock(&mu_);
+  return stop_reason_;
+}
+
+void Worker::WatchdogLoop() {
+  const absl::Duration idle_limit = options_.exit_when_idle;
+  const absl::Duration give_up = options_.give_up_after;
+  while (true) {
+    absl::Time next = absl::InfiniteFuture();
+    StopReason reason = StopReason::kRunning;
+    {
+      absl::MutexLock lock(&mu_);
+      if (shutting_down_) return;
+      const absl::Time now = absl::Now();
+      if (idle_limit > absl::ZeroDuration() && busy_slots_ == 0) {
+        if (now - idle_since_ >= idle_limit) reason = StopReason::kIdle;
+        next = std::min(next, idle_since_ + idle_limit);
+      }
+      if (give_up > absl::ZeroDuration() && failing_) {
+        if (now - failing_since_ >= give_up) reason = StopReason::kGaveUp;
+        next = std::min(next, failing_since_ + give_up);
+      }
+    }
+    if (reason == StopReason::kIdle) {
+      StopFor(reason, absl::StrCat("idle for ", absl::FormatDuration(idle_limit),
+                                   " (--exit-when-idle)"));
+      return;
+    }
+    if (reason == StopReason::kGaveUp) {
+      StopFor(reason, absl::StrCat("no LeaseTask succeeded for ", absl::FormatDuration(give_up),
+                                   " (--give-up-after; see the errors above)"));
+      return;
+    }
+    // State changes are polled (at most a second late): a slot that turns
+    // busy or a call that succeeds pushes `next` later.
+    SleepUnlessShutdown(std::clamp(next - absl::Now(), absl::Milliseconds(10), absl::Seconds(1)));
+  }
+}
+
+void Worker::StopFor(StopReason reason, absl::string_view why) {
   absl::MutexLock lock(&mu_);
   if (shutting_down_) return;
+  stop_reason_ = reason;
+  if (!why.empty()) Log(absl::StrCat(why, ": stopping"));
   // Logged before any slot can see the flag, so it precedes the slots' exit.
   Log("shutting down: no more leases; running tasks are checkpointed and released");
   shutting_down_ = true;
@@ -146,6 +195,12 @@ void Worker::SlotLoop(int slot) {
     {
       absl::MutexLock lock(&mu_);
       lease_calls_[slot] = nullptr;
+      if (status.ok()) {
+        failing_ = false;
+      } else if (!shutting_down_ && !failing_) {
+        failing_ = true;  // the outage starts with the first failed call
+        failing_since_ = called;
+      }
       // A lease that arrived anyway is run: its runner sees the shutdown and
       // gives it straight back.
       if (shutting_down_ && !(status.ok() && response.has_lease())) return;
@@ -193,12 +248,14 @@ void Worker::RunLease(int slot, const std::string& worker, const v1::Lease& leas
   {
     absl::MutexLock lock(&mu_);
     ++stats_.leases;
+    ++busy_slots_;
     runners_[slot] = &runner;
     if (shutting_down_) runner.Release();
   }
   const TaskRunner::Outcome outcome = runner.Run();
   absl::MutexLock lock(&mu_);
   runners_[slot] = nullptr;
+  if (--busy_slots_ == 0) idle_since_ = absl::Now();
   stats_.samples_sent += runner.samples_acked();
   switch (outcome) {
     case TaskRunner::Outcome::kCompleted:

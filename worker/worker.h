@@ -65,6 +65,16 @@ struct WorkerOptions {
   // and the tasks' stream threads at once: it must be thread-safe, and must
   // not call back into the Worker (it may be called with a lock held).
   std::function<void(absl::string_view)> log;
+  // Zero: never. Otherwise the worker stops by itself (as Shutdown()) once
+  // none of its slots has run a task for this long: an elastic worker (a
+  // Slurm job) gives its cores back when the queue is empty. stop_reason()
+  // is then kIdle.
+  absl::Duration exit_when_idle = absl::ZeroDuration();
+  // Zero: never. Otherwise the worker stops (as Shutdown()) once LeaseTask
+  // has failed for this long (an unreachable server, a refused token) with no
+  // success in between, counted from the first failure. stop_reason() is
+  // then kGaveUp.
+  absl::Duration give_up_after = absl::ZeroDuration();
   // The worker's access token (a token of role worker), sent on every call;
   // empty: none (a server run with --no-auth, or an in-process one that
   // gave its embedded workers a token of their own).
@@ -83,6 +93,8 @@ class Worker {
     int64_t samples_sent = 0;     // samples the server acknowledged
     int64_t leases = 0;           // leases received
   };
+  // Why the worker stopped (or kRunning while it has not).
+  enum class StopReason { kRunning, kShutdown, kIdle, kGaveUp };
 
   // `channel` is typically MakeWorkerChannel(address) or a server's
   // InProcessChannel(WorkerChannelArguments()).
@@ -105,6 +117,7 @@ class Worker {
   void Wait();
 
   Stats stats() const;
+  StopReason stop_reason() const;
   // Worker id as used in leases (without the "/slot" suffix).
   const std::string& id() const { return id_; }
 
@@ -114,6 +127,11 @@ class Worker {
   // Sleeps `d`, or less if Shutdown() comes first. Returns false on shutdown.
   bool SleepUnlessShutdown(absl::Duration d);
   void Log(absl::string_view message) const;
+  // Runs while the worker does when exit_when_idle or give_up_after is set:
+  // stops it when either limit is reached.
+  void WatchdogLoop();
+  // Shutdown() with a reason; the first reason wins.
+  void StopFor(StopReason reason, absl::string_view why);
 
   const std::unique_ptr<tapsim::v1::WorkerQueue::Stub> stub_;
   const WorkerOptions options_;
@@ -123,13 +141,21 @@ class Worker {
   bool started_ ABSL_GUARDED_BY(mu_) = false;
   bool shutting_down_ ABSL_GUARDED_BY(mu_) = false;
   bool outage_ ABSL_GUARDED_BY(mu_) = false;  // the last LeaseTask of any slot failed
+  StopReason stop_reason_ ABSL_GUARDED_BY(mu_) = StopReason::kRunning;
+  // For the watchdog: slots running a task now; since when none has (set
+  // at Start and whenever the count drops to 0); whether the last LeaseTask
+  // of every slot failed, and when the first of those failures began.
+  int busy_slots_ ABSL_GUARDED_BY(mu_) = 0;
+  absl::Time idle_since_ ABSL_GUARDED_BY(mu_);
+  bool failing_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Time failing_since_ ABSL_GUARDED_BY(mu_);
   // Per slot: the LeaseTask call in flight and the task running, or null.
   std::vector<grpc::ClientContext*> lease_calls_ ABSL_GUARDED_BY(mu_);
   std::vector<TaskRunner*> runners_ ABSL_GUARDED_BY(mu_);
   Stats stats_ ABSL_GUARDED_BY(mu_);
 
   absl::Mutex join_mu_;  // serializes Wait()
-  std::vector<std::thread> threads_ ABSL_GUARDED_BY(join_mu_);
+  std::vector<std::thread> threads_ ABSL_GUARDED_BY(join_mu_);  // slots, then the watchdog
 };
 
 // The code version a worker reports in LeaseTask, and the server records as

@@ -190,5 +190,67 @@ TEST(WorkerFaultTest, AStreamEndedByARefusedWriteIsReportedWithTheServersError) 
   EXPECT_EQ(f.worker().stats().tasks_abandoned, 0);
 }
 
+// An elastic worker (a Slurm job with --exit-when-idle): it runs what the
+// queue holds, then stops by itself once it has had nothing to do for the
+// limit, and not before.
+TEST(WorkerFaultTest, ExitsByItselfOnceIdleForTheLimit) {
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.exit_when_idle = absl::Milliseconds(800);
+  const absl::Time start = absl::Now();
+  f.Start({LeaseFor(TinySpec(), 0)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  f.worker().Wait();  // returns by itself: nobody calls Shutdown()
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(800));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kIdle);
+  EXPECT_EQ(f.worker().stats().tasks_completed, 1);
+  EXPECT_EQ(f.log().Count("--exit-when-idle"), 1) << f.log().All();
+}
+
+// A running task is not idleness: a task longer than the limit finishes.
+TEST(WorkerFaultTest, ARunningTaskIsNotIdle) {
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.exit_when_idle = absl::Milliseconds(200);
+  options.checkpoint_interval = absl::ZeroDuration();  // slows each tap: a longer task
+  const absl::Time start = absl::Now();
+  f.Start({LeaseFor(TinySpec(), 0)}, options);
+  f.worker().Wait();
+  // The task is leased at once (the fake answers a LeaseTask at once) and
+  // finished, never released mid-task for idleness.
+  EXPECT_EQ(f.worker().stats().leases, 1) << f.log().All();
+  EXPECT_EQ(f.worker().stats().tasks_completed, 1) << f.log().All();
+  EXPECT_EQ(f.worker().stats().tasks_released, 0) << f.log().All();
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(200));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kIdle);
+}
+
+TEST(WorkerFaultTest, GivesUpOnAServerUnreachableForTheLimit) {
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.give_up_after = absl::Milliseconds(700);
+  Worker worker(MakeWorkerChannel(absl::StrCat("127.0.0.1:", FreePort())), options);
+  const absl::Time start = absl::Now();
+  worker.Start();
+  worker.Wait();  // returns by itself
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(700));
+  EXPECT_LT(absl::Now() - start, absl::Seconds(10));
+  EXPECT_EQ(worker.stop_reason(), Worker::StopReason::kGaveUp);
+  EXPECT_EQ(log.Count("--give-up-after"), 1) << log.All();
+}
+
+// A server that answers resets the count: with a reachable, empty server the
+// give-up limit never fires.
+TEST(WorkerFaultTest, AReachableServerIsNeverGivenUpOn) {
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.give_up_after = absl::Milliseconds(300);
+  f.Start({}, options);
+  absl::SleepFor(absl::Seconds(1));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kRunning) << f.log().All();
+  f.Stop();
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kShutdown);
+}
+
 }  // namespace
 }  // namespace tapsim::worker::testing

@@ -7,6 +7,11 @@
 // running tasks (each stops at the end of its current tap), exit 0. A second
 // signal exits at once (status 1); the server requeues those tasks when their
 // leases expire. Bad flags exit 2.
+//
+// Elastic use (deploy/slurm/tapsim-worker.sbatch): --exit-when-idle 10m stops
+// the worker (exit 0) once no slot has had a task for 10 minutes;
+// --give-up-after 15m stops it (exit 3) once the server has not answered a
+// LeaseTask for 15 minutes, so a job never holds its cores for nothing.
 #include <signal.h>
 
 #include <algorithm>
@@ -16,18 +21,21 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
+#include "util/duration.h"
 #include "worker/worker.h"
 #include "wire/credentials.h"
 
 namespace {
 
 constexpr int kExitBadInput = 2;
+constexpr int kExitGaveUp = 3;
 
 constexpr char kDescription[] =
     "tapsim-worker: runs the tasks of tapsim sweeps. Each slot leases one task (an intensity\n"
@@ -53,6 +61,8 @@ struct Flags {
   double checkpoint_every = 60;
   double max_backoff = 10;
   bool quiet = false;
+  std::string exit_when_idle, give_up_after;  // durations, "" = never
+  absl::Duration idle_limit, give_up_limit;
   std::string token_file;
   std::string tls_ca = tapsim::wire::DefaultTlsCa();
   tapsim::wire::ClientCredentials creds;
@@ -90,6 +100,15 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
                  "PEM CA that signed the server's certificate: connect over TLS (default "
                  "$TAPSIM_TLS_CA; none: plaintext)")
       ->type_name("FILE");
+  app.add_option("--exit-when-idle", f.exit_when_idle,
+                 "stop (exit 0) once no slot has run a task for this long, e.g. 30s, 10m, 2h "
+                 "(default: never); for workers started on demand, such as Slurm jobs")
+      ->type_name("DURATION");
+  app.add_option("--give-up-after", f.give_up_after,
+                 "stop (exit 3) once no LeaseTask has succeeded for this long (the server "
+                 "unreachable, or refusing this worker's token), e.g. 15m (default: retry "
+                 "forever)")
+      ->type_name("DURATION");
   app.add_flag("--quiet,-q", f.quiet, "log nothing but startup errors");
   try {
     app.parse(argc, argv);
@@ -109,6 +128,20 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
   }
   if (!(f.max_backoff >= 0.1) || f.max_backoff > 3600) {
     error = "--max-backoff: must be between 0.1 and 3600 seconds";
+  }
+  for (auto [flag, text, out] : {std::tuple{"--exit-when-idle", &f.exit_when_idle, &f.idle_limit},
+                                  std::tuple{"--give-up-after", &f.give_up_after,
+                                             &f.give_up_limit}}) {
+    if (!error.empty() || text->empty()) continue;
+    absl::StatusOr<absl::Duration> d = tapsim::ParseDuration(*text);
+    if (d.ok() && *d <= absl::ZeroDuration()) {
+      d = absl::InvalidArgumentError("must be longer than 0s");
+    }
+    if (d.ok()) {
+      *out = *d;
+    } else {
+      error = absl::StrCat(flag, ": ", d.status().message());
+    }
   }
   if (error.empty()) {
     absl::StatusOr<tapsim::wire::ClientCredentials> creds =
@@ -147,6 +180,8 @@ int main(int argc, char** argv) {
   options.slots = flags.slots;
   options.checkpoint_interval = absl::Seconds(flags.checkpoint_every);
   options.max_backoff = absl::Seconds(flags.max_backoff);
+  options.exit_when_idle = flags.idle_limit;
+  options.give_up_after = flags.give_up_limit;
   if (!flags.quiet) options.log = LogLine;
   options.token = flags.creds.token;
   tapsim::worker::Worker worker(
@@ -176,6 +211,13 @@ int main(int argc, char** argv) {
     LogLine(absl::StrFormat(
         "exiting: %d tasks completed, %d released, %d failed, %d cancelled, %d abandoned",
         s.tasks_completed, s.tasks_released, s.tasks_failed, s.tasks_cancelled, s.tasks_abandoned));
+  }
+  if (worker.stop_reason() == tapsim::worker::Worker::StopReason::kGaveUp) {
+    // Said even with --quiet: the job's log must show why it ended.
+    LogLine(absl::StrFormat("gave up: no LeaseTask succeeded for %s (--give-up-after); is %s "
+                            "the server's worker address, and is the token a worker's?",
+                            tapsim::FormatDurationShort(flags.give_up_limit), flags.server));
+    return kExitGaveUp;
   }
   return 0;
 }
