@@ -6,6 +6,8 @@ add_subdirectory(integration)
 add_subdirectory(fuzz)
 # The web dashboard in headless Chromium (skipped where it is not installed).
 add_subdirectory(browser)
+# Slurm, install rules and systemd units (label deploy).
+add_subdirectory(deploy)
 
 # The layering of docs/architecture.md: scripts/check-layering on this tree,
 # and on small trees with a wrong arrow (which it must refuse).

@@ -61,7 +61,7 @@ class SlurmCluster:
     def start(self):
         for d in ("munge", "ctld", "d", "log"):
             os.makedirs(os.path.join(self.root, d), exist_ok=True)
-        os.chmod(os.path.join(self.root, "munge"), 0o700)
+        os.chmod(os.path.join(self.root, "munge"), 0o711)  # the socket: reachable
         key = os.path.join(self.root, "munge", "munge.key")
         with open(key, "wb") as f:
             f.write(os.urandom(1024))

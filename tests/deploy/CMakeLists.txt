@@ -1,0 +1,14 @@
+# Deployment tests (label deploy): the real binaries under a real Slurm
+# (slurm_test.py: munged, slurmctld and slurmd started by the test, as root),
+# and the install tree with its systemd units. They FAIL where Slurm or
+# root is missing (CI installs them: scripts/install-deps); set
+# TAPSIM_SKIP_SLURM_TEST=1 to skip the Slurm one (exit 77) elsewhere.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME deploy.slurm
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.py
+    --server-bin $<TARGET_FILE:tapsim-server>
+    --worker-bin $<TARGET_FILE:tapsim-worker>
+    --cli-bin $<TARGET_FILE:tapsim>
+    --autoscale-bin $<TARGET_FILE:tapsim-autoscale>
+    --job-script ${PROJECT_SOURCE_DIR}/deploy/slurm/tapsim-worker.sbatch)
+set_tests_properties(deploy.slurm PROPERTIES LABELS deploy TIMEOUT 400 SKIP_RETURN_CODE 77)
