@@ -98,6 +98,14 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> ServerCredentialsFor(
 
 
 absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions options) {
+  if (absl::Status st = BackupSchedule::Validate({.db_path = options.db_path,
+                                                  .dir = options.backup_dir,
+                                                  .every = options.backup_every,
+                                                  .keep = options.backup_keep,
+                                                  .log = nullptr});
+      !st.ok()) {
+    return st;
+  }
   store::SqliteStore::Options store_options;
   store_options.max_attempts = options.max_attempts;
   store_options.max_lease_losses = options.max_lease_losses;
@@ -177,6 +185,15 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   }
   s->SetServing(s->core_->CheckHealth().ok());
   s->health_ = std::thread([p = s.get()] { p->HealthLoop(); });
+  if (!s->options_.backup_dir.empty()) {
+    s->backups_ = std::make_unique<BackupSchedule>(BackupScheduleOptions{
+        .db_path = s->options_.db_path,
+        .dir = s->options_.backup_dir,
+        .every = s->options_.backup_every,
+        .keep = s->options_.backup_keep,
+        .log = s->options_.log});
+    s->backups_->Start();
+  }
   if (s->options_.embedded_workers > 0) {
     worker::WorkerOptions wo = s->options_.worker;
     wo.slots = s->options_.embedded_workers;
@@ -238,6 +255,7 @@ void TapsimServer::Shutdown(absl::Duration grace) {
   Log("shutting down: no more leases; workers release their tasks");
   stop_health_.Notify();
   if (health_.joinable()) health_.join();
+  if (backups_) backups_->Stop();  // waits for a backup in progress
   SetServing(false);
   core_->Drain();
   if (workers_) {

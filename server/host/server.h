@@ -25,6 +25,7 @@
 #include "absl/synchronization/notification.h"
 #include "grpcpp/grpcpp.h"
 #include "server/auth.h"
+#include "server/host/backup_schedule.h"
 #include "server/http/rest_server.h"
 #include "server/metrics.h"
 #include "server/service_core.h"
@@ -73,6 +74,11 @@ struct ServerOptions {
   // refused with RESOURCE_EXHAUSTED (HTTP 429). 0: no cap.
   int max_sse_watches = 16;
   int max_grpc_watches = 64;
+  // Online backups of the database every backup_every into backup_dir,
+  // the newest backup_keep kept (backup_schedule.h); empty dir: none.
+  std::string backup_dir;
+  absl::Duration backup_every = absl::Hours(24);
+  int backup_keep = 7;
   ServiceOptions service;
   worker::WorkerOptions worker;  // for the embedded workers (slots ignored)
   // One line per event (start, health changes, shutdown); may be empty.
@@ -122,6 +128,7 @@ class TapsimServer {
   Metrics metrics_;
   std::unique_ptr<RestServer> rest_;
   std::unique_ptr<worker::Worker> workers_;
+  std::unique_ptr<BackupSchedule> backups_;
   int port_ = 0;
   std::thread health_;
   absl::Notification stop_health_;

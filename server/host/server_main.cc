@@ -3,6 +3,7 @@
 //   tapsim-server --db lab.db --listen 127.0.0.1:7070 --embedded-workers 2
 //
 //   tapsim-server token create --db lab.db --user ada --role submitter
+//   tapsim-server backup --db lab.db --to lab-copy.db   # online, while a server runs
 //
 // Calls need a token (`token create`; clients send it with --token-file or
 // $TAPSIM_TOKEN) unless --no-auth, which is refused unless every listen
@@ -30,6 +31,8 @@
 #include "server/host/listen_policy.h"
 #include "server/host/server.h"
 #include "server/host/token_command.h"
+#include "server/store/backup.h"
+#include "util/duration.h"
 #include "web/web_assets.h"
 
 namespace {
@@ -61,6 +64,10 @@ int64_t ParseBytes(std::string text) {
 struct Flags {
   tapsim::server::ServerOptions opt;
   std::string port_file, http_port_file, db_max_size = "64G";
+  std::string backup_every = "24h";
+  // `tapsim-server backup`: the copy to write.
+  CLI::App* backup = nullptr;
+  std::string backup_to;
   // --max-work, read as a double so that 1e11 is accepted.
   double max_work = static_cast<double>(tapsim::server::RunLimits().max_work);
   double lease_ttl_s = 20, checkpoint_s = 60, drain_s = 30;
@@ -123,8 +130,37 @@ void AddTokenCommands(CLI::App& app, Flags& f) {
   f.token_revoke->add_option("ID", t.id, "the token's id (token list)")->required();
 }
 
-// The exit status of a `token` subcommand, or nullopt if none was given.
-std::optional<int> RunTokenCommand(const Flags& f) {
+// tapsim-server backup --db FILE --to FILE: an online copy (store/backup.h).
+void AddBackupCommand(CLI::App& app, Flags& f) {
+  f.backup = app.add_subcommand(
+      "backup", "copy the database consistently, also while a server writes it (SQLite's online "
+                "backup); a restore is starting a server on the copy. Never copy the .db, -wal "
+                "or -shm files by hand");
+  f.backup->add_option("--db", f.opt.db_path, "the server's database file")
+      ->required()
+      ->type_name("FILE");
+  f.backup->add_option("--to", f.backup_to, "the copy to write; must not exist")
+      ->required()
+      ->type_name("FILE");
+}
+
+int RunBackupCommand(const Flags& f) {
+  const absl::Time start = absl::Now();
+  if (absl::Status st = tapsim::store::BackupDatabase(f.opt.db_path, f.backup_to); !st.ok()) {
+    absl::FPrintF(stderr, "tapsim-server backup: %s\n", st.message());
+    return st.code() == absl::StatusCode::kAlreadyExists ||
+                   st.code() == absl::StatusCode::kNotFound
+               ? 2
+               : 1;
+  }
+  absl::FPrintF(stderr, "tapsim-server backup: %s -> %s in %s (PRAGMA quick_check: ok)\n",
+                f.opt.db_path, f.backup_to, absl::FormatDuration(absl::Now() - start));
+  return 0;
+}
+
+// The exit status of a subcommand (token ..., backup), or nullopt if none was given.
+std::optional<int> RunSubcommand(const Flags& f) {
+  if (f.backup->parsed()) return RunBackupCommand(f);
   if (f.token_create->parsed()) return tapsim::server::TokenCreateCommand(f.tokens);
   if (f.token_list->parsed()) return tapsim::server::TokenListCommand(f.tokens);
   if (f.token_revoke->parsed()) return tapsim::server::TokenRevokeCommand(f.tokens);
@@ -224,6 +260,17 @@ void AddRunningOptions(CLI::App& app, Flags& f) {
                  "write the HTTP port listened on to FILE once serving (with --http)")
       ->type_name("FILE");
   app.add_flag("--quiet,-q", f.quiet, "log only errors");
+  app.add_option("--backup-dir", f.opt.backup_dir,
+                 "take an online backup of the database every --backup-every into DIR, as "
+                 "<name>-<UTC time>.db, keeping the newest --backup-keep (default: none)")
+      ->type_name("DIR");
+  app.add_option("--backup-every", f.backup_every,
+                 "time between backups, e.g. 6h, 1d (default 24h; with --backup-dir)")
+      ->type_name("DURATION");
+  app.add_option("--backup-keep", f.opt.backup_keep,
+                 "backups kept in --backup-dir, the newest (default 7)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 100000));
 }
 
 // How big a run may be, how many a user may queue, how many watches stay
@@ -289,6 +336,7 @@ std::optional<int> ParseFlags(int argc, char** argv, Flags& flags) {
   AddLimitOptions(app, flags);
   AddSecurityOptions(app, flags);
   AddTokenCommands(app, flags);
+  AddBackupCommand(app, flags);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -313,6 +361,12 @@ void AddWebFiles(tapsim::server::ServerOptions& opt) {
 // one of them is unreadable.
 bool FinishOptions(Flags& flags) {
   tapsim::server::ServerOptions& opt = flags.opt;
+  absl::StatusOr<absl::Duration> every = tapsim::ParseDuration(flags.backup_every);
+  if (!every.ok()) {
+    absl::FPrintF(stderr, "tapsim-server: --backup-every: %s\n", every.status().message());
+    return false;
+  }
+  opt.backup_every = *every;
   opt.db_max_bytes = ParseBytes(flags.db_max_size);
   if (opt.db_max_bytes < 0) {
     absl::FPrintF(stderr, "tapsim-server: --db-max-size: '%s' is not a size such as 500M or 2G\n",
@@ -365,7 +419,7 @@ void WritePortFile(const std::string& file, int port) {
 int Main(int argc, char** argv) {
   Flags flags;
   if (std::optional<int> exit_code = ParseFlags(argc, argv, flags)) return *exit_code;
-  if (std::optional<int> exit_code = RunTokenCommand(flags)) return *exit_code;
+  if (std::optional<int> exit_code = RunSubcommand(flags)) return *exit_code;
   if (!FinishOptions(flags)) return 2;
   const sigset_t stop = BlockStopSignals();
   auto server = tapsim::server::TapsimServer::Start(flags.opt);

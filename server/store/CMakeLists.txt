@@ -3,6 +3,7 @@
 tapsim_cc_library(NAME tapsim_store
   SRCS
     arch_sizes_column.cc
+    backup.cc
     page_token.cc
     record_columns.cc
     records.cc
@@ -15,6 +16,7 @@ tapsim_cc_library(NAME tapsim_store
     sqlite_tokens.cc
   HDRS
     arch_sizes_column.h
+    backup.h
     page_token.h
     record_columns.h
     records.h
@@ -30,6 +32,7 @@ tapsim_cc_library(NAME tapsim_store
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_store_test
     SRCS
+      backup_test.cc
       sqlite_store_test.cc
       sqlite_queue_test.cc
       sqlite_run_quota_test.cc

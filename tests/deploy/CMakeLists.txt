@@ -12,3 +12,11 @@ add_test(NAME deploy.slurm
     --autoscale-bin $<TARGET_FILE:tapsim-autoscale>
     --job-script ${PROJECT_SOURCE_DIR}/deploy/slurm/tapsim-worker.sbatch)
 set_tests_properties(deploy.slurm PROPERTIES LABELS deploy TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# A backup taken while a sweep runs: integrity_check, the finished run byte
+# for byte, and a server restored on it finishing the rest.
+add_test(NAME deploy.backup
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/backup_test.py
+    --server-bin $<TARGET_FILE:tapsim-server>
+    --cli-bin $<TARGET_FILE:tapsim>)
+set_tests_properties(deploy.backup PROPERTIES LABELS deploy TIMEOUT 400)
