@@ -69,3 +69,24 @@ endif()
 if(TAPSIM_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install B [--prefix P]`: the four binaries in P/bin, the systemd
+# units (ExecStart naming P/bin, written at install time so --prefix counts)
+# in P/${TAPSIM_SYSTEMD_UNIT_DIR}, their example environment files and the
+# Slurm job script in P/share/tapsim/.
+include(GNUInstallDirs)
+set(TAPSIM_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING
+  "where `cmake --install` puts the systemd units, relative to the prefix")
+install(TARGETS tapsim tapsim-server tapsim-worker tapsim-autoscale
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(unit tapsim-server tapsim-worker)
+  install(CODE "
+    set(TAPSIM_BINDIR \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\")
+    configure_file(\"${PROJECT_SOURCE_DIR}/deploy/systemd/${unit}.service.in\"
+      \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${TAPSIM_SYSTEMD_UNIT_DIR}/${unit}.service\" @ONLY)
+    message(STATUS \"Installing: \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${TAPSIM_SYSTEMD_UNIT_DIR}/${unit}.service\")")
+endforeach()
+install(FILES deploy/systemd/server.env.example deploy/systemd/worker.env.example
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/tapsim/systemd)
+install(PROGRAMS deploy/slurm/tapsim-worker.sbatch DESTINATION ${CMAKE_INSTALL_DATADIR}/tapsim/slurm)
+install(FILES deploy/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -20,3 +20,10 @@ add_test(NAME deploy.backup
     --server-bin $<TARGET_FILE:tapsim-server>
     --cli-bin $<TARGET_FILE:tapsim>)
 set_tests_properties(deploy.backup PROPERTIES LABELS deploy TIMEOUT 400)
+
+# cmake --install to a temporary prefix; systemd-analyze verify and
+# security --offline on the installed units.
+add_test(NAME deploy.install
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/install_test.py
+    --build-dir ${PROJECT_BINARY_DIR})
+set_tests_properties(deploy.install PROPERTIES LABELS deploy TIMEOUT 300)
