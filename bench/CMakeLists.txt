@@ -32,3 +32,11 @@ tapsim_apply_flags(tapsim_bench_store)
   target_link_libraries(tapsim_bench_service PRIVATE tapsim_host tapsim_server tapsim_store benchmark::benchmark
     tapsim_wire benchmark::benchmark_main)
   tapsim_apply_flags(tapsim_bench_service)
+
+# One tapsim-server process, K worker slots over the real WorkerQueue
+# protocol (worker::TaskRunner), a user reading meanwhile (scale_bench.cc).
+add_executable(tapsim_bench_scale scale_bench.cc)
+target_link_libraries(tapsim_bench_scale PRIVATE tapsim_worker tapsim_wire tapsim_proto
+  gRPC::grpc++ absl::strings absl::str_format absl::synchronization absl::time)
+add_dependencies(tapsim_bench_scale tapsim-server)
+tapsim_apply_flags(tapsim_bench_scale)

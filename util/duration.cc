@@ -50,7 +50,9 @@ absl::StatusOr<absl::Duration> ParseDuration(absl::string_view text) {
     size_t unit_length = 0;
     const absl::Duration unit = UnitAt(rest, unit_length);
     if (unit_length == 0) {
-      return Bad(text, rest.empty() ? "no unit" : "unknown unit");
+      return Bad(text, rest.empty()          ? "no unit"
+                       : rest[0] == '.'      ? "no fractions: 90m, not 1.5h"
+                                             : "unknown unit");
     }
     rest.remove_prefix(unit_length);
     total += unit * n;

@@ -27,3 +27,11 @@ add_test(NAME deploy.install
   COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/install_test.py
     --build-dir ${PROJECT_BINARY_DIR})
 set_tests_properties(deploy.install PROPERTIES LABELS deploy TIMEOUT 300)
+
+# Durations on the command lines: bad ones exit 2; --give-up-after exits 3.
+add_test(NAME deploy.duration_flags
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/flags_test.py
+    --server-bin $<TARGET_FILE:tapsim-server>
+    --worker-bin $<TARGET_FILE:tapsim-worker>
+    --autoscale-bin $<TARGET_FILE:tapsim-autoscale>)
+set_tests_properties(deploy.duration_flags PROPERTIES LABELS deploy TIMEOUT 120)
