@@ -7,8 +7,9 @@ tapsim-server on 127.0.0.1 with tokens required, and the project's job
 script deploy/slurm/tapsim-worker.sbatch submitted unchanged. Then:
 
 1. the script without TAPSIM_SERVER: the job fails at once, saying why;
-2. a sweep is submitted; a job of the script (--cpus-per-task=2: two slots)
-   leases its tasks, and `tapsim status` shows each lease held by
+2. a sweep is submitted; a job of the script with two tasks on the node
+   (--ntasks-per-node=2, one CPU each: a worker of one slot per task)
+   leases its tasks, and `tapsim status` shows each lease held by its own
    slurm-<job>-<node>-<rank>/<slot>;
 3. mid-sweep, `scancel --signal=TERM`: the workers checkpoint, hand the
    tasks back and exit 0 (the job COMPLETED), tasks QUEUED again;
@@ -121,8 +122,9 @@ def test(args, tmp, ps):
         # 2. A sweep, and a job of the script (two slots) leasing its tasks.
         run = cli(args, 'submit', *SPEC, *user).strip().splitlines()[-1]
         checks.true('a run name', run.startswith('runs/'), run)
-        first = cluster.sbatch(['--cpus-per-task=2', args.job_script], env=job_env, cwd=tmp)
-        prefix = f'slurm-{first}-{NODE}-0/'
+        first = cluster.sbatch(['--ntasks-per-node=2', '--cpus-per-task=1', args.job_script],
+                               env=job_env, cwd=tmp)
+        prefix = f'slurm-{first}-{NODE}-'
 
         def leased_by_first():
             s = status(args, user, run)
@@ -135,9 +137,9 @@ def test(args, tmp, ps):
                      lambda: job_log(tmp, first) + cluster.logs())
         workers = sorted(t['worker'] for t in s['tasks'])
         checks.eq('tapsim status names the Slurm job, node and rank of each lease', workers,
-                  [prefix + '0', prefix + '1'])
-        checks.true('the worker took its slots from --cpus-per-task=2',
-                    '2 slots' in job_log(tmp, first), job_log(tmp, first))
+                  [prefix + '0/0', prefix + '1/0'])
+        checks.eq('each task ran its own worker, one slot from --cpus-per-task=1',
+                  job_log(tmp, first).count(', 1 slot, server '), 2, job_log(tmp, first))
 
         # 3. Preempted mid-sweep.
         taps_before = int(s['tapsDone'])
@@ -184,6 +186,8 @@ def test(args, tmp, ps):
         second_log = job_log(tmp, second)
         checks.eq("the autoscaler's job ended by itself once idle (COMPLETED)", state,
                   'COMPLETED', second_log)
+        checks.true('... its one worker took two slots from --cpus-per-task=2',
+                    f'slurm-{second}-{NODE}-0, 2 slots, server ' in second_log, second_log)
         checks.eq('... its workers resumed both tasks from their checkpoints',
                   second_log.count(': resumed at tap '), 2, second_log)
         checks.true('... and exited for --exit-when-idle', '--exit-when-idle' in second_log,
