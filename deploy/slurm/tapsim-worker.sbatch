@@ -31,9 +31,14 @@
 # wall time; so does `scancel --signal=TERM JOB` (and USR1 likewise). On it a
 # worker stops leasing, checkpoints its tasks after their current tap, hands
 # them back and exits 0: another job resumes them where they stopped. A plain
-# `scancel JOB` or a preemption sends SIGTERM to the batch shell and the
-# step alike, then SIGKILL after the cluster's KillWait (30 s by default): a tap longer than that loses its progress since the last
-# checkpoint (--checkpoint-every), never a sample already acknowledged.
+# `scancel JOB` (or a preemption) signals the job step too: each worker gets
+# one SIGTERM and does the same, and Slurm sends SIGKILL only after the
+# cluster's KillWait (30 s by default; srun says "Waiting up to 32 seconds
+# for job step to finish"). A tap longer than that loses its progress since
+# the last checkpoint (--checkpoint-every), never a sample already stored.
+# (tests/deploy/slurm_test.py checks scancel --signal=TERM on a real Slurm.)
+# Logs: tapsim-worker-<job id>_<array index>.log in the submit directory
+# (the index reads 4294967294 for a job that is not an array element).
 #SBATCH --job-name=tapsim-worker
 #SBATCH --ntasks-per-node=1
 #SBATCH --time=24:00:00
