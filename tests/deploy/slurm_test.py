@@ -47,11 +47,12 @@ from procs import Checks, Failure, log  # noqa: E402
 from slurm_cluster import SlurmCluster, missing_binaries  # noqa: E402
 
 NAME = 'slurm_test'
-# Two points of 10 + 200 taps of a small model-C bed: about 10 s of CPU, so
-# the preemption lands mid-task.
+# Two points of 10 + 500 taps of a small model-C bed: about 20 s of CPU here
+# (30-60 taps/s a task), so the preemption, 40 taps in, lands mid-task even
+# on a core several times faster.
 SPEC = ['--model', 'C', '--particles', '30', '--width', '6', '--eps', '1,2',
-        '--equilibrate', '10', '--average', '200', '--seed', '7']
-SAMPLES = 2 * 200
+        '--equilibrate', '10', '--average', '500', '--seed', '7']
+SAMPLES = 2 * 500
 NODE = 'tapsimnode'
 
 
