@@ -12,6 +12,8 @@
 #include "worker/testing/worker_fixture.h"
 #include "worker/worker.h"
 
+#include <algorithm>
+
 // In the namespace of the test helpers (test_util.h, the fake, the fixture),
 // which these tests use throughout.
 namespace tapsim::worker::testing {
@@ -207,21 +209,26 @@ TEST(WorkerFaultTest, ExitsByItselfOnceIdleForTheLimit) {
   EXPECT_EQ(f.log().Count("--exit-when-idle"), 1) << f.log().All();
 }
 
-// A running task is not idleness: a task longer than the limit finishes.
+// A running task is not idleness: a task about four times longer than the limit
+// (sized from the speed of this machine, or of this sanitizer build) runs to
+// its end.
 TEST(WorkerFaultTest, ARunningTaskIsNotIdle) {
+  constexpr absl::Duration kLimit = absl::Milliseconds(300);
+  const absl::Time probe = absl::Now();
+  RunLocally(OnePointSpec(200), 0);  // the deposit's cost spread over many taps
+  const absl::Duration per_tap = std::max(absl::Microseconds(1), (absl::Now() - probe) / 202);
+  const int average = std::clamp(static_cast<int>(4 * kLimit / per_tap) + 20, 20, 1000000);
   WorkerFixture f;
   WorkerOptions options = f.Options();
-  options.exit_when_idle = absl::Milliseconds(200);
-  options.checkpoint_interval = absl::ZeroDuration();  // slows each tap: a longer task
+  options.exit_when_idle = kLimit;
   const absl::Time start = absl::Now();
-  f.Start({LeaseFor(TinySpec(), 0)}, options);
-  f.worker().Wait();
-  // The task is leased at once (the fake answers a LeaseTask at once) and
-  // finished, never released mid-task for idleness.
+  f.Start({LeaseFor(OnePointSpec(average), 0)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  EXPECT_GE(absl::Now() - start, 2 * kLimit);  // the task did outlast the limit
+  f.worker().Wait();  // then idleness stops it
   EXPECT_EQ(f.worker().stats().leases, 1) << f.log().All();
   EXPECT_EQ(f.worker().stats().tasks_completed, 1) << f.log().All();
   EXPECT_EQ(f.worker().stats().tasks_released, 0) << f.log().All();
-  EXPECT_GE(absl::Now() - start, absl::Milliseconds(200));
   EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kIdle);
 }
 
