@@ -57,6 +57,22 @@ bool IsUnreachable(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
 }
 
+// Whether a failed LeaseTask counts towards --give-up-after: the server not
+// reached, or refusing who we are. A server that answers otherwise (its
+// database busy, our identity at its lease cap) is there: no reason to stop.
+bool CountsAsUnreachable(const grpc::Status& status) {
+  if (absl::StartsWith(status.error_message(), "database ")) return false;
+  switch (status.error_code()) {
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::UNAUTHENTICATED:
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return true;
+    default:
+      return false;
+  }
+}
+
 }  // namespace
 
 Worker::Worker(std::shared_ptr<grpc::Channel> channel, WorkerOptions options)
@@ -112,7 +128,8 @@ void Worker::WatchdogLoop() {
         if (now - idle_since_ >= idle_limit) reason = StopReason::kIdle;
         next = std::min(next, idle_since_ + idle_limit);
       }
-      if (give_up > absl::ZeroDuration() && failing_) {
+      // A running task streams to the server: it is reachable.
+      if (give_up > absl::ZeroDuration() && failing_ && busy_slots_ == 0) {
         if (now - failing_since_ >= give_up) reason = StopReason::kGaveUp;
         next = std::min(next, failing_since_ + give_up);
       }
@@ -123,7 +140,8 @@ void Worker::WatchdogLoop() {
       return;
     }
     if (reason == StopReason::kGaveUp) {
-      StopFor(reason, absl::StrCat("no LeaseTask succeeded for ", absl::FormatDuration(give_up),
+      StopFor(reason, absl::StrCat("server unreachable (or refusing this worker's token) for ",
+                                   absl::FormatDuration(give_up),
                                    " (--give-up-after; see the errors above)"));
       return;
     }
@@ -195,7 +213,7 @@ void Worker::SlotLoop(int slot) {
     {
       absl::MutexLock lock(&mu_);
       lease_calls_[slot] = nullptr;
-      if (status.ok()) {
+      if (status.ok() || !CountsAsUnreachable(status)) {
         failing_ = false;
       } else if (!shutting_down_ && !failing_) {
         failing_ = true;  // the outage starts with the first failed call

@@ -70,10 +70,13 @@ struct WorkerOptions {
   // Slurm job) gives its cores back when the queue is empty. stop_reason()
   // is then kIdle.
   absl::Duration exit_when_idle = absl::ZeroDuration();
-  // Zero: never. Otherwise the worker stops (as Shutdown()) once LeaseTask
-  // has failed for this long (an unreachable server, a refused token) with no
-  // success in between, counted from the first failure. stop_reason() is
-  // then kGaveUp.
+  // Zero: never. Otherwise the worker stops (as Shutdown()) once no task is
+  // running and LeaseTask has failed for this long because the server is
+  // unreachable (UNAVAILABLE, DEADLINE_EXCEEDED) or refuses the token
+  // (UNAUTHENTICATED, PERMISSION_DENIED), with no other answer in between,
+  // counted from the first such failure. Other refusals (a busy database,
+  // the per-identity lease cap) mean the server is there: they never count.
+  // stop_reason() is then kGaveUp.
   absl::Duration give_up_after = absl::ZeroDuration();
   // The worker's access token (a token of role worker), sent on every call;
   // empty: none (a server run with --no-auth, or an in-process one that
@@ -144,7 +147,7 @@ class Worker {
   StopReason stop_reason_ ABSL_GUARDED_BY(mu_) = StopReason::kRunning;
   // For the watchdog: slots running a task now; since when none has (set
   // at Start and whenever the count drops to 0); whether the last LeaseTask
-  // of every slot failed, and when the first of those failures began.
+  // answered failed as unreachable (give_up_after), and since when.
   int busy_slots_ ABSL_GUARDED_BY(mu_) = 0;
   absl::Time idle_since_ ABSL_GUARDED_BY(mu_);
   bool failing_ ABSL_GUARDED_BY(mu_) = false;

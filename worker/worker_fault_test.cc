@@ -259,5 +259,18 @@ TEST(WorkerFaultTest, AReachableServerIsNeverGivenUpOn) {
   EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kShutdown);
 }
 
+// A server at this worker's lease cap answers RESOURCE_EXHAUSTED: it is
+// there, so --give-up-after never fires, and the worker keeps trying.
+TEST(WorkerFaultTest, ALeaseCapIsNotAnUnreachableServer) {
+  WorkerFixture f({.refuse_leases_when_empty = grpc::StatusCode::RESOURCE_EXHAUSTED});
+  WorkerOptions options = f.Options();
+  options.give_up_after = absl::Milliseconds(300);
+  f.Start({}, options);
+  absl::SleepFor(absl::Seconds(1));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kRunning) << f.log().All();
+  EXPECT_GT(f.fake().Snapshot().lease_calls, 2);
+  f.Stop();
+}
+
 }  // namespace
 }  // namespace tapsim::worker::testing

@@ -10,8 +10,9 @@
 //
 // Elastic use (deploy/slurm/tapsim-worker.sbatch): --exit-when-idle 10m stops
 // the worker (exit 0) once no slot has had a task for 10 minutes;
-// --give-up-after 15m stops it (exit 3) once the server has not answered a
-// LeaseTask for 15 minutes, so a job never holds its cores for nothing.
+// --give-up-after 15m stops it (exit 3) once the server has been unreachable
+// (or refused its token) for 15 minutes with no task running, so a job never
+// holds its cores for nothing.
 #include <signal.h>
 
 #include <algorithm>
@@ -105,8 +106,8 @@ std::optional<int> Parse(int argc, char** argv, Flags& f) {
                  "(default: never); for workers started on demand, such as Slurm jobs")
       ->type_name("DURATION");
   app.add_option("--give-up-after", f.give_up_after,
-                 "stop (exit 3) once no LeaseTask has succeeded for this long (the server "
-                 "unreachable, or refusing this worker's token), e.g. 15m (default: retry "
+                 "stop (exit 3) once the server has been unreachable (or refusing this "
+                 "worker's token) for this long with no task running, e.g. 15m (default: retry "
                  "forever)")
       ->type_name("DURATION");
   app.add_flag("--quiet,-q", f.quiet, "log nothing but startup errors");
@@ -214,8 +215,9 @@ int main(int argc, char** argv) {
   }
   if (worker.stop_reason() == tapsim::worker::Worker::StopReason::kGaveUp) {
     // Said even with --quiet: the job's log must show why it ended.
-    LogLine(absl::StrFormat("gave up: no LeaseTask succeeded for %s (--give-up-after); is %s "
-                            "the server's worker address, and is the token a worker's?",
+    LogLine(absl::StrFormat("gave up: the server was unreachable or refused the token for %s "
+                            "(--give-up-after); is %s its worker address, and the token a "
+                            "worker's?",
                             tapsim::FormatDurationShort(flags.give_up_limit), flags.server));
     return kExitGaveUp;
   }

@@ -85,6 +85,9 @@ grpc::Status FakeWorkerQueue::LeaseTask(grpc::ServerContext* context,
                                         v1::LeaseTaskResponse* response) {
   absl::MutexLock lock(&mu_);
   ++state_.lease_calls;
+  if (options_.refuse_leases_when_empty != grpc::StatusCode::OK && state_.queue.empty()) {
+    return grpc::Status(options_.refuse_leases_when_empty, "refused by the fake");
+  }
   auto ready = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
     return stopping_ || !state_.queue.empty();
   };

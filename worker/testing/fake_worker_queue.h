@@ -44,6 +44,9 @@ class FakeWorkerQueue final : public tapsim::v1::WorkerQueue::Service {
     // Not OK: the first CompleteTask is refused with this code (the lease
     // stays the worker's unless it is ABORTED).
     grpc::StatusCode refuse_first_complete = grpc::StatusCode::OK;
+    // Not OK: once the queue is empty, LeaseTask is refused with this code
+    // (RESOURCE_EXHAUSTED: the server's cap of leases per identity).
+    grpc::StatusCode refuse_leases_when_empty = grpc::StatusCode::OK;
   };
 
   // Everything the fake saw. Read it with Await() or Snapshot().
