@@ -12,6 +12,8 @@
 #include "worker/testing/worker_fixture.h"
 #include "worker/worker.h"
 
+#include <algorithm>
+
 // In the namespace of the test helpers (test_util.h, the fake, the fixture),
 // which these tests use throughout.
 namespace tapsim::worker::testing {
@@ -188,6 +190,86 @@ TEST(WorkerFaultTest, AStreamEndedByARefusedWriteIsReportedWithTheServersError) 
   EXPECT_TRUE(absl::StartsWith(state.failed[0].error(), "at tap ")) << state.failed[0].error();
   EXPECT_EQ(f.worker().stats().tasks_failed, 1);
   EXPECT_EQ(f.worker().stats().tasks_abandoned, 0);
+}
+
+// An elastic worker (a Slurm job with --exit-when-idle): it runs what the
+// queue holds, then stops by itself once it has had nothing to do for the
+// limit, and not before.
+TEST(WorkerFaultTest, ExitsByItselfOnceIdleForTheLimit) {
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.exit_when_idle = absl::Milliseconds(800);
+  const absl::Time start = absl::Now();
+  f.Start({LeaseFor(TinySpec(), 0)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  f.worker().Wait();  // returns by itself: nobody calls Shutdown()
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(800));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kIdle);
+  EXPECT_EQ(f.worker().stats().tasks_completed, 1);
+  EXPECT_EQ(f.log().Count("--exit-when-idle"), 1) << f.log().All();
+}
+
+// A running task is not idleness: a task about four times longer than the limit
+// (sized from the speed of this machine, or of this sanitizer build) runs to
+// its end.
+TEST(WorkerFaultTest, ARunningTaskIsNotIdle) {
+  constexpr absl::Duration kLimit = absl::Milliseconds(300);
+  const absl::Time probe = absl::Now();
+  RunLocally(OnePointSpec(200), 0);  // the deposit's cost spread over many taps
+  const absl::Duration per_tap = std::max(absl::Microseconds(1), (absl::Now() - probe) / 202);
+  const int average = std::clamp(static_cast<int>(4 * kLimit / per_tap) + 20, 20, 1000000);
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.exit_when_idle = kLimit;
+  const absl::Time start = absl::Now();
+  f.Start({LeaseFor(OnePointSpec(average), 0)}, options);
+  ASSERT_TRUE(f.Await([](const State& s) { return s.completed.size() == 1; })) << f.log().All();
+  EXPECT_GE(absl::Now() - start, 2 * kLimit);  // the task did outlast the limit
+  f.worker().Wait();  // then idleness stops it
+  EXPECT_EQ(f.worker().stats().leases, 1) << f.log().All();
+  EXPECT_EQ(f.worker().stats().tasks_completed, 1) << f.log().All();
+  EXPECT_EQ(f.worker().stats().tasks_released, 0) << f.log().All();
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kIdle);
+}
+
+TEST(WorkerFaultTest, GivesUpOnAServerUnreachableForTheLimit) {
+  LogLines log;
+  WorkerOptions options = TestOptions(log);
+  options.give_up_after = absl::Milliseconds(700);
+  Worker worker(MakeWorkerChannel(absl::StrCat("127.0.0.1:", FreePort())), options);
+  const absl::Time start = absl::Now();
+  worker.Start();
+  worker.Wait();  // returns by itself
+  EXPECT_GE(absl::Now() - start, absl::Milliseconds(700));
+  EXPECT_LT(absl::Now() - start, absl::Seconds(10));
+  EXPECT_EQ(worker.stop_reason(), Worker::StopReason::kGaveUp);
+  EXPECT_EQ(log.Count("--give-up-after"), 1) << log.All();
+}
+
+// A server that answers resets the count: with a reachable, empty server the
+// give-up limit never fires.
+TEST(WorkerFaultTest, AReachableServerIsNeverGivenUpOn) {
+  WorkerFixture f;
+  WorkerOptions options = f.Options();
+  options.give_up_after = absl::Milliseconds(300);
+  f.Start({}, options);
+  absl::SleepFor(absl::Seconds(1));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kRunning) << f.log().All();
+  f.Stop();
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kShutdown);
+}
+
+// A server at this worker's lease cap answers RESOURCE_EXHAUSTED: it is
+// there, so --give-up-after never fires, and the worker keeps trying.
+TEST(WorkerFaultTest, ALeaseCapIsNotAnUnreachableServer) {
+  WorkerFixture f({.refuse_leases_when_empty = grpc::StatusCode::RESOURCE_EXHAUSTED});
+  WorkerOptions options = f.Options();
+  options.give_up_after = absl::Milliseconds(300);
+  f.Start({}, options);
+  absl::SleepFor(absl::Seconds(1));
+  EXPECT_EQ(f.worker().stop_reason(), Worker::StopReason::kRunning) << f.log().All();
+  EXPECT_GT(f.fake().Snapshot().lease_calls, 2);
+  f.Stop();
 }
 
 }  // namespace
