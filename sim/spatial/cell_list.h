@@ -46,6 +46,11 @@ class CellList {
   // Appends particle id = size() at `p`; returns its id.
   int Insert(const Vec3& p);
   int size() const { return static_cast<int>(where_.size()); }
+  // The cell edge along z, and the row (z index) of particle `id`'s cell:
+  // its cell spans heights [row * cell_size(), (row + 1) * cell_size()), to
+  // rounding.
+  double cell_size() const { return cell_size_; }
+  int32_t RowOf(int id) const { return cell_[where_[id].slot][2]; }
   // Moves particle `id` (already present) to `p`: in place when it stays in
   // its cell, otherwise it changes cell.
   void Move(int id, const Vec3& p);

@@ -21,7 +21,8 @@ class Deposition {
         n_(bed.size()),
         cells_(bed.container, CellSize(bed, p.delta)),
         unstable_(bed.size()),
-        dependents_(bed.size()) {
+        dependents_(bed.size()),
+        clear_to_(bed.size(), kUnknown) {
     cells_.Rebuild(bed_.pos);
     for (auto& d : dependents_) d.reserve(4);
     for (int i = 0; i < n_; ++i) {
@@ -57,11 +58,10 @@ class Deposition {
   }
 
  private:
-  static double CellSize(const Bed& bed, double delta) {
-    const double rmax =
-        bed.radius.empty() ? 0.5 : *std::max_element(bed.radius.begin(), bed.radius.end());
-    return 2 * rmax + delta;
+  static double MaxRadius(const Bed& bed) {
+    return bed.radius.empty() ? 0.5 : *std::max_element(bed.radius.begin(), bed.radius.end());
   }
+  static double CellSize(const Bed& bed, double delta) { return 2 * MaxRadius(bed) + delta; }
 
   Obstacle ObstacleOf(int j) const {
     return {bed_.pos[j].x(), bed_.pos[j].z(), bed_.radius[j], j};
@@ -119,21 +119,77 @@ class Deposition {
   // What a fall can meet: disks in the rows at and below i's cell whose
   // centre is below i's and horizontally within contact distance (the
   // image nearest i's cell; FallContact takes the nearest image again).
+  //
+  // The same scan certifies how far i can fall without meeting anything,
+  // clear_to_[i] (see FreeFall): the highest centre height at which a
+  // vertical fall of i would touch one of them (q.z + sqrt(R^2 - dx^2)),
+  // and no lower than the rows scanned can vouch for: a disk not scanned
+  // lies below the lower row, (row - 1) * cell, so i's centre can come down
+  // to 2 r_max above that without reaching it. A disk just above i's centre
+  // and in its path (a grazing neighbour, which FallContact skips while it
+  // is level) could come below it by a fall that skips i in turn: it voids
+  // the certificate.
   void GatherFallObstacles(int i) {
     scratch_.clear();
     const double cx = bed_.pos[i].x(), cz = bed_.pos[i].z(), ri = bed_.radius[i];
     const bool periodic = bed_.container.periodic_x();
     const double w = bed_.container.width;
+    double clear = (cells_.RowOf(i) - 1) * cells_.cell_size() + 2 * rmax_ + kClearanceMargin;
     cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double, double z) {
-      if (z >= cz || j == i) return true;
+      if (j == i) return true;
       const double reach = ri + bed_.radius[j];
       const double dx = periodic ? Container::MinImage(x - cx, w) : x - cx;
-      if (std::abs(dx) < reach) scratch_.push_back({x, z, bed_.radius[j], j});
+      const double adx = std::abs(dx);
+      if (adx >= reach) return true;
+      if (z >= cz) {
+        if (z - cz <= level_band_) clear = kUnknown;
+        return true;
+      }
+      scratch_.push_back({x, z, bed_.radius[j], j});
+      clear = std::max(clear, z + std::sqrt((reach - adx) * (reach + adx)));
       return true;
     });
+    clear_to_[i] = clear;
+  }
+
+  // A fall that cannot meet anything: FallContact would move i down by the
+  // whole delta, so do that without the scan. True when it did. Exactly
+  // FallContact's arithmetic (the floor's tests and c.z - delta), so the
+  // result is bit-identical.
+  bool FreeFall(int i) {
+    const Vec3& c = bed_.pos[i];
+    const double t_floor = c.z() - bed_.radius[i];
+    if (t_floor <= kTouchTolerance || t_floor <= p_.delta) return false;
+    const double z = c.z() - p_.delta;
+    if (!(z > clear_to_[i] + kClearanceMargin)) return false;
+    Moved(i, Vec3(c.x(), c.y(), z));
+    return true;
+  }
+
+  // Disk j has rolled to a new place: it may now be in the path of any disk
+  // whose certificate reaches below j's top, i.e. a disk within reach
+  // horizontally, not below j's centre by more than the level band, and at
+  // most 2 cells above it (a certificate never spans more than cell + delta
+  // of height, and ends above j's top). Those are in the rows from j's row
+  // - 1 to j's row + 3.
+  void Rolled(int j) {
+    clear_to_[j] = kUnknown;
+    const Vec3 p = bed_.pos[j];
+    const double rj = bed_.radius[j];
+    const bool periodic = bed_.container.periodic_x();
+    const double w = bed_.container.width;
+    const auto void_near = [&](int k, double x, double, double z) {
+      if (clear_to_[k] == kUnknown || z < p.z() - level_band_ - kClearanceMargin) return true;
+      const double dx = periodic ? Container::MinImage(x - p.x(), w) : x - p.x();
+      if (std::abs(dx) < rj + bed_.radius[k] + kClearanceMargin) clear_to_[k] = kUnknown;
+      return true;
+    };
+    cells_.ForEachNeighborOf(j, void_near);
+    cells_.ForEachNear(Vec3(p.x(), p.y(), p.z() + 2 * cells_.cell_size()), void_near);
   }
 
   void Fall(int i) {
+    if (!p_.scan_every_fall && FreeFall(i)) return;
     GatherFallObstacles(i);
     const FallResult f =
         FallContact({bed_.pos[i], bed_.radius[i], i}, p_.delta, scratch_, bed_.container);
@@ -173,7 +229,10 @@ class Deposition {
         RollContact({c, bed_.radius[i], i}, on, *dir, p_.delta, scratch_, bed_.container);
     Vec3 to = r.center;
     if (bed_.container.periodic_x()) to.x() = Container::WrapNear(to.x(), bed_.container.width);
-    if (to != c) Moved(i, to);
+    if (to != c) {
+      Moved(i, to);
+      Rolled(i);
+    }
     if (r.lost_support) {
       DropSupport(i, 0);
       return;
@@ -209,14 +268,31 @@ class Deposition {
     }
   }
 
+  // A certificate no fall may rely on (unknown, or voided).
+  static constexpr double kUnknown = HUGE_VAL;
+  // Slack on both sides of a certificate, in d: far above the rounding of
+  // the heights compared (a few 1e-14 at the heights of an expanded bed),
+  // far below delta.
+  static constexpr double kClearanceMargin = 1e-9;
   Bed& bed_;
   Supports& sup_;
   const PdParams& p_;
   const int n_;
+  const double rmax_ = MaxRadius(bed_);
+  // A disk above i's centre by at most this much, and in its path, voids i's
+  // certificate: FallContact treats it as level (within kTangentTolerance R,
+  // R <= 2 r_max) and may let either pass the other.
+  const double level_band_ = 4 * kTangentTolerance * rmax_ + kClearanceMargin;
   CellList cells_;
   UnstableSet unstable_;
   std::vector<std::vector<int>> dependents_;  // dependents_[j]: disks with j as a support
   std::vector<Obstacle> scratch_;
+  // clear_to_[i]: a disk without support may fall freely (meet nothing) as
+  // long as its centre stays above this height; kUnknown if not known.
+  // Valid while the disk has only fallen since it was set: a disk that
+  // falls straight down only leaves room below others, and one that rolls
+  // voids the certificates it may spoil (Rolled).
+  std::vector<double> clear_to_;
 };
 
 }  // namespace

@@ -23,9 +23,11 @@
 // and a test a hand-built one.
 //
 // Speed: a sparse cell list of cells 2 r_max + delta wide gives the
-// obstacles of each move; a reverse index (who rests on whom) makes the
-// invalidation O(dependents); picking, falling and rolling allocate nothing
-// after the start.
+// obstacles of each move; a fall that cannot meet anything (most of them in
+// an expanded bed) costs O(1): each scan of a falling disk's neighbours also
+// records how far it can fall freely, kept until a roll nearby voids it. A
+// reverse index (who rests on whom) makes the invalidation O(dependents);
+// picking, falling and rolling allocate nothing after the start.
 #ifndef TAPSIM_SIM_MODELS_PSEUDODYNAMICS_PD_DEPOSITION_H_
 #define TAPSIM_SIM_MODELS_PSEUDODYNAMICS_PD_DEPOSITION_H_
 
@@ -42,6 +44,9 @@ struct PdParams {
   double delta = 0.01;  // step: fall length or roll arc length, in d
   // Cap on moves per deposition; a capped deposition is reported, not hidden.
   int64_t max_moves = 2'000'000'000;
+  // Test only: scan the neighbours of every fall, as the deposition did
+  // before it certified free falls (issue 19). Both give the same bits.
+  bool scan_every_fall = false;
 };
 
 struct PdStats {

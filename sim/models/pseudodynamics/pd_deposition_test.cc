@@ -1,5 +1,6 @@
 #include "sim/models/pseudodynamics/pd_deposition.h"
 
+#include <bit>
 #include <cmath>
 #include <set>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "sim/models/pseudodynamics/deposit_check.h"
 #include "sim/models/pseudodynamics/pseudodynamics_model.h"
 #include "sim/rng/stream_ids.h"
+#include "sim/sweep/presets.h"
 #include "sim/sweep/task_run.h"
 #include "sim/testing/resume_testing.h"
 #include "sim/testing/small_specs.h"
@@ -296,6 +298,115 @@ TEST(PseudodynamicsModelTest, ATaskRunOfModelBReportsArchesAndResumesBitIdentica
     if (!std::isnan(full[i].mean_arch_size)) {
       EXPECT_EQ(resumed[i].mean_arch_size, full[i].mean_arch_size);
     }
+  }
+}
+
+// A fingerprint of a bed and its supports: FNV-1a over the bit patterns of
+// every centre's x and z and every support record.
+uint64_t Fingerprint(const Bed& bed, const Supports& sup) {
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](uint64_t v) {
+    for (int b = 0; b < 8; ++b, v >>= 8) h = (h ^ (v & 0xff)) * 1099511628211ull;
+  };
+  for (int i = 0; i < bed.size(); ++i) {
+    mix(std::bit_cast<uint64_t>(bed.pos[i].x()));
+    mix(std::bit_cast<uint64_t>(bed.pos[i].z()));
+    mix(static_cast<uint64_t>(static_cast<uint32_t>(sup.of[i][0])));
+    mix(static_cast<uint64_t>(static_cast<uint32_t>(sup.of[i][1])));
+  }
+  return h;
+}
+
+// The packing a fixed spec and seed give, pinned bit for bit: recorded from
+// main at c8700a3 (before the free-fall certificates of issue 19), so a speed
+// change to the deposition that alters a single bit of a single disk fails
+// here. paper-B's container and parameters, fewer disks; a deposit and three
+// taps at epsilon 2 (A = 5) and one at epsilon 0.5.
+uint64_t PinnedRun(Boundary boundary, int particles, std::vector<int64_t>& moves) {
+  SweepSpec spec = *Preset("paper-B");
+  spec.particles = particles;
+  spec.container.boundary = boundary;
+  spec.seed = 19;
+  PseudodynamicsModel m(spec, 3);
+  EXPECT_TRUE(m.Prepare().ok());
+  moves.push_back(m.last_stats().moves);
+  const double expansions[] = {5, 5, 1.25, 5};
+  for (uint32_t tap = 1; tap <= 4; ++tap) {
+    EXPECT_TRUE(m.Tap(expansions[tap - 1], tap).ok());
+    moves.push_back(m.last_stats().moves);
+    EXPECT_FALSE(m.last_stats().capped);
+  }
+  return Fingerprint(m.bed(), *m.supports());
+}
+
+TEST(PseudodynamicsModelTest, PaperBPackingIsPinnedBitForBit) {
+  std::vector<int64_t> moves;
+  const uint64_t h = PinnedRun(Boundary::kWalls, 500, moves);
+  EXPECT_EQ(h, 0x85a623c62eb18075ull);
+  EXPECT_THAT(moves, testing::ElementsAre(2792293, 3902292, 3872163, 236406, 3865878));
+}
+
+TEST(PseudodynamicsModelTest, PeriodicPackingIsPinnedBitForBit) {
+  std::vector<int64_t> moves;
+  const uint64_t h = PinnedRun(Boundary::kPeriodic, 300, moves);
+  EXPECT_EQ(h, 0xfa9917e5b9cadb9aull);
+  EXPECT_THAT(moves, testing::ElementsAre(1009745, 1355499, 1351540, 80719, 1362172));
+}
+
+// The certified free falls against the scan of every fall, one deposition
+// each from the same state and stream: the same bits, disk for disk.
+void ExpectSameDepositionBothWays(Bed bed, uint32_t seed) {
+  Bed ref = bed;
+  Supports s = None(bed.size()), s_ref = None(bed.size());
+  PdParams fast, scan;
+  scan.scan_every_fall = true;
+  RandomStream rng(seed, StreamId::kPseudodynamics, 0, 1), rng_ref = rng;
+  const PdStats st = PdDeposit(bed, s, fast, rng);
+  const PdStats st_ref = PdDeposit(ref, s_ref, scan, rng_ref);
+  EXPECT_EQ(st.moves, st_ref.moves);
+  EXPECT_EQ(st.falls, st_ref.falls);
+  EXPECT_EQ(st.rolls, st_ref.rolls);
+  EXPECT_EQ(st.zero_moves, st_ref.zero_moves);
+  EXPECT_GT(st.rolls, 0);
+  for (int i = 0; i < bed.size(); ++i) {
+    ASSERT_EQ(bed.pos[i].x(), ref.pos[i].x()) << "disk " << i;
+    ASSERT_EQ(bed.pos[i].z(), ref.pos[i].z()) << "disk " << i;
+    ASSERT_EQ(s.of[i], s_ref.of[i]) << "disk " << i;
+  }
+  ExpectValidDeposit(bed, s);
+}
+
+TEST(PdDepositTest, CertifiedFreeFallsGiveTheBitsOfTheFullScan) {
+  for (Boundary b : {Boundary::kWalls, Boundary::kPeriodic}) {
+    SweepSpec spec = *Preset("paper-B");
+    spec.particles = 400;
+    spec.container.boundary = b;
+    PseudodynamicsModel m(spec, 0);
+    ASSERT_TRUE(m.Prepare().ok());
+    Bed bed = m.bed();
+    Expand(bed, 5, ExpansionLaw::kHomogeneous);
+    RandomStream rd(7, StreamId::kRandomDisplacement, 0, 1);
+    RandomDisplacements(bed, 10, 0.1, rd);
+    ExpectSameDepositionBothWays(bed, 5);
+  }
+}
+
+TEST(PdDepositTest, CertifiedFreeFallsGiveTheBitsOfTheFullScanPolydisperse) {
+  // Radii 0.3-0.5 on a jittered grid, several rows per cell of the list.
+  for (Boundary b : {Boundary::kWalls, Boundary::kPeriodic}) {
+    Bed bed;
+    bed.container = {2, 8.7, 0, b};
+    RandomStream place(3, StreamId::kInitialPlacement, 0, 0);
+    for (int row = 0; row < 40; ++row) {
+      for (int col = 0; col < 8; ++col) {
+        const double r = 0.3 + 0.2 * place.Uniform32();
+        const double x = 0.6 + 1.05 * col + 0.04 * (place.Uniform32() - 0.5);
+        const double z = 0.6 + 1.05 * row + 0.04 * (place.Uniform32() - 0.5);
+        bed.pos.push_back(At(x, z));
+        bed.radius.push_back(r);
+      }
+    }
+    ExpectSameDepositionBothWays(bed, 11);
   }
 }
 
