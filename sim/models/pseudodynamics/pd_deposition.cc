@@ -69,8 +69,8 @@ class Deposition {
 
   void GatherObstacles(int i) {
     scratch_.clear();
-    cells_.ForEachNeighborOf(i, [&](int j, double x, double, double z) {
-      if (j != i) scratch_.push_back({x, z, bed_.radius[j], j});
+    cells_.ForEachNeighborOf(i, [&](int j, double x, double, double) {
+      if (j != i) scratch_.push_back({x, bed_.pos[j].z(), bed_.radius[j], j});
       return true;
     });
   }
@@ -79,6 +79,9 @@ class Deposition {
   void Moved(int i, const Vec3& to) {
     bed_.pos[i] = to;
     cells_.Move(i, to);
+    Unsupport(i);
+  }
+  void Unsupport(int i) {
     for (int j : dependents_[i]) {
       auto& s = sup_.of[j];
       if (s[0] == i) {
@@ -135,8 +138,9 @@ class Deposition {
     const bool periodic = bed_.container.periodic_x();
     const double w = bed_.container.width;
     double clear = (cells_.RowOf(i) - 1) * cells_.cell_size() + 2 * rmax_ + kClearanceMargin;
-    cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double, double z) {
+    cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double, double) {
       if (j == i) return true;
+      const double z = bed_.pos[j].z();
       const double reach = ri + bed_.radius[j];
       const double dx = periodic ? Container::MinImage(x - cx, w) : x - cx;
       const double adx = std::abs(dx);
@@ -156,13 +160,20 @@ class Deposition {
   // whole delta, so do that without the scan. True when it did. Exactly
   // FallContact's arithmetic (the floor's tests and c.z - delta), so the
   // result is bit-identical.
+  //
+  // The cell list is told only when i leaves its cell's row: its copy of a
+  // falling disk's height goes stale within the row, so every scan here
+  // reads heights from the bed (the cells, hence the order of every scan,
+  // are those the list would have).
   bool FreeFall(int i) {
-    const Vec3& c = bed_.pos[i];
+    Vec3& c = bed_.pos[i];
     const double t_floor = c.z() - bed_.radius[i];
     if (t_floor <= kTouchTolerance || t_floor <= p_.delta) return false;
     const double z = c.z() - p_.delta;
     if (!(z > clear_to_[i] + kClearanceMargin)) return false;
-    Moved(i, Vec3(c.x(), c.y(), z));
+    c.z() = z;
+    if (!cells_.StaysInRowFalling(i, z)) cells_.Move(i, c);
+    if (!dependents_[i].empty()) Unsupport(i);
     return true;
   }
 
@@ -178,8 +189,10 @@ class Deposition {
     const double rj = bed_.radius[j];
     const bool periodic = bed_.container.periodic_x();
     const double w = bed_.container.width;
-    const auto void_near = [&](int k, double x, double, double z) {
-      if (clear_to_[k] == kUnknown || z < p.z() - level_band_ - kClearanceMargin) return true;
+    const auto void_near = [&](int k, double x, double, double) {
+      if (clear_to_[k] == kUnknown || bed_.pos[k].z() < p.z() - level_band_ - kClearanceMargin) {
+        return true;
+      }
       const double dx = periodic ? Container::MinImage(x - p.x(), w) : x - p.x();
       if (std::abs(dx) < rj + bed_.radius[k] + kClearanceMargin) clear_to_[k] = kUnknown;
       return true;
