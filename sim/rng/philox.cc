@@ -43,15 +43,12 @@ RandomStream::State RandomStream::state() const {
   return s;
 }
 
-uint32_t RandomStream::Below(uint32_t n) {
-  uint64_t m = uint64_t{NextU32()} * n;
+uint32_t RandomStream::BelowRejecting(uint32_t n, uint64_t m) {
   uint32_t low = static_cast<uint32_t>(m);
-  if (low < n) {
-    const uint32_t threshold = (0u - n) % n;
-    while (low < threshold) {
-      m = uint64_t{NextU32()} * n;
-      low = static_cast<uint32_t>(m);
-    }
+  const uint32_t threshold = (0u - n) % n;
+  while (low < threshold) {
+    m = uint64_t{NextU32()} * n;
+    low = static_cast<uint32_t>(m);
   }
   return static_cast<uint32_t>(m >> 32);
 }

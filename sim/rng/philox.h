@@ -55,12 +55,27 @@ class RandomStream {
   // Uniform in [0, 1) with 32 random bits: enough for small displacements.
   double Uniform32() { return NextU32() * (1.0 / 4294967296.0); }
   // Uniform integer in [0, n), unbiased (Lemire's method). REQUIRES: n > 0.
-  uint32_t Below(uint32_t n);
+  uint32_t Below(uint32_t n) {
+    uint64_t m = uint64_t{NextU32()} * n;
+    uint32_t low = static_cast<uint32_t>(m);
+    if (low < n) [[unlikely]] return BelowRejecting(n, m);
+    return static_cast<uint32_t>(m >> 32);
+  }
+
+  // The word NextU32() will return, if it is already generated (false
+  // otherwise); consumes nothing. For prefetching what the next draw picks.
+  bool PeekU32(uint32_t* word) const {
+    if (index_ == kBuffer) return false;
+    *word = buffer_[index_];
+    return true;
+  }
 
  private:
   static constexpr int kBlocksPerRefill = 8;
   static constexpr int kBuffer = 4 * kBlocksPerRefill;
   void Refill();
+  // Below's rare path (Lemire's rejection): m is the first draw times n.
+  uint32_t BelowRejecting(uint32_t n, uint64_t m);
 
   State origin_;  // position unused here
   uint64_t next_block_ = 0;

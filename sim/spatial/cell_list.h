@@ -51,15 +51,13 @@ class CellList {
   // rounding.
   double cell_size() const { return cell_size_; }
   int32_t RowOf(int id) const { return cell_[where_[id].slot][2]; }
-  // Whether particle `id`, lowered straight down to height z (x, y and the
-  // particles' order unchanged), would stay in its cell: Move would then
+  // Whether a particle of row `row`, lowered straight down to height z (x, y
+  // and the particles' order unchanged), stays in its cell: Move would then
   // only update the list's copy of its coordinates. A caller that reads
   // heights elsewhere may skip that Move (the list's copy of z goes stale
   // within the row; cells, scans and their order stay those of an updated
   // list, and a compaction keeps every particle in its cell).
-  bool StaysInRowFalling(int id, double z) const {
-    return z * inv_cz_ >= cell_[where_[id].slot][2];
-  }
+  bool InRowFalling(int32_t row, double z) const { return z * inv_cz_ >= row; }
   // Moves particle `id` (already present) to `p`: in place when it stays in
   // its cell, otherwise it changes cell.
   void Move(int id, const Vec3& p);

@@ -22,7 +22,7 @@ class Deposition {
         cells_(bed.container, CellSize(bed, p.delta)),
         unstable_(bed.size()),
         dependents_(bed.size()),
-        clear_to_(bed.size(), kUnknown) {
+        hot_(bed.size()) {
     cells_.Rebuild(bed_.pos);
     for (auto& d : dependents_) d.reserve(4);
     for (int i = 0; i < n_; ++i) {
@@ -30,6 +30,12 @@ class Deposition {
         if (IsParticleId(sup_.of[i][k])) dependents_[sup_.of[i][k]].push_back(i);
       }
       if (!sup_.IsStable(i)) unstable_.Insert(i);
+    }
+    for (int i = 0; i < n_; ++i) {
+      hot_[i].z = bed_.pos[i].z();
+      hot_[i].r = bed_.radius[i];
+      hot_[i].row = cells_.RowOf(i);
+      Sync(i);
     }
     scratch_.reserve(64);
   }
@@ -42,6 +48,22 @@ class Deposition {
         break;
       }
       const int i = unstable_.at(static_cast<int>(rng.Below(static_cast<uint32_t>(unstable_.size()))));
+      // The next pick is most often the one the next word gives in a set of
+      // the same size: start loading its record now (a hint only).
+      if (uint32_t w; rng.PeekU32(&w)) {
+        const uint64_t k = (uint64_t{w} * static_cast<uint32_t>(unstable_.size())) >> 32;
+        __builtin_prefetch(&hot_[unstable_.at(static_cast<int>(k))]);
+      }
+      if (!p_.scan_every_fall) {
+        const double z0 = hot_[i].z;
+        if (FreeFall(i)) {
+          ++st.falls;
+          ++st.moves;
+          if (hot_[i].z == z0) ++st.zero_moves;
+          if (hook) hook(i, Vec3(bed_.pos[i].x(), bed_.pos[i].y(), z0), bed_.pos[i]);
+          continue;
+        }
+      }
       const Vec3 from = bed_.pos[i];
       if (sup_.of[i][0] == kNone) {
         Fall(i);
@@ -79,6 +101,8 @@ class Deposition {
   void Moved(int i, const Vec3& to) {
     bed_.pos[i] = to;
     cells_.Move(i, to);
+    hot_[i].z = to.z();
+    hot_[i].row = cells_.RowOf(i);
     Unsupport(i);
   }
   void Unsupport(int i) {
@@ -93,17 +117,31 @@ class Deposition {
         s[1] = kNone;
       }
       unstable_.Insert(j);
+      Sync(j);
     }
     dependents_[i].clear();
+    Sync(i);
+  }
+
+  // Mirrors i's support record and dependents into its hot flags; called
+  // after every change to either.
+  void Sync(int i) {
+    hot_[i].flags = (sup_.of[i][0] != kNone ? kSupported : 0) |
+                    (dependents_[i].empty() ? 0 : kHasDependents);
   }
 
   void AddSupport(int i, int slot, int body) {
     sup_.of[i][slot] = body;
-    if (IsParticleId(body)) dependents_[body].push_back(i);
+    Sync(i);
+    if (IsParticleId(body)) {
+      dependents_[body].push_back(i);
+      Sync(body);
+    }
   }
   void DropSupport(int i, int slot) {
     const int body = sup_.of[i][slot];
     sup_.of[i][slot] = kNone;
+    Sync(i);
     if (!IsParticleId(body)) return;
     auto& d = dependents_[body];
     auto it = std::find(d.begin(), d.end(), i);
@@ -111,11 +149,13 @@ class Deposition {
       *it = d.back();
       d.pop_back();
     }
+    Sync(body);
   }
   void OnFloor(int i) {
     DropSupport(i, 0);
     DropSupport(i, 1);
     sup_.SetFloor(i);
+    Sync(i);
     unstable_.Erase(i);
   }
 
@@ -124,7 +164,7 @@ class Deposition {
   // image nearest i's cell; FallContact takes the nearest image again).
   //
   // The same scan certifies how far i can fall without meeting anything,
-  // clear_to_[i] (see FreeFall): the highest centre height at which a
+  // hot_[i].clear (see FreeFall): the highest centre height at which a
   // vertical fall of i would touch one of them (q.z + sqrt(R^2 - dx^2)),
   // and no lower than the rows scanned can vouch for: a disk not scanned
   // lies below the lower row, (row - 1) * cell, so i's centre can come down
@@ -153,7 +193,7 @@ class Deposition {
       clear = std::max(clear, z + std::sqrt((reach - adx) * (reach + adx)));
       return true;
     });
-    clear_to_[i] = clear;
+    hot_[i].clear = clear;
   }
 
   // A fall that cannot meet anything: FallContact would move i down by the
@@ -165,15 +205,21 @@ class Deposition {
   // falling disk's height goes stale within the row, so every scan here
   // reads heights from the bed (the cells, hence the order of every scan,
   // are those the list would have).
+  // Everything a free fall reads is in hot_[i], one cache line.
   bool FreeFall(int i) {
-    Vec3& c = bed_.pos[i];
-    const double t_floor = c.z() - bed_.radius[i];
+    Hot& h = hot_[i];
+    if (h.flags & kSupported) return false;
+    const double t_floor = h.z - h.r;
     if (t_floor <= kTouchTolerance || t_floor <= p_.delta) return false;
-    const double z = c.z() - p_.delta;
-    if (!(z > clear_to_[i] + kClearanceMargin)) return false;
-    c.z() = z;
-    if (!cells_.StaysInRowFalling(i, z)) cells_.Move(i, c);
-    if (!dependents_[i].empty()) Unsupport(i);
+    const double z = h.z - p_.delta;
+    if (!(z > h.clear + kClearanceMargin)) return false;
+    h.z = z;
+    bed_.pos[i].z() = z;
+    if (!cells_.InRowFalling(h.row, z)) {
+      cells_.Move(i, bed_.pos[i]);
+      h.row = cells_.RowOf(i);
+    }
+    if (h.flags & kHasDependents) Unsupport(i);
     return true;
   }
 
@@ -184,17 +230,17 @@ class Deposition {
   // of height, and ends above j's top). Those are in the rows from j's row
   // - 1 to j's row + 3.
   void Rolled(int j) {
-    clear_to_[j] = kUnknown;
+    hot_[j].clear = kUnknown;
     const Vec3 p = bed_.pos[j];
     const double rj = bed_.radius[j];
     const bool periodic = bed_.container.periodic_x();
     const double w = bed_.container.width;
     const auto void_near = [&](int k, double x, double, double) {
-      if (clear_to_[k] == kUnknown || bed_.pos[k].z() < p.z() - level_band_ - kClearanceMargin) {
+      if (hot_[k].clear == kUnknown || hot_[k].z < p.z() - level_band_ - kClearanceMargin) {
         return true;
       }
       const double dx = periodic ? Container::MinImage(x - p.x(), w) : x - p.x();
-      if (std::abs(dx) < rj + bed_.radius[k] + kClearanceMargin) clear_to_[k] = kUnknown;
+      if (std::abs(dx) < rj + bed_.radius[k] + kClearanceMargin) hot_[k].clear = kUnknown;
       return true;
     };
     cells_.ForEachNeighborOf(j, void_near);
@@ -202,7 +248,6 @@ class Deposition {
   }
 
   void Fall(int i) {
-    if (!p_.scan_every_fall && FreeFall(i)) return;
     GatherFallObstacles(i);
     const FallResult f =
         FallContact({bed_.pos[i], bed_.radius[i], i}, p_.delta, scratch_, bed_.container);
@@ -300,12 +345,21 @@ class Deposition {
   UnstableSet unstable_;
   std::vector<std::vector<int>> dependents_;  // dependents_[j]: disks with j as a support
   std::vector<Obstacle> scratch_;
-  // clear_to_[i]: a disk without support may fall freely (meet nothing) as
-  // long as its centre stays above this height; kUnknown if not known.
-  // Valid while the disk has only fallen since it was set: a disk that
-  // falls straight down only leaves room below others, and one that rolls
-  // voids the certificates it may spoil (Rolled).
-  std::vector<double> clear_to_;
+  // What a pick of a falling disk reads, in one place. `clear`: the disk,
+  // without support, may fall freely (meet nothing) as long as its centre
+  // stays above this height; kUnknown if not known. Valid while the disk
+  // has only fallen since it was set: a disk that falls straight down only
+  // leaves room below others, and one that rolls voids the certificates it
+  // may spoil (Rolled). `z` is bed_.pos[i].z(), `row` its cell's row.
+  static constexpr int kSupported = 1, kHasDependents = 2;
+  struct alignas(32) Hot {
+    double z = 0;
+    double clear = kUnknown;
+    double r = 0;
+    int32_t row = 0;
+    int32_t flags = 0;
+  };
+  std::vector<Hot> hot_;
 };
 
 }  // namespace
