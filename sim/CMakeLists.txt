@@ -26,6 +26,7 @@ tapsim_cc_library(NAME tapsim_sim
     models/pseudodynamics/pd_deposition.cc
     models/pseudodynamics/pseudodynamics_model.cc
     models/granular_dynamics/dem.cc
+    models/granular_dynamics/dem_pair_kernel.cc
     models/granular_dynamics/history_supports.cc
     models/granular_dynamics/granular_dynamics_model.cc
     models/drop_and_roll/sphere_geometry.cc
@@ -40,6 +41,12 @@ tapsim_cc_library(NAME tapsim_sim
     sweep/spec_hash.cc
   DEPS tapsim_sim_records Eigen3::Eigen absl::status absl::statusor
   PRIVATE_DEPS tapsim_util absl::strings absl::flat_hash_map)
+
+# Every path of the DEM's pair law rounds alike: no fused multiply-add, even
+# where a target (AVX-512F) or a -march would allow it (dem_pair_kernel.h).
+set_source_files_properties(
+  models/granular_dynamics/dem.cc models/granular_dynamics/dem_pair_kernel.cc
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_sim_test

@@ -141,6 +141,7 @@ void DemEngine::Init() {
   column_.resize(n);
   pair_end_.reserve(n);
   for (std::vector<int32_t>& c : wall_candidates_) c.reserve(n);
+  kernel_ = BestKernel();
 }
 
 void DemEngine::SetVelocity(int i, double vx, double vz, double omega) {
@@ -353,6 +354,10 @@ void DemEngine::ComputeForces(bool advance_springs) {
 // order whatever the list's non-touching entries (bit-identical across
 // rebuilds). REQUIRES: no two centres coincide.
 void DemEngine::PairForces(bool advance_springs) {
+  if (kernel_ != DemKernel::kScalar) {
+    PairForcesBatched(advance_springs);
+    return;
+  }
   // Locals, so the compiler need not reload them after every store.
   const DemParams p = params_;
   const int64_t step = step_;
@@ -381,6 +386,67 @@ void DemEngine::PairForces(bool advance_springs) {
     if (advance_springs) c.zeta += v_t * p.dt;
     const double f_t = TangentialForce(p, f_n, v_t, &c.zeta);
     const double f_x = f_n * nx - f_t * nz, f_z = f_n * nz + f_t * nx;  // on j
+    fx[j] += f_x;
+    fz[j] += f_z;
+    fx[i] -= f_x;
+    fz[i] -= f_z;
+    torque[i] -= radius[i] * f_t;
+    torque[j] -= radius[j] * f_t;
+  }
+}
+
+void DemEngine::PairForcesBatched(bool advance_springs) {
+  const int64_t step = step_;
+  const double *x = x_.data(), *z = z_.data(), *vx = vx_.data(), *vz = vz_.data();
+  const double *omega = omega_.data(), *radius = radius_.data();
+  ContactBatch& b = batch_;
+  const int32_t n_pairs = static_cast<int32_t>(pairs_.size());
+  b.Reserve(n_pairs);
+  // Gather, in list order: the scalar loop's first lines.
+  double *bdx = b.dx.data(), *bdz = b.dz.data(), *br2 = b.r2.data(), *brs = b.rs.data();
+  double *bdvx = b.dvx.data(), *bdvz = b.dvz.data(), *bspin = b.spin.data();
+  double* bzeta = b.zeta.data();
+  int32_t* bpair = b.pair.data();
+  Pair* pairs = pairs_.data();
+  int m = 0;
+  for (int32_t k = 0; k < n_pairs; ++k) {
+    Pair& c = pairs[k];
+    const int i = c.i, j = c.j;
+    const double dx = x[j] - x[i], dz = z[j] - z[i];
+    const double r2 = dx * dx + dz * dz, rs = radius[i] + radius[j];
+    if (r2 >= rs * rs) {  // apart: the spring, if any, is deleted
+      c.formed = -1;
+      c.zeta = 0.0;
+      continue;
+    }
+    if (c.formed < 0) {
+      c.formed = step;
+      c.zeta = 0.0;
+    }
+    bpair[m] = k;
+    bdx[m] = dx;
+    bdz[m] = dz;
+    br2[m] = r2;
+    brs[m] = rs;
+    bdvx[m] = vx[j] - vx[i];
+    bdvz[m] = vz[j] - vz[i];
+    bspin[m] = radius[i] * omega[i] + radius[j] * omega[j];
+    bzeta[m] = c.zeta;
+    ++m;
+  }
+  b.size = m;
+  b.Pad();
+  const ContactLaw law{params_.k_n, params_.gamma_n, params_.k_s,
+                       params_.gamma_s, params_.mu, params_.dt};
+  ContactForces(kernel_, law, advance_springs, b);
+  // Sum, in list order: the scalar loop's last lines.
+  double *fx = fx_.data(), *fz = fz_.data(), *torque = torque_.data();
+  const double *bfx = b.fx.data(), *bfz = b.fz.data(), *bft = b.ft.data();
+  for (int t = 0; t < m; ++t) {
+    Pair& c = pairs[bpair[t]];
+    const int i = c.i, j = c.j;
+    c.zeta = bzeta[t];
+    const double f_x = bfx[t], f_z = bfz[t], f_t = bft[t];
     fx[j] += f_x;
     fz[j] += f_z;
     fx[i] -= f_x;

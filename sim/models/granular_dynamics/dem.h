@@ -44,6 +44,7 @@
 #include "absl/status/statusor.h"
 #include "sim/bed.h"
 #include "sim/checkpoint.h"
+#include "sim/models/granular_dynamics/dem_pair_kernel.h"
 
 namespace tapsim::sim::granular_dynamics {
 
@@ -104,6 +105,11 @@ class DemEngine {
   const std::vector<double>& angle() const { return angle_; }
   const std::vector<double>& omega() const { return omega_; }
   const std::vector<double>& radius() const { return radius_; }
+  // The pair loop's kernel: BestKernel() unless set. Every kernel gives the
+  // same bits (dem_pair_kernel.h); not part of the state.
+  DemKernel kernel() const { return kernel_; }
+  // REQUIRES: KernelSupported(k).
+  void set_kernel(DemKernel k) { kernel_ = k; }
   // Neighbour-list builds so far (the first one included).
   int64_t rebuilds() const { return rebuilds_; }
 
@@ -141,6 +147,9 @@ class DemEngine {
   // spring's zeta over the step just taken (false at creation).
   void ComputeForces(bool advance_springs);
   void PairForces(bool advance_springs);
+  // PairForces through a vector kernel: touching pairs gathered in list
+  // order, the law evaluated in batch, forces summed in list order.
+  void PairForcesBatched(bool advance_springs);
   void WallForces(bool advance_springs);
 
   DemParams params_;
@@ -171,6 +180,8 @@ class DemEngine {
   // recomputed on Load), in increasing disk order; capacity size().
   std::vector<int32_t> wall_candidates_[kWalls];
   double floor_ref_ = 0.0;
+  DemKernel kernel_ = DemKernel::kScalar;
+  ContactBatch batch_;  // PairForcesBatched's scratch
 };
 
 }  // namespace tapsim::sim::granular_dynamics

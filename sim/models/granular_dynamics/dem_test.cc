@@ -1,5 +1,6 @@
 #include "sim/models/granular_dynamics/dem.h"
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -205,6 +206,61 @@ void ExpectSameState(const DemEngine& a, const DemEngine& b) {
     EXPECT_EQ(ca[k].formed_step, cb[k].formed_step);
     EXPECT_EQ(ca[k].zeta, cb[k].zeta);
     EXPECT_EQ(ca[k].overlap, cb[k].overlap);
+  }
+}
+
+// FNV-1a over the bits of a whole engine state: disks and contacts.
+uint64_t Fingerprint(const DemEngine& dem) {
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](uint64_t v) {
+    for (int b = 0; b < 8; ++b, v >>= 8) h = (h ^ (v & 0xff)) * 1099511628211ull;
+  };
+  const auto mix_all = [&mix](const std::vector<double>& v) {
+    for (double d : v) mix(std::bit_cast<uint64_t>(d));
+  };
+  mix_all(dem.x());
+  mix_all(dem.z());
+  mix_all(dem.vx());
+  mix_all(dem.vz());
+  mix_all(dem.angle());
+  mix_all(dem.omega());
+  for (const DemContact& c : dem.Contacts()) {
+    mix(static_cast<uint64_t>(static_cast<uint32_t>(c.i)) << 32 | static_cast<uint32_t>(c.j));
+    mix(static_cast<uint64_t>(c.formed_step));
+    mix(std::bit_cast<uint64_t>(c.zeta));
+  }
+  return h;
+}
+
+// 64 disks thrown into a box, settling, shaken by the floor, settling: a
+// run with impacts, slip and rolling contacts.
+DemEngine PinnedRun(DemKernel kernel) {
+  const DemParams p;
+  DemEngine dem = RandomBox(p, 8, 8, 8.5, 23);
+  dem.set_kernel(kernel);
+  dem.Run(4000);
+  for (int s = 1; s <= 3000; ++s) {
+    const double t = s * p.dt, w = 20.0;
+    dem.Step(0.05 * std::sin(w * t), 0.05 * w * std::cos(w * t));
+  }
+  dem.Run(3000);
+  return dem;
+}
+
+// Recorded from main at c8700a3, before the vectorised pair loop of issue
+// 19: every kernel must give these bits.
+constexpr uint64_t kPinnedFingerprint = 0x0e3278566d01ce83ull;
+
+TEST(DemTest, RunIsPinnedBitForBitOnEveryKernel) {
+  for (DemKernel k : {DemKernel::kScalar, DemKernel::kAvx2, DemKernel::kAvx512}) {
+    if (!KernelSupported(k)) {
+      std::printf("kernel %s: not supported by this CPU, skipped\n", KernelName(k));
+      continue;
+    }
+    const DemEngine dem = PinnedRun(k);
+    std::printf("kernel %s: fingerprint 0x%016llx\n", KernelName(k),
+                static_cast<unsigned long long>(Fingerprint(dem)));
+    EXPECT_EQ(Fingerprint(dem), kPinnedFingerprint) << KernelName(k);
   }
 }
 
