@@ -36,9 +36,23 @@ const GranularDynamicsModel& SettledModel() {
   return *model;
 }
 
+// The pair kernel of range(1) (granular_dynamics::DemKernel), or false
+// after skipping the benchmark when this CPU lacks it.
+bool UseKernel(benchmark::State& state, DemEngine& dem) {
+  const auto k = static_cast<granular_dynamics::DemKernel>(state.range(1));
+  state.SetLabel(granular_dynamics::KernelName(k));
+  if (!granular_dynamics::KernelSupported(k)) {
+    state.SkipWithError("kernel not supported by this CPU");
+    return false;
+  }
+  dem.set_kernel(k);
+  return true;
+}
+
 // Steps of the settled bed with the container at rest.
 void BM_SettledParticleSteps(benchmark::State& state) {
   DemEngine dem = SettledModel().dem();
+  if (!UseKernel(state, dem)) return;
   const int64_t steps = state.range(0);
   for (auto _ : state) dem.Run(steps);
   state.counters["particle_steps_per_s"] = benchmark::Counter(
@@ -56,6 +70,7 @@ void BM_TapParticleSteps(benchmark::State& state) {
   for (auto _ : state) {
     state.PauseTiming();
     DemEngine dem = settled.dem();
+    if (!UseKernel(state, dem)) return;
     const double dt = dem.params().dt;
     state.ResumeTiming();
     for (int64_t s = 1; s <= steps; ++s) {
@@ -83,8 +98,17 @@ void BM_SecondsPerTap(benchmark::State& state) {
   state.counters["steps_per_tap"] = static_cast<double>(steps) / state.iterations();
 }
 
-BENCHMARK(BM_SettledParticleSteps)->Arg(20000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_TapParticleSteps)->Arg(50000)->Unit(benchmark::kMillisecond);
+// Second argument: the pair kernel (0 scalar, 1 AVX2, 2 AVX-512F).
+BENCHMARK(BM_SettledParticleSteps)
+    ->Args({20000, 0})
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TapParticleSteps)
+    ->Args({50000, 0})
+    ->Args({50000, 1})
+    ->Args({50000, 2})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SecondsPerTap)->Arg(5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
