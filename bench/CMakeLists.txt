@@ -20,6 +20,11 @@ add_executable(tapsim_compare_model_d compare_model_d.cc)
 target_link_libraries(tapsim_compare_model_d PRIVATE tapsim_sim)
 tapsim_apply_flags(tapsim_compare_model_d)
 
+# Issue 19: what one paper-size point costs (bench/paper-point-costs runs it).
+add_executable(tapsim_paper_point_costs paper_point_costs.cc)
+target_link_libraries(tapsim_paper_point_costs PRIVATE tapsim_sim absl::strings absl::str_format)
+tapsim_apply_flags(tapsim_paper_point_costs)
+
 add_executable(tapsim_bench_rng rng_bench.cc)
 target_link_libraries(tapsim_bench_rng PRIVATE tapsim_sim benchmark::benchmark benchmark::benchmark_main)
 tapsim_apply_flags(tapsim_bench_rng)
