@@ -1,10 +1,12 @@
 #include "sim/models/drop_and_roll/dr_deposition.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <set>
 #include <vector>
 
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "sim/analysis/arches.h"
 #include "sim/analysis/packing_xyz.h"
@@ -15,6 +17,7 @@
 #include "sim/models/initial_column.h"
 #include "sim/models/model_params.h"
 #include "sim/rng/stream_ids.h"
+#include "sim/sweep/presets.h"
 #include "sim/sweep/task_run.h"
 #include "sim/testing/resume_testing.h"
 #include "sim/testing/small_specs.h"
@@ -408,6 +411,48 @@ TEST(HybridModelTest, ThePackingExportsWithThreeSupportsPerSphere) {
     EXPECT_EQ(f[6] + " " + f[7] + " " + f[8],
               std::to_string(s[0]) + " " + std::to_string(s[1]) + " " + std::to_string(s[2]));
   }
+}
+
+// A fingerprint of a bed and its supports: FNV-1a over the bit patterns of
+// every centre and every support record.
+uint64_t Fingerprint(const Bed& bed, const Supports& sup) {
+  uint64_t h = 1469598103934665603ull;
+  const auto mix = [&h](uint64_t v) {
+    for (int b = 0; b < 8; ++b, v >>= 8) h = (h ^ (v & 0xff)) * 1099511628211ull;
+  };
+  for (int i = 0; i < bed.size(); ++i) {
+    for (int a = 0; a < 3; ++a) mix(std::bit_cast<uint64_t>(bed.pos[i][a]));
+    for (int k = 0; k < 3; ++k) mix(static_cast<uint64_t>(static_cast<uint32_t>(sup.of[i][k])));
+  }
+  return h;
+}
+
+// paper-A's box and parameters with fewer spheres: a deposit, two taps at
+// epsilon 2 (A = 5) and one at epsilon 0.5, pinned bit for bit (recorded
+// from main at c8700a3, before the free-fall certificates of issue 19).
+uint64_t PinnedRun(double order, std::vector<int64_t>& moves) {
+  SweepSpec spec = *Preset("paper-A");
+  spec.particles = 300;
+  spec.seed = 19;
+  spec.params["order"] = order;
+  HybridModel m(spec, 2);
+  EXPECT_TRUE(m.Prepare().ok());
+  moves.push_back(m.last_stats().moves);
+  const double expansions[] = {5, 1.25, 5};
+  for (uint32_t tap = 1; tap <= 3; ++tap) {
+    EXPECT_TRUE(m.Tap(expansions[tap - 1], tap).ok());
+    moves.push_back(m.last_stats().moves);
+    EXPECT_FALSE(m.last_stats().capped);
+  }
+  return Fingerprint(m.bed(), *m.supports());
+}
+
+TEST(HybridModelTest, PaperAPackingIsPinnedBitForBit) {
+  std::vector<int64_t> random_steps, sequential;
+  EXPECT_EQ(PinnedRun(0, random_steps), 0x3dbd79d1b970ce7eull);
+  EXPECT_THAT(random_steps, testing::ElementsAre(104332, 286340, 14919, 283802));
+  EXPECT_EQ(PinnedRun(1, sequential), 0x830ea623521fdf55ull);
+  EXPECT_THAT(sequential, testing::ElementsAre(104837, 271239, 14639, 261770));
 }
 
 TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
