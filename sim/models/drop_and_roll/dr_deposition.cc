@@ -22,7 +22,8 @@ class Deposition {
         p_(p),
         cells_(bed.container, CellSize(bed, p.delta)),
         unstable_(bed.size()),
-        dependents_(bed.size()) {
+        dependents_(bed.size()),
+        clear_(bed.size(), kUnknown) {
     cells_.Rebuild(bed_.pos);
     for (auto& d : dependents_) d.reserve(4);
     for (int i = 0; i < bed_.size(); ++i) {
@@ -108,20 +109,68 @@ class Deposition {
   }
   // What a fall can meet: spheres in the rows at and below i's cell whose
   // centre is below i's and horizontally within contact distance.
+  //
+  // The same scan certifies how far i can fall without meeting anything,
+  // clear_[i] (model B's technique, pd_deposition.cc): the highest centre
+  // height at which i falling straight down would touch one of them, and no
+  // lower than the rows scanned vouch for ((row - 1) * cell + 2 r_max); a
+  // sphere just above i's centre and in its path (level to the tangent
+  // tolerance, which Fall skips) voids it.
   void GatherFallObstacles(int i) {
     scratch_.clear();
     const Vec3& c = bed_.pos[i];
     const double ri = bed_.radius[i];
+    double clear = (cells_.RowOf(i) - 1) * cells_.cell_size() + 2 * rmax_ + kClearanceMargin;
     // (x, y) is j's image nearest i's cell: within reach of i it is the
     // minimum image (a period holds more than two reaches; a farther image
     // fails the test either way), so no wrap is needed here.
     cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double y, double z) {
-      if (z >= c.z() || j == i) return true;
+      if (j == i) return true;
       const double reach = ri + bed_.radius[j];
-      const double dx = x - c.x(), dy = y - c.y();
-      if (dx * dx + dy * dy < reach * reach) scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
+      const double dx = x - c.x(), dy = y - c.y(), h2 = dx * dx + dy * dy;
+      if (h2 >= reach * reach) return true;
+      if (z >= c.z()) {
+        if (z - c.z() <= level_band_) clear = kUnknown;
+        return true;
+      }
+      scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
+      clear = std::max(clear, z + std::sqrt(reach * reach - h2));
       return true;
     });
+    clear_[i] = clear;
+  }
+
+  // A fall that cannot meet anything: drop_and_roll::Fall would move i down
+  // by the whole delta, so do that without the scan (its arithmetic: the
+  // floor's tests, then c.z - delta). True when it did.
+  bool FreeFall(int i) {
+    if (p_.scan_every_fall) return false;
+    const Vec3& c = bed_.pos[i];
+    const double floor_t = c.z() - bed_.radius[i];
+    if (floor_t <= kTouchTolerance || floor_t <= p_.delta) return false;
+    const double z = c.z() - p_.delta;
+    if (!(z > clear_[i] + kClearanceMargin)) return false;
+    Moved(i, Vec3(c.x(), c.y(), z));
+    return true;
+  }
+
+  // Sphere j has rolled: it may now be in the path of any sphere within
+  // reach horizontally, not below j's centre by more than the level band,
+  // and at most two cells above it (a certificate spans at most cell + delta
+  // of height and ends above j's top): rows j's - 1 to j's + 3.
+  void Rolled(int j) {
+    clear_[j] = kUnknown;
+    const Vec3 p = bed_.pos[j];
+    const double rj = bed_.radius[j];
+    const auto void_near = [&](int k, double x, double y, double z) {
+      if (clear_[k] == kUnknown || z < p.z() - level_band_ - kClearanceMargin) return true;
+      const double dx = x - p.x(), dy = y - p.y();
+      const double reach = rj + bed_.radius[k] + kClearanceMargin;
+      if (dx * dx + dy * dy < reach * reach) clear_[k] = kUnknown;
+      return true;
+    };
+    cells_.ForEachNeighborOf(j, void_near);
+    cells_.ForEachNear(Vec3(p.x(), p.y(), p.z() + 2 * cells_.cell_size()), void_near);
   }
 
   // Sphere i has moved: the spheres resting on it drop it and are unstable.
@@ -167,6 +216,7 @@ class Deposition {
 
   void Fall(int i) {
     ++st_.falls;
+    if (FreeFall(i)) return;
     GatherFallObstacles(i);
     const MoveResult f = drop_and_roll::Fall(BallOf(i), p_.delta, scratch_, bed_.container);
     if (f.center != bed_.pos[i]) Moved(i, f.center);
@@ -188,7 +238,10 @@ class Deposition {
     }
     GatherObstacles(i);
     const MoveResult r = RollOnOne(BallOf(i), s, azimuth, p_.delta, scratch_, bed_.container);
-    if (r.center != c) Moved(i, r.center);
+    if (r.center != c) {
+      Moved(i, r.center);
+      Rolled(i);
+    }
     if (r.lost_support) {
       DropSupport(i, 0);
     } else if (r.hit.kind == HitKind::kFloor) {
@@ -210,7 +263,10 @@ class Deposition {
     const bool flip = rng.Below(2) == 1;
     GatherObstacles(i);
     const MoveResult r = RollInGroove(me, s1, s2, flip, p_.delta, scratch_, bed_.container);
-    if (r.center != me.c) Moved(i, r.center);
+    if (r.center != me.c) {
+      Moved(i, r.center);
+      Rolled(i);
+    }
     if (r.hit.kind == HitKind::kFloor) {
       OnFloor(i);
     } else if (r.hit.kind == HitKind::kSphere) {
@@ -228,13 +284,27 @@ class Deposition {
     }
   }
 
+  // A certificate no fall may rely on (unknown, or voided).
+  static constexpr double kUnknown = HUGE_VAL;
+  // Slack on both sides of a certificate, in d (pd_deposition.cc).
+  static constexpr double kClearanceMargin = 1e-9;
+
   Bed& bed_;
   Supports& sup_;
   const DrParams& p_;
+  const double rmax_ = *std::max_element(bed_.radius.begin(), bed_.radius.end());
+  // A sphere above i's centre by at most this much, in its path, voids i's
+  // certificate: Fall treats it as level (kTangentTolerance reach).
+  const double level_band_ = 4 * kTangentTolerance * rmax_ + kClearanceMargin;
   CellList cells_;
   UnstableSet unstable_;
   std::vector<std::vector<int>> dependents_;  // dependents_[j]: spheres with j as a support
   std::vector<Ball> scratch_;
+  // clear_[i]: sphere i, without support, meets nothing falling as long as
+  // its centre stays above this height (kUnknown: not known). Valid while i
+  // has only fallen since it was set: straight falls only leave room below
+  // others, and a roll voids what it may spoil (Rolled).
+  std::vector<double> clear_;
   // kSequential: unstable spheres by height when queued, lowest first (ties
   // by index), so the order is a function of the state alone.
   using Entry = std::pair<double, int>;

@@ -60,6 +60,9 @@ struct DrParams {
   // Cap on moves per deposition; a capped deposition is reported, not hidden.
   int64_t max_moves = 2'000'000'000;
   DrOrder order = DrOrder::kRandomSteps;
+  // Test only: scan the neighbours of every fall, as the deposition did
+  // before it certified free falls (issue 19). Both give the same bits.
+  bool scan_every_fall = false;
 };
 
 struct DrStats {

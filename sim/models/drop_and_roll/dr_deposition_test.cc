@@ -455,6 +455,36 @@ TEST(HybridModelTest, PaperAPackingIsPinnedBitForBit) {
   EXPECT_THAT(sequential, testing::ElementsAre(104837, 271239, 14639, 261770));
 }
 
+// The certified free falls against the scan of every fall: one deposition
+// of an expanded paper-A bed each way, the same bits sphere for sphere.
+TEST(DrDepositionTest, CertifiedFreeFallsGiveTheBitsOfTheFullScan) {
+  for (DrOrder order : {DrOrder::kRandomSteps, DrOrder::kSequential}) {
+    SweepSpec spec = *Preset("paper-A");
+    spec.particles = 300;
+    HybridModel m(spec, 0);
+    ASSERT_TRUE(m.Prepare().ok());
+    Bed bed = m.bed();
+    for (Vec3& p : bed.pos) p.z() *= 5;
+    Bed ref = bed;
+    Supports s = Supports::Unsupported(bed.size(), 3), s_ref = s;
+    DrParams fast, scan;
+    fast.order = scan.order = order;
+    scan.scan_every_fall = true;
+    RandomStream rng(5, StreamId::kBallistic, 0, 1), rng_ref = rng;
+    const DrStats st = DrDeposit(bed, s, fast, rng);
+    const DrStats st_ref = DrDeposit(ref, s_ref, scan, rng_ref);
+    EXPECT_EQ(st.moves, st_ref.moves);
+    EXPECT_EQ(st.falls, st_ref.falls);
+    EXPECT_EQ(st.rolls, st_ref.rolls);
+    EXPECT_EQ(st.grooves, st_ref.grooves);
+    EXPECT_GT(st.rolls, 0);
+    for (int i = 0; i < bed.size(); ++i) {
+      ASSERT_EQ(bed.pos[i], ref.pos[i]) << "sphere " << i;
+      ASSERT_EQ(s.of[i], s_ref.of[i]) << "sphere " << i;
+    }
+  }
+}
+
 TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
   EXPECT_TRUE(ModelAvailable(ModelKind::kA));
   EXPECT_EQ(ModelVersion(ModelKind::kA), 1);
