@@ -124,17 +124,30 @@ class Deposition {
     // (x, y) is j's image nearest i's cell: within reach of i it is the
     // minimum image (a period holds more than two reaches; a farther image
     // fails the test either way), so no wrap is needed here.
-    cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double y, double z) {
+    // All three rows: the row above holds no obstacle (the list is the
+    // lower rows' scan, in its order) but may hold a level neighbour.
+    cells_.ForEachNeighborOf(i, [&](int j, double x, double y, double z) {
       if (j == i) return true;
       const double reach = ri + bed_.radius[j];
-      const double dx = x - c.x(), dy = y - c.y(), h2 = dx * dx + dy * dy;
-      if (h2 >= reach * reach) return true;
+      const double dx = x - c.x(), dy = y - c.y(), h2 = dx * dx + dy * dy, reach2 = reach * reach;
+      // Beside i whatever the rounding of h2 (Fall takes j's image anew, and
+      // j sees i from its own side).
+      if (h2 >= reach2 * (1 + kReachSlack)) return true;
+      // Grazing: i and j may each see the other beside them, to rounding,
+      // so either may pass the other.
+      const bool grazing = h2 >= reach2 * (1 - kReachSlack);
       if (z >= c.z()) {
-        if (z - c.z() <= level_band_) clear = kUnknown;
+        if (z - c.z() <= level_band_ || grazing) clear = kUnknown;
         return true;
       }
-      scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
-      clear = std::max(clear, z + std::sqrt(reach * reach - h2));
+      if (h2 < reach2) scratch_.push_back({Vec3(x, y, z), bed_.radius[j], j});
+      if (grazing || c.z() - z <= level_band_) {
+        // i may pass j, in a fall that scans (i never passes j's level in a
+        // free fall), which voids j's certificate.
+        clear_[j] = kUnknown;
+        clear = std::max(clear, z + level_band_);
+      }
+      clear = std::max(clear, z + std::sqrt(std::max(0.0, reach2 - h2)));
       return true;
     });
     clear_[i] = clear;
@@ -288,6 +301,9 @@ class Deposition {
   static constexpr double kUnknown = HUGE_VAL;
   // Slack on both sides of a certificate, in d (pd_deposition.cc).
   static constexpr double kClearanceMargin = 1e-9;
+  // Relative slack on a squared contact distance: a pair this close to
+  // grazing is treated as touching by the certificates.
+  static constexpr double kReachSlack = 1e-9;
 
   Bed& bed_;
   Supports& sup_;

@@ -456,15 +456,18 @@ TEST(HybridModelTest, PaperAPackingIsPinnedBitForBit) {
 }
 
 // The certified free falls against the scan of every fall: one deposition
-// of an expanded paper-A bed each way, the same bits sphere for sphere.
+// of an expanded paper-A bed each way, the same bits sphere for sphere. (At
+// this size a first version diverged: two falling spheres side by side,
+// exactly grazing, each saw the other beside it or in its path depending on
+// the rounding of their horizontal distance.)
 TEST(DrDepositionTest, CertifiedFreeFallsGiveTheBitsOfTheFullScan) {
   for (DrOrder order : {DrOrder::kRandomSteps, DrOrder::kSequential}) {
     SweepSpec spec = *Preset("paper-A");
-    spec.particles = 300;
+    spec.particles = 1000;
     HybridModel m(spec, 0);
     ASSERT_TRUE(m.Prepare().ok());
     Bed bed = m.bed();
-    for (Vec3& p : bed.pos) p.z() *= 5;
+    for (Vec3& p : bed.pos) p.z() *= 2.5;
     Bed ref = bed;
     Supports s = Supports::Unsupported(bed.size(), 3), s_ref = s;
     DrParams fast, scan;

@@ -178,19 +178,32 @@ class Deposition {
     const bool periodic = bed_.container.periodic_x();
     const double w = bed_.container.width;
     double clear = (cells_.RowOf(i) - 1) * cells_.cell_size() + 2 * rmax_ + kClearanceMargin;
-    cells_.ForEachLowerNeighborOf(i, [&](int j, double x, double, double) {
+    // All three rows: the row above holds no obstacle (the list is the
+    // lower rows' scan, in its order) but may hold a level neighbour.
+    cells_.ForEachNeighborOf(i, [&](int j, double x, double, double) {
       if (j == i) return true;
       const double z = bed_.pos[j].z();
       const double reach = ri + bed_.radius[j];
       const double dx = periodic ? Container::MinImage(x - cx, w) : x - cx;
       const double adx = std::abs(dx);
-      if (adx >= reach) return true;
+      // Beside i whatever the rounding of dx (FallContact takes j's image
+      // anew, and j sees i from its own side).
+      if (adx >= reach * (1 + kReachSlack)) return true;
+      // Grazing: i and j may each see the other beside them, to rounding,
+      // so either may pass the other.
+      const bool grazing = adx >= reach * (1 - kReachSlack);
       if (z >= cz) {
-        if (z - cz <= level_band_) clear = kUnknown;
+        if (z - cz <= level_band_ || grazing) clear = kUnknown;
         return true;
       }
-      scratch_.push_back({x, z, bed_.radius[j], j});
-      clear = std::max(clear, z + std::sqrt((reach - adx) * (reach + adx)));
+      if (adx < reach) scratch_.push_back({x, z, bed_.radius[j], j});
+      if (grazing || cz - z <= level_band_) {
+        // i may pass j, in a fall that scans (i never passes j's level in a
+        // free fall), which voids j's certificate.
+        hot_[j].clear = kUnknown;
+        clear = std::max(clear, z + level_band_);
+      }
+      clear = std::max(clear, z + std::sqrt(std::max(0.0, (reach - adx) * (reach + adx))));
       return true;
     });
     hot_[i].clear = clear;
@@ -332,6 +345,9 @@ class Deposition {
   // the heights compared (a few 1e-14 at the heights of an expanded bed),
   // far below delta.
   static constexpr double kClearanceMargin = 1e-9;
+  // Relative slack on a contact distance: a pair this close to grazing is
+  // treated as touching by the certificates.
+  static constexpr double kReachSlack = 1e-9;
   Bed& bed_;
   Supports& sup_;
   const PdParams& p_;
