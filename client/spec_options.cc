@@ -17,6 +17,7 @@
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
 #include "util/format.h"
+#include "sim/sweep/statistics.h"
 #include "util/status_macros.h"
 
 namespace tapsim::client {
@@ -111,6 +112,22 @@ absl::Status ApplyParams(const SpecFlags& f, sim::SweepSpec& spec) {
   return absl::OkStatus();
 }
 
+// An --average given without --every keeps the every of the preset or spec
+// file; one that leaves it fewer than kMinSamplesForError measured taps is
+// refused (it used to become every 1 silently, or give one tap "+- 0").
+absl::Status CheckInheritedEvery(const sim::SweepSpec& spec) {
+  if (spec.every <= 1) return absl::OkStatus();
+  const int measured = spec.average >= 1 ? spec.average / spec.every : 0;
+  if (measured >= sim::kMinSamplesForError) return absl::OkStatus();
+  const std::string from =
+      spec.preset.empty() ? std::string("the spec file") : absl::StrCat("preset ", spec.preset);
+  return Bad("average",
+             absl::StrCat(spec.average, " taps, one measured in every ", spec.every, " (the --every of ",
+                          from, "), give ", measured, " measured tap", measured == 1 ? "" : "s",
+                          "; an error bar needs ", sim::kMinSamplesForError, ": give --average ",
+                          sim::kMinSamplesForError * spec.every, " or more, or --every K"));
+}
+
 absl::Status ApplyScalars(const SpecFlags& f, sim::SweepSpec& spec) {
   if (!f.model.empty()) {
     TAPSIM_ASSIGN_OR_RETURN(spec.model, sim::ParseModel(f.model));
@@ -137,7 +154,7 @@ absl::Status ApplyScalars(const SpecFlags& f, sim::SweepSpec& spec) {
   }
   if (!f.average.empty()) {
     TAPSIM_ASSIGN_OR_RETURN(spec.average, Integer("average", f.average));
-    if (f.every.empty() && spec.every > spec.average) spec.every = 1;
+    if (f.every.empty()) TAPSIM_RETURN_IF_ERROR(CheckInheritedEvery(spec));
   }
   if (!f.every.empty()) {
     TAPSIM_ASSIGN_OR_RETURN(spec.every, Integer("every", f.every));

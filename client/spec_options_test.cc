@@ -101,6 +101,32 @@ std::string WriteFile(const std::string& name, const std::string& text) {
   return path;
 }
 
+// paper-B measures every 10th tap: --average 15 would leave one tap "+- 0".
+TEST(BuildSpecTest, AverageThePresetsEveryCannotServeIsRefused) {
+  for (const char* average : {"5", "15", "79"}) {
+    SpecFlags f;
+    f.preset = "paper-B";
+    f.average = average;
+    const auto spec = BuildSpec(f);
+    ASSERT_FALSE(spec.ok()) << average;
+    EXPECT_EQ(spec.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(spec.status().message()), HasSubstr("--average"));
+    EXPECT_THAT(std::string(spec.status().message()), HasSubstr("preset paper-B"));
+    EXPECT_THAT(std::string(spec.status().message()), HasSubstr("--average 80 or more"));
+  }
+  SpecFlags enough;
+  enough.preset = "paper-B";
+  enough.average = "80";
+  ASSERT_TRUE(BuildSpec(enough).ok());
+  EXPECT_EQ(BuildSpec(enough)->every, 10);  // kept, not changed silently
+  SpecFlags explicit_every;
+  explicit_every.preset = "paper-B";
+  explicit_every.average = "5";
+  explicit_every.every = "1";
+  ASSERT_TRUE(BuildSpec(explicit_every).ok());
+  EXPECT_EQ(BuildSpec(explicit_every)->every, 1);
+}
+
 TEST(BuildSpecTest, SpecFileThenOverrides) {
   sim::SweepSpec base = *sim::Preset("paper-C3");
   base.particles = 50;

@@ -152,8 +152,10 @@ def main():
 
     print("%-8s  %-22s  %s" % ("epsilon", "phi", "samples"))
     for row in rows:
-        print("%-8.4g  %.5f +- %.5f     %s" % (float(row["epsilon"]), float(row["phi"]),
-                                            float(row["phi_err"]), row["samples"]))
+        # An empty phi_err: too few measured taps carry an error bar.
+        err = "%.5f" % float(row["phi_err"]) if row["phi_err"] else "n/a    "
+        print("%-8.4g  %.5f +- %s     %s" % (float(row["epsilon"]), float(row["phi"]), err,
+                                          row["samples"]))
     return 0 if state == "SUCCEEDED" else 1
 
 

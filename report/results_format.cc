@@ -1,5 +1,6 @@
 #include "report/results_format.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
@@ -11,6 +12,7 @@
 #include "wire/result_convert.h"
 #include "wire/json.h"
 #include "sim/geometry/container.h"
+#include "sim/sweep/statistics.h"
 #include "util/format.h"
 
 namespace tapsim::report {
@@ -34,7 +36,9 @@ std::vector<std::string> SummaryFields(const sim::PointSummary& p) {
           Num(p.mean_arch_size.err),
           Num(p.in_arches.mean),
           absl::StrCat(p.samples),
-          absl::StrCat(p.capped_taps)};
+          absl::StrCat(p.capped_taps),
+          p.phi.blocks > 0 ? absl::StrCat(p.phi.blocks) : "",
+          p.phi.blocks > 0 ? (p.phi.converged ? "1" : "0") : ""};
 }
 
 std::vector<std::string> SampleFields(const sim::Sample& s) {
@@ -61,14 +65,21 @@ std::string JsonObject(const std::vector<std::string>& keys,
 
 std::string PlusMinus(const sim::Estimate& e, int digits) {
   if (std::isnan(e.mean)) return "-";
+  if (std::isnan(e.err)) return absl::StrFormat("%.*f +- n/a", digits, e.mean);
   return absl::StrFormat("%.*f +- %.*f", digits, e.mean, digits, e.err);
+}
+
+// The blocks of phi's error, "?" after them where it has not converged.
+std::string Blocks(const sim::Estimate& e) {
+  if (e.blocks <= 0 || std::isnan(e.err)) return "-";
+  return absl::StrCat(e.blocks, e.converged ? "" : "?");
 }
 
 }  // namespace
 
 const char kSummaryCsvHeader[] =
     "point,epsilon,epsilon_err,expansion,gamma,phi,phi_err,phi_half,phi_half_err,arches,arches_err,"
-    "mean_arch_size,mean_arch_size_err,in_arches,samples,capped_taps";
+    "mean_arch_size,mean_arch_size_err,in_arches,samples,capped_taps,phi_blocks,phi_converged";
 const char kSamplesCsvHeader[] =
     "point,tap,epsilon,expansion,phi,phi_half,bed_height,cm_height,arches,mean_arch_size,in_arches,"
     "deposition_sweeps,capped";
@@ -91,20 +102,21 @@ std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::Poin
   // Model D is tapped by Gamma and measures epsilon (with an error); A-C set both.
   const bool measured = spec.model == sim::ModelKind::kD;
   std::string out =
-      measured ? absl::StrFormat("%5s  %8s  %-19s  %-19s  %-19s  %7s", "point", "Gamma",
-                                 "epsilon (measured)", "phi", "phi_half", "samples")
-               : absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s", "point", "epsilon", "A",
-                                 "phi", "phi_half", "samples");
+      measured ? absl::StrFormat("%5s  %8s  %-19s  %-19s  %-19s  %7s  %6s", "point", "Gamma",
+                                 "epsilon (measured)", "phi", "phi_half", "samples", "blocks")
+               : absl::StrFormat("%5s  %8s  %8s  %-19s  %-19s  %7s  %6s", "point", "epsilon", "A",
+                                 "phi", "phi_half", "samples", "blocks");
   if (arches) absl::StrAppendFormat(&out, "  %-15s  %-15s", "arches", "mean_arch_size");
   out += "\n";
   for (const auto& p : points) {
     if (measured) {
-      absl::StrAppendFormat(&out, "%5d  %8.4f  %-19s  %-19s  %-19s  %7d", p.point, p.gamma,
+      absl::StrAppendFormat(&out, "%5d  %8.4f  %-19s  %-19s  %-19s  %7d  %6s", p.point, p.gamma,
                             PlusMinus(p.epsilon, 4), PlusMinus(p.phi, 5), PlusMinus(p.phi_half, 5),
-                            p.samples);
+                            p.samples, Blocks(p.phi));
     } else {
-      absl::StrAppendFormat(&out, "%5d  %8.4f  %8.4f  %-19s  %-19s  %7d", p.point, p.epsilon.mean,
-                            p.expansion, PlusMinus(p.phi, 5), PlusMinus(p.phi_half, 5), p.samples);
+      absl::StrAppendFormat(&out, "%5d  %8.4f  %8.4f  %-19s  %-19s  %7d  %6s", p.point,
+                            p.epsilon.mean, p.expansion, PlusMinus(p.phi, 5),
+                            PlusMinus(p.phi_half, 5), p.samples, Blocks(p.phi));
     }
     if (arches) {
       absl::StrAppendFormat(&out, "  %-15s  %-15s", PlusMinus(p.arches, 2),
@@ -112,6 +124,43 @@ std::string SummaryTable(const sim::SweepSpec& spec, const std::vector<sim::Poin
     }
     if (p.capped_taps > 0) absl::StrAppendFormat(&out, "  (%d capped)", p.capped_taps);
     out += "\n";
+  }
+  bool unconverged = false;
+  for (const auto& p : points) unconverged |= Blocks(p.phi).back() == '?';
+  if (unconverged) {
+    out += "blocks: of phi's blocking error; '?': not converged (no plateau), the error may be "
+           "too small\n";
+  }
+  return out;
+}
+
+std::vector<std::string> PrecisionWarnings(const std::vector<sim::PointSummary>& points) {
+  std::vector<std::string> na, unconverged;
+  int fewest = 0;
+  for (const auto& p : points) {
+    if (std::isnan(p.phi.mean)) continue;
+    if (std::isnan(p.phi.err)) {
+      fewest = na.empty() ? p.phi.n : std::min(fewest, p.phi.n);
+      na.push_back(absl::StrCat(p.point));
+    } else if (p.phi.blocks > 0 && !p.phi.converged) {
+      unconverged.push_back(absl::StrCat(p.point));
+    }
+  }
+  std::vector<std::string> out;
+  const auto points_word = [](const std::vector<std::string>& v) {
+    return absl::StrCat(v.size() == 1 ? "point " : "points ", absl::StrJoin(v, ","));
+  };
+  if (!na.empty()) {
+    out.push_back(absl::StrFormat(
+        "%s: phi rests on as few as %d measured tap%s, fewer than the %d an error bar needs: "
+        "its error is n/a (more --average taps, or a smaller --every)",
+        points_word(na), fewest, fewest == 1 ? "" : "s", sim::kMinSamplesForError));
+  }
+  if (!unconverged.empty()) {
+    out.push_back(absl::StrFormat(
+        "%s: the blocking error of phi has not converged (no plateau): it may be too small "
+        "(more --average taps)",
+        points_word(unconverged)));
   }
   return out;
 }
@@ -149,18 +198,37 @@ std::string ResultsJson(const sim::SweepSpec& spec, const std::vector<sim::Point
   return ResultsJson(wire::ToProto(spec), points, samples);
 }
 
-Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points) {
-  Figure fig;
+std::string FigureTitle(const sim::SweepSpec& spec, const FigureSource& source) {
   const sim::Container& c = spec.container;
-  fig.title = absl::StrCat(
-      "model ", sim::ModelName(spec.model), ": ", spec.particles,
-      c.dim == 2 ? " disks, W = " : " spheres, ",
+  std::string title;
+  if (!source.run.empty()) {
+    title = source.run;
+    if (!source.label.empty()) absl::StrAppend(&title, " \"", source.label, "\"");
+    title += ": ";
+  }
+  absl::StrAppend(
+      &title, "model ", sim::ModelName(spec.model), ", ", spec.particles,
+      c.dim == 2 ? " disks, W = " : " spheres, W \u00d7 D = ",
       c.dim == 2 ? ShortestDouble(c.width)
-                 : absl::StrCat(ShortestDouble(c.width), " x ", ShortestDouble(c.depth)),
-      ", ", sim::BoundaryName(c.boundary),
+                 : absl::StrCat(ShortestDouble(c.width), " \u00d7 ", ShortestDouble(c.depth)),
+      " d, ", sim::BoundaryName(c.boundary),
       spec.protocol == sim::Protocol::kAnnealing ? ", annealing" : "",
       spec.preset.empty() ? "" : absl::StrCat(" (from ", spec.preset, ")"));
-  fig.x_label = "tap intensity epsilon = sqrt(A - 1)";
+  return title;
+}
+
+Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSummary>& points,
+                     const FigureSource& source) {
+  Figure fig;
+  fig.title = FigureTitle(spec, source);
+  // Greek letters in UTF-8 (cairo draws them from the system's sans font).
+  fig.x_label = spec.model == sim::ModelKind::kD
+                    ? "tap intensity \u03b5 (measured), from \u0393 = z\u2080\u03c9\u00b2/g"
+                    : "tap intensity \u03b5 = \u221a(A \u2212 1)";
+  fig.caption = absl::StrCat("error bars: \u00b11 standard error of the mean (blocking) over ",
+                             sim::SamplesPerPoint(spec),
+                             " measured taps a point; none where fewer than ",
+                             sim::kMinSamplesForError, " taps");
   PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
   PlotSeries arches{"", {}, {}, {}, true}, size{"", {}, {}, {}, true};
   for (const auto& p : points) {
@@ -177,7 +245,7 @@ Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSum
     size.y.push_back(p.mean_arch_size.mean);
     size.y_err.push_back(std::isnan(p.mean_arch_size.err) ? 0 : p.mean_arch_size.err);
   }
-  fig.panels.push_back(PlotPanel{"packing fraction phi", {main, half}});
+  fig.panels.push_back(PlotPanel{"packing fraction \u03c6", {main, half}});
   bool has_arches = false;
   for (double v : arches.y) has_arches |= !std::isnan(v);
   if (has_arches) {

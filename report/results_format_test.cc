@@ -44,7 +44,53 @@ TEST(ResultsFormatTest, SummaryCsvHeaderIsTheContract) {
   ASSERT_GE(lines.size(), 2u);
   // Shortest round-trip numbers; model C has empty arch fields, A-C empty gamma.
   EXPECT_EQ(lines[1],
-            "1,0.5,0,1.25,,0.30000000000000004,3.3333333333333335e-05,0.8,0.001,,,,,,10,0");
+            "1,0.5,0,1.25,,0.30000000000000004,3.3333333333333335e-05,0.8,0.001,,,,,,10,0,,");
+}
+
+// The blocking of phi's error: new columns after the contract's, in order.
+TEST(ResultsFormatTest, SummaryCsvEndsWithPhiBlocksAndConvergence) {
+  sim::PointSummary p = Point();
+  p.phi.blocks = 16;
+  p.phi.converged = false;
+  const std::vector<std::string> lines = absl::StrSplit(SummaryCsv({p}), '\n');
+  EXPECT_THAT(lines[0], ::testing::EndsWith(",in_arches,samples,capped_taps,phi_blocks,phi_converged"));
+  EXPECT_THAT(lines[1], ::testing::EndsWith(",10,0,16,0"));
+  p.phi.converged = true;
+  EXPECT_THAT(SummaryCsv({p}), HasSubstr(",10,0,16,1\n"));
+  EXPECT_THAT(ResultsJson(sim::SweepSpec{}, {p}, nullptr),
+              HasSubstr("\"phi_blocks\":16,\"phi_converged\":1"));
+}
+
+// One measured tap: no error bar, and it says so; never "+- 0.00000".
+TEST(ResultsFormatTest, TooFewTapsShowNoErrorAndWarn) {
+  sim::PointSummary p = Point();
+  p.phi = {0.7759, kNaN, 1, 1, false};
+  p.phi_half = {0.77, kNaN, 1, 1, false};
+  p.samples = 1;
+  const std::string table = SummaryTable(sim::SweepSpec{}, {p});
+  EXPECT_THAT(table, HasSubstr("0.77590 +- n/a"));
+  EXPECT_FALSE(absl::StrContains(table, "+- 0.00000"));
+  const std::vector<std::string> lines = absl::StrSplit(SummaryCsv({p}), '\n');
+  EXPECT_THAT(lines[1], HasSubstr(",0.7759,,"));  // phi_err empty (NaN), not 0
+  const std::vector<std::string> warnings = PrecisionWarnings({p});
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_THAT(warnings[0], HasSubstr("point 1: phi rests on as few as 1 measured tap,"));
+  EXPECT_THAT(warnings[0], HasSubstr("n/a"));
+}
+
+TEST(ResultsFormatTest, UnconvergedErrorIsMarkedInTheTable) {
+  sim::PointSummary p = Point();
+  p.phi.blocks = 8;
+  p.phi.converged = false;
+  const std::string table = SummaryTable(sim::SweepSpec{}, {p});
+  EXPECT_THAT(table, HasSubstr("blocks"));
+  EXPECT_THAT(table, HasSubstr("8?"));
+  EXPECT_THAT(table, HasSubstr("not converged"));
+  ASSERT_EQ(PrecisionWarnings({p}).size(), 1u);
+  EXPECT_THAT(PrecisionWarnings({p})[0], HasSubstr("has not converged"));
+  p.phi.converged = true;
+  EXPECT_FALSE(absl::StrContains(SummaryTable(sim::SweepSpec{}, {p}), "8?"));
+  EXPECT_TRUE(PrecisionWarnings({p}).empty());
 }
 
 TEST(ResultsFormatTest, SamplesCsvHeaderIsTheContract) {
@@ -116,6 +162,27 @@ TEST(ResultsFormatTest, TableShowsPhiWithError) {
   EXPECT_THAT(table, HasSubstr("0.30000 +- 0.00003"));
   EXPECT_THAT(table, HasSubstr("phi_half"));
   EXPECT_FALSE(absl::StrContains(table, "arches"));
+}
+
+// One title rule for `tapsim plot`, `run --plot` and REST: run, label,
+// model, N, W in d, boundary; Greek symbols; the caption says what the
+// error bars are.
+TEST(ResultsFormatTest, FigureTitleAxesAndCaptionAreTalkReady) {
+  sim::SweepSpec spec;
+  spec.model = sim::ModelKind::kC;
+  spec.particles = 1210;
+  spec.container = sim::Container{2, 12.39, 0, sim::Boundary::kWalls};
+  spec.average = 100;
+  spec.every = 1;
+  const Figure fig = ResultsFigure(spec, {Point()}, {"runs/4", "C2 small"});
+  EXPECT_EQ(fig.title, "runs/4 \"C2 small\": model C, 1210 disks, W = 12.39 d, walls");
+  EXPECT_EQ(FigureTitle(spec, {}), "model C, 1210 disks, W = 12.39 d, walls");
+  EXPECT_THAT(fig.x_label, HasSubstr("\u03b5 = \u221a(A \u2212 1)"));     // epsilon = sqrt(A - 1)
+  EXPECT_THAT(fig.panels[0].y_label, HasSubstr("\u03c6"));                  // phi
+  EXPECT_THAT(fig.caption, HasSubstr("standard error of the mean (blocking) over 100 measured taps"));
+  EXPECT_THAT(fig.caption, HasSubstr("fewer than 8"));
+  spec.container = sim::Container{3, 7, 7, sim::Boundary::kPeriodic};
+  EXPECT_THAT(FigureTitle(spec, {"runs/5", ""}), HasSubstr("runs/5: model C, 1210 spheres, W \u00d7 D = 7 \u00d7 7 d"));
 }
 
 TEST(ResultsFormatTest, FigureHasOnePanelWithoutArches) {

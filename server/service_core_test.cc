@@ -609,7 +609,8 @@ TEST_F(ForgedWriteTest, SummariesThatDoNotMatchTheStoredSamplesAreRefused) {
   };
   const std::vector<Case> cases = {
       {"phi", [](sim::PointSummary& s) { s.phi.mean = 0.9; }},
-      {"phi", [](sim::PointSummary& s) { s.phi.err *= 2; }},
+      // Three samples carry no error (NaN): a worker's error bar is forged.
+      {"phi", [](sim::PointSummary& s) { s.phi.err = 0.01; }},
       {"phi.n", [](sim::PointSummary& s) { s.phi.n = 99; }},
       {"phi_half", [](sim::PointSummary& s) { s.phi_half.mean = 0.1; }},
       {"epsilon", [](sim::PointSummary& s) { s.epsilon.mean = 3; }},
@@ -637,7 +638,8 @@ TEST_F(ForgedWriteTest, SummariesThatDoNotMatchTheStoredSamplesAreRefused) {
   ASSERT_TRUE(core_->CompleteTask(token_, {close}, 5).ok());
   const sim::PointSummary stored = core_->GetSummaries(run_)->front();
   EXPECT_EQ(stored.phi.mean, honest.phi.mean);
-  EXPECT_EQ(stored.phi.err, honest.phi.err);
+  EXPECT_TRUE(std::isnan(honest.phi.err));  // 3 taps: fewer than an error bar needs
+  EXPECT_TRUE(std::isnan(stored.phi.err));
   EXPECT_EQ(stored.samples, 3);
 }
 

@@ -348,6 +348,19 @@ TEST(ProtoConvertTest, MalformedJsonIsRefusedOnOneLine) {
 
 // --- Samples and summaries ---
 
+// The blocking of an error crosses the wire: a worker's, a server's and a
+// client's estimate say the same; an error too few taps carry stays NaN.
+TEST(ProtoConvertTest, EstimateRoundTripKeepsBlocksAndConvergence) {
+  const sim::Estimate e{0.8, 0.002, 64, 16, true};
+  const sim::Estimate back = FromProto(ToProto(e));
+  EXPECT_EQ(back.mean, e.mean);
+  EXPECT_EQ(back.err, e.err);
+  EXPECT_EQ(back.n, 64);
+  EXPECT_EQ(back.blocks, 16);
+  EXPECT_TRUE(back.converged);
+  EXPECT_TRUE(std::isnan(FromProto(ToProto(sim::Estimate{0.8, kNaN, 1, 1, false})).err));
+}
+
 TEST(ProtoConvertTest, SampleRoundTrip) {
   sim::Sample s;
   s.point = 3;

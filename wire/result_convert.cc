@@ -12,11 +12,13 @@ tapsim::v1::Estimate ToProto(const sim::Estimate& estimate) {
   proto.set_mean(estimate.mean);
   proto.set_err(estimate.err);
   proto.set_n(estimate.n);
+  proto.set_blocks(estimate.blocks);
+  proto.set_converged(estimate.converged);
   return proto;
 }
 
 sim::Estimate FromProto(const tapsim::v1::Estimate& proto) {
-  return sim::Estimate{proto.mean(), proto.err(), proto.n()};
+  return sim::Estimate{proto.mean(), proto.err(), proto.n(), proto.blocks(), proto.converged()};
 }
 
 tapsim::v1::Sample ToProto(const sim::Sample& sample) {

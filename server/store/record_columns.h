@@ -170,12 +170,15 @@ absl::Status ReadRows(Stmt& q, List list, std::vector<Record>& out) {
   }
 }
 
-// The three columns of an estimate: <name>_mean, <name>_err, <name>_n.
+// The columns of an estimate: <name>_mean, <name>_err, <name>_n,
+// <name>_blocks, <name>_converged.
 template <typename V, typename E>
 void EstimateColumns(V& v, absl::string_view name, E& e) {
   v(absl::StrCat(name, "_mean"), e.mean);
   v(absl::StrCat(name, "_err"), e.err);
   v(absl::StrCat(name, "_n"), e.n);
+  v(absl::StrCat(name, "_blocks"), e.blocks);
+  v(absl::StrCat(name, "_converged"), e.converged);
 }
 
 // --- The records' column lists ----------------------------------------------------------

@@ -178,6 +178,25 @@ ALTER TABLE tasks ADD COLUMN lease_identity TEXT NOT NULL DEFAULT '';
 CREATE INDEX tasks_by_lease_identity ON tasks(lease_identity, state);
 )sql";
 
+// The blocking of each estimate: the blocks of the level whose error is
+// reported, and whether that error reached its plateau (sim/sweep/
+// statistics.h). Summaries stored before read as 0 blocks (not known), not
+// converged.
+constexpr char kSchemaV8[] = R"sql(
+ALTER TABLE summaries ADD COLUMN epsilon_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN epsilon_converged INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN phi_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN phi_converged INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN phi_half_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN phi_half_converged INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN arches_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN arches_converged INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN mean_arch_size_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN mean_arch_size_converged INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN in_arches_blocks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE summaries ADD COLUMN in_arches_converged INTEGER NOT NULL DEFAULT 0;
+)sql";
+
 constexpr Migration kMigrationList[] = {
     {1, "runs, tasks, checkpoints, samples, summaries, events", kSchemaV1},
     {2, "runs.model, summaries.arch_sizes", kSchemaV2},
@@ -186,6 +205,7 @@ constexpr Migration kMigrationList[] = {
     {5, "events.point", kSchemaV5},
     {6, "tokens", kSchemaV6},
     {7, "tasks.lease_secret_hash, tasks.lease_identity", kSchemaV7},
+    {8, "summaries.<estimate>_blocks, summaries.<estimate>_converged", kSchemaV8},
 };
 
 constexpr char kCreateMigrationsTable[] = R"sql(

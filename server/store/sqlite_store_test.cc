@@ -301,8 +301,8 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   s.epsilon = {0.5, 0, 0};
   s.expansion = 1.25;
   s.gamma = std::numeric_limits<double>::quiet_NaN();
-  s.phi = {0.81, 0.002, 100};
-  s.phi_half = {0.8, 0.003, 100};
+  s.phi = {0.81, 0.002, 100, 25, true};
+  s.phi_half = {0.8, 0.003, 100, 12, false};
   s.arches = {12.5, 0.4, 100};
   s.mean_arch_size = {3.25, 0.1, 100};
   s.in_arches = {40, 1, 100};
@@ -319,6 +319,12 @@ TEST_F(SqliteStoreTest, SummariesRoundTripAndAreReplacedNotDuplicated) {
   EXPECT_EQ(out[0].phi.err, 0.002);
   EXPECT_EQ(out[0].phi.n, 100);
   EXPECT_EQ(out[0].phi_half.err, 0.003);
+  // The blocking of each error is kept (issue 21).
+  EXPECT_EQ(out[0].phi.blocks, 25);
+  EXPECT_TRUE(out[0].phi.converged);
+  EXPECT_EQ(out[0].phi_half.blocks, 12);
+  EXPECT_FALSE(out[0].phi_half.converged);
+  EXPECT_EQ(out[0].arches.blocks, 0);
   EXPECT_EQ(out[0].arches.mean, 12.5);
   EXPECT_EQ(out[0].mean_arch_size.mean, 3.25);
   EXPECT_EQ(out[0].in_arches.n, 100);

@@ -99,7 +99,8 @@ PointSummary Summarize(const SweepSpec& spec, int point, const std::vector<Sampl
   if (std::isnan(in.epsilon)) {
     p.epsilon = Over(samples, [](const Sample& s) { return s.epsilon; });
   } else {
-    p.epsilon = Estimate{in.epsilon, 0.0, static_cast<int>(samples.size())};
+    // Set, not measured: exact, so no blocks and nothing to converge.
+    p.epsilon = Estimate{in.epsilon, 0.0, static_cast<int>(samples.size()), 0, true};
   }
   p.phi = Over(samples, [](const Sample& s) { return s.phi; });
   p.phi_half = Over(samples, [](const Sample& s) { return s.phi_half; });
