@@ -34,18 +34,59 @@ std::string PrometheusLabelValue(absl::string_view value) {
   return out;
 }
 
-void Metrics::Record(absl::string_view face, absl::string_view method, absl::string_view code,
-                     absl::Duration latency) {
-  const double seconds = absl::ToDoubleSeconds(latency);
-  absl::MutexLock lock(&mu_);
-  Series& s = series_[Key(std::string(face), std::string(method), std::string(code))];
+void Metrics::Add(SeriesMap& map, const std::array<double, 12>& bounds, absl::string_view face,
+                  absl::string_view method, absl::string_view code, double seconds) {
+  Series& s = map[Key(std::string(face), std::string(method), std::string(code))];
   ++s.count;
   s.sum_seconds += seconds;
-  for (size_t b = 0; b < kBuckets.size(); ++b) {
-    if (seconds <= kBuckets[b]) {
+  for (size_t b = 0; b < bounds.size(); ++b) {
+    if (seconds <= bounds[b]) {
       ++s.buckets[b];
       break;
     }
+  }
+}
+
+void Metrics::Record(absl::string_view face, absl::string_view method, absl::string_view code,
+                     absl::Duration latency, Kind kind) {
+  const double seconds = absl::ToDoubleSeconds(latency);
+  absl::MutexLock lock(&mu_);
+  if (kind == kStream) {
+    Add(streams_, kStreamBuckets, face, method, code, seconds);
+  } else {
+    Add(series_, kBuckets, face, method, code, seconds);
+  }
+}
+
+void Metrics::RenderFamily(const SeriesMap& map, const std::array<double, 12>& bounds,
+                           absl::string_view counter, absl::string_view counter_help,
+                           absl::string_view histogram, absl::string_view histogram_help,
+                           std::string& out) {
+  absl::StrAppend(&out, "# HELP ", counter, " ", counter_help, "\n# TYPE ", counter,
+                  " counter\n");
+  for (const auto& [key, s] : map) {
+    const auto& [face, method, code] = key;
+    absl::StrAppend(&out, counter, Labels({{"face", face}, {"method", method}, {"code", code}}),
+                    " ", s.count, "\n");
+  }
+  absl::StrAppend(&out, "# HELP ", histogram, " ", histogram_help, "\n# TYPE ", histogram,
+                  " histogram\n");
+  for (const auto& [key, s] : map) {
+    const auto& [face, method, code] = key;
+    const std::vector<std::pair<std::string, std::string>> base = {
+        {"face", face}, {"method", method}, {"code", code}};
+    int64_t cumulative = 0;
+    for (size_t b = 0; b < bounds.size(); ++b) {
+      cumulative += s.buckets[b];
+      auto labels = base;
+      labels.emplace_back("le", Number(bounds[b]));
+      absl::StrAppend(&out, histogram, "_bucket", Labels(labels), " ", cumulative, "\n");
+    }
+    auto labels = base;
+    labels.emplace_back("le", "+Inf");
+    absl::StrAppend(&out, histogram, "_bucket", Labels(labels), " ", s.count, "\n");
+    absl::StrAppend(&out, histogram, "_sum", Labels(base), " ", Number(s.sum_seconds), "\n");
+    absl::StrAppend(&out, histogram, "_count", Labels(base), " ", s.count, "\n");
   }
 }
 
@@ -53,40 +94,15 @@ std::string Metrics::Render(const std::vector<GaugeFamily>& gauges) const {
   std::string out;
   {
     absl::MutexLock lock(&mu_);
-    absl::StrAppend(&out,
-                    "# HELP tapsim_requests_total Requests served, by face (grpc, http), method "
-                    "and status code.\n# TYPE tapsim_requests_total counter\n");
-    for (const auto& [key, s] : series_) {
-      const auto& [face, method, code] = key;
-      absl::StrAppend(&out, "tapsim_requests_total",
-                      Labels({{"face", face}, {"method", method}, {"code", code}}), " ", s.count,
-                      "\n");
-    }
-    absl::StrAppend(&out,
-                    "# HELP tapsim_request_duration_seconds Time to serve a request (a watch: "
-                    "until its stream ends), by face, method and status code.\n"
-                    "# TYPE tapsim_request_duration_seconds histogram\n");
-    for (const auto& [key, s] : series_) {
-      const auto& [face, method, code] = key;
-      const std::vector<std::pair<std::string, std::string>> base = {
-          {"face", face}, {"method", method}, {"code", code}};
-      int64_t cumulative = 0;
-      for (size_t b = 0; b < kBuckets.size(); ++b) {
-        cumulative += s.buckets[b];
-        auto labels = base;
-        labels.emplace_back("le", Number(kBuckets[b]));
-        absl::StrAppend(&out, "tapsim_request_duration_seconds_bucket", Labels(labels), " ",
-                        cumulative, "\n");
-      }
-      auto labels = base;
-      labels.emplace_back("le", "+Inf");
-      absl::StrAppend(&out, "tapsim_request_duration_seconds_bucket", Labels(labels), " ", s.count,
-                      "\n");
-      absl::StrAppend(&out, "tapsim_request_duration_seconds_sum", Labels(base), " ",
-                      Number(s.sum_seconds), "\n");
-      absl::StrAppend(&out, "tapsim_request_duration_seconds_count", Labels(base), " ", s.count,
-                      "\n");
-    }
+    RenderFamily(series_, kBuckets, "tapsim_requests_total",
+                 "Requests served, by face (grpc, http), method and status code.",
+                 "tapsim_request_duration_seconds",
+                 "Time to serve a request (streams apart), by face, method and status code.", out);
+    RenderFamily(streams_, kStreamBuckets, "tapsim_streams_total",
+                 "Streams ended (watches over gRPC and SSE, workers' task streams), by face, "
+                 "method and status code.",
+                 "tapsim_stream_duration_seconds",
+                 "How long a stream stayed open, by face, method and status code.", out);
   }
   for (const GaugeFamily& g : gauges) {
     absl::StrAppend(&out, "# HELP ", g.name, " ", g.help, "\n# TYPE ", g.name, " ", g.type, "\n");

@@ -88,7 +88,7 @@ grpc::Status TapSimService::ListRuns(grpc::ServerContext* context, const pb::Lis
 
 grpc::Status TapSimService::WatchRun(grpc::ServerContext* context, const pb::WatchRunRequest* req,
                                      grpc::ServerWriter<pb::WatchRunEvent>* writer) {
-  Metrics::Timer timer(metrics_, "grpc", "WatchRun");
+  Metrics::Timer timer(metrics_, "grpc", "WatchRun", Metrics::kStream);
   const absl::Status st = DoWatch(*core_, auth_, watch_slots_, *context, *req, *writer);
   timer.Done(absl::StatusCodeToString(st.code()));
   return wire::ToGrpcStatus(st);

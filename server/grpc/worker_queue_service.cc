@@ -1,5 +1,6 @@
 #include "server/grpc/worker_queue_service.h"
 
+#include <functional>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -112,9 +113,51 @@ absl::StatusOr<Principal> WorkerQueueService::CallerFor(const grpc::ServerContex
   return who;
 }
 
+namespace {
+
+// Each call counted under its method and the name of its status code, as
+// TapSim's are.
+grpc::Status Counted(Metrics* metrics, const char* method, Metrics::Kind kind,
+                     const std::function<grpc::Status()>& call) {
+  Metrics::Timer timer(metrics, "grpc", method, kind);
+  const grpc::Status st = call();
+  timer.Done(absl::StatusCodeToString(static_cast<absl::StatusCode>(st.error_code())));
+  return st;
+}
+
+}  // namespace
+
 grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
                                            const pb::LeaseTaskRequest* req,
                                            pb::LeaseTaskResponse* resp) {
+  return Counted(metrics_, "LeaseTask", Metrics::kRequest,
+                 [&] { return DoLeaseTask(context, req, resp); });
+}
+
+grpc::Status WorkerQueueService::TaskStream(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
+  return Counted(metrics_, "TaskStream", Metrics::kStream,
+                 [&] { return DoTaskStream(context, stream); });
+}
+
+grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
+                                              const pb::CompleteTaskRequest* req,
+                                              pb::CompleteTaskResponse*) {
+  return Counted(metrics_, "CompleteTask", Metrics::kRequest,
+                 [&] { return DoCompleteTask(context, req); });
+}
+
+grpc::Status WorkerQueueService::FailTask(grpc::ServerContext* context,
+                                          const pb::FailTaskRequest* req,
+                                          pb::FailTaskResponse* resp) {
+  return Counted(metrics_, "FailTask", Metrics::kRequest,
+                 [&] { return DoFailTask(context, req, resp); });
+}
+
+grpc::Status WorkerQueueService::DoLeaseTask(grpc::ServerContext* context,
+                                             const pb::LeaseTaskRequest* req,
+                                             pb::LeaseTaskResponse* resp) {
   const absl::StatusOr<Principal> who = CallerFor(*context, Method::kLeaseTask);
   if (!who.ok()) return wire::ToGrpcStatus(who.status());
   absl::Duration wait = absl::Seconds(30);
@@ -141,7 +184,7 @@ grpc::Status WorkerQueueService::LeaseTask(grpc::ServerContext* context,
   }
 }
 
-grpc::Status WorkerQueueService::TaskStream(
+grpc::Status WorkerQueueService::DoTaskStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<pb::TaskStreamResponse, pb::TaskStreamRequest>* stream) {
   const absl::StatusOr<Principal> who = CallerFor(*context, Method::kTaskStream);
@@ -149,9 +192,8 @@ grpc::Status WorkerQueueService::TaskStream(
   return wire::ToGrpcStatus(DoStream(*core_, *who, *stream));
 }
 
-grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
-                                              const pb::CompleteTaskRequest* req,
-                                              pb::CompleteTaskResponse*) {
+grpc::Status WorkerQueueService::DoCompleteTask(grpc::ServerContext* context,
+                                                const pb::CompleteTaskRequest* req) {
   const absl::StatusOr<Principal> who = CallerFor(*context, Method::kCompleteTask);
   if (!who.ok()) return wire::ToGrpcStatus(who.status());
   auto token = TokenOf(*who, req->task(), req->attempt(), req->lease_secret());
@@ -161,9 +203,9 @@ grpc::Status WorkerQueueService::CompleteTask(grpc::ServerContext* context,
   return wire::ToGrpcStatus(core_->CompleteTask(*token, summaries, req->taps_done()));
 }
 
-grpc::Status WorkerQueueService::FailTask(grpc::ServerContext* context,
-                                          const pb::FailTaskRequest* req,
-                                          pb::FailTaskResponse* resp) {
+grpc::Status WorkerQueueService::DoFailTask(grpc::ServerContext* context,
+                                            const pb::FailTaskRequest* req,
+                                            pb::FailTaskResponse* resp) {
   const absl::StatusOr<Principal> who = CallerFor(*context, Method::kFailTask);
   if (!who.ok()) return wire::ToGrpcStatus(who.status());
   auto token = TokenOf(*who, req->task(), req->attempt(), req->lease_secret());

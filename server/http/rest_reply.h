@@ -27,7 +27,16 @@ inline constexpr const char* kJson = "application/json; charset=utf-8";
 // wire::ForClient); "field" only when its message starts with one ("field:
 // ..." or "body JSON: field.path: ..."), "requestId" unless `request_id` is
 // empty.
+//
+// "field" is the JSON path of the request the error is about: a field a
+// message names in the domain's words ("particles", "eps", "param delta")
+// becomes its path in the request's JSON with `RequestFieldPath` ("spec.particles",
+// "spec.intensities", "spec.params.delta").
 std::string ErrorJson(const absl::Status& status, absl::string_view request_id = "");
+// `status` with the JSON path of its field within a request whose spec sits
+// at `spec_path` ("spec" for a SubmitSweepRequest); unchanged when its message
+// names no field of a spec or already names a path.
+absl::Status InRequest(absl::Status status, absl::string_view spec_path);
 // Sets the HTTP status, the X-Request-Id header and the error body of
 // wire::ForClient(status).
 void SendError(httplib::Response& res, const absl::Status& status);

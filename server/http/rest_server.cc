@@ -3,12 +3,15 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <regex>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "util/text.h"
 #include "report/plot.h"
 #include "report/results_format.h"
 #include "google/protobuf/empty.pb.h"
@@ -70,6 +73,14 @@ using Handler = std::function<absl::Status(const httplib::Request&, httplib::Res
 using CoreHandler = absl::Status (*)(ServiceCore&, const Principal&, const httplib::Request&,
                                      httplib::Response&);
 
+// The status httplib will send: a handler that only sets content (CSV, a
+// plot, a packing, /metrics) leaves it -1, which httplib makes 200 (206 for
+// a range).
+int SentStatus(const httplib::Request& req, const httplib::Response& res) {
+  if (res.status != -1) return res.status;
+  return req.ranges.empty() ? 200 : 206;
+}
+
 // Every route: timed, counted, and its absl::Status turned into a JSON error.
 httplib::Server::Handler Route(Metrics* metrics, std::string name, Handler handler) {
   return [metrics, name = std::move(name), handler = std::move(handler)](
@@ -77,7 +88,7 @@ httplib::Server::Handler Route(Metrics* metrics, std::string name, Handler handl
     Metrics::Timer timer(metrics, "http", name);
     const absl::Status st = handler(req, res);
     if (!st.ok()) SendError(res, st);
-    timer.Done(absl::StrCat(res.status));
+    timer.Done(absl::StrCat(SentStatus(req, res)));
   };
 }
 
@@ -102,9 +113,9 @@ absl::Status ServeSubmit(ServiceCore& core, const Principal& who, const httplib:
   }
   pb::SubmitSweepRequest request;
   TAPSIM_RETURN_IF_ERROR(wire::MessageFromJson(req.body, "body", &request));
-  TAPSIM_ASSIGN_OR_RETURN(pb::SubmitSweepResponse resp,
-                          api::SubmitSweep(core, request, who));
-  SendJson(res, resp);
+  absl::StatusOr<pb::SubmitSweepResponse> resp = api::SubmitSweep(core, request, who);
+  if (!resp.ok()) return internal::InRequest(resp.status(), "spec");
+  SendJson(res, *resp);
   return absl::OkStatus();
 }
 
@@ -188,7 +199,7 @@ absl::StatusOr<pb::GetResultsRequest> SamplesRequest(const httplib::Request& req
   request.set_name(RunPath(req));
   request.set_include_samples(true);
   TAPSIM_ASSIGN_OR_RETURN(std::optional<int32_t> point, OptionalInt32(q, "point"));
-  if (point) request.set_point(*point);
+  if (point) request.mutable_point()->set_value(*point);
   TAPSIM_ASSIGN_OR_RETURN(std::optional<int32_t> size, OptionalInt32(q, "pageSize"));
   if (size) request.set_page_size(*size);
   request.set_page_token(q.Get("pageToken").value_or(""));
@@ -251,9 +262,13 @@ absl::Status ServePlot(ServiceCore& core, const Principal& who, const httplib::R
   TAPSIM_ASSIGN_OR_RETURN(wire::SubmittedSpec spec, core.SpecOf(run));
   TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> points, core.GetSummaries(id));
   const std::string format = req.matches[2].str();
+  const report::FigureSource source{RunName(id), run.label};
   TAPSIM_ASSIGN_OR_RETURN(std::string bytes,
-                          report::RenderFigure(report::ResultsFigure(spec.spec, points), format));
-  res.set_content(bytes, format == "svg" ? "image/svg+xml" : "image/png");
+                          report::RenderFigure(report::ResultsFigure(spec.spec, points, source),
+                                               format));
+  res.set_content(bytes, format == "svg"   ? "image/svg+xml"
+                         : format == "pdf" ? "application/pdf"
+                                           : "image/png");
   return absl::OkStatus();
 }
 
@@ -265,7 +280,7 @@ void AddResultRoutes(httplib::Server& http, ServiceCore* core, const Authenticat
            Route(metrics, "GET /v1/runs/{id}/samples", core, auth, ServeSamples));
   http.Get(R"(/v1/runs/(\d+)/packings/(\d+))",
            Route(metrics, "GET /v1/runs/{id}/packings/{point}", core, auth, ServePacking));
-  http.Get(R"(/v1/runs/(\d+)/plot\.(svg|png))",
+  http.Get(R"(/v1/runs/(\d+)/plot\.(svg|png|pdf))",
            Route(metrics, "GET /v1/runs/{id}/plot", core, auth, ServePlot));
 }
 
@@ -350,7 +365,17 @@ std::string ListenHost(const std::string& listen) {
 httplib::Server::HandlerResponse Guard(const internal::HttpGuardOptions& guard, Metrics* metrics,
                                        const httplib::Request& req, httplib::Response& res) {
   const absl::Status st = internal::GuardRequest(guard, req);
-  if (st.ok()) return httplib::Server::HandlerResponse::Unhandled;
+  if (st.ok()) {
+    // A request with neither Content-Length nor Transfer-Encoding has no
+    // body (RFC 9112, 6.3, rule 7): `curl -X POST .../runs/7:cancel`. httplib
+    // 0.11 reads such a POST or DELETE to the end of the connection instead
+    // (a keep-alive client waits, then gets 400), so the length is made
+    // explicit before it reads. The Request is httplib's own, not const.
+    if (!req.has_header("Content-Length") && !req.has_header("Transfer-Encoding")) {
+      const_cast<httplib::Request&>(req).headers.emplace("Content-Length", "0");
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  }
   SendError(res, st);
   // The body, if any, is left unread: the connection cannot be reused.
   res.set_header("Connection", "close");
@@ -360,24 +385,94 @@ httplib::Server::HandlerResponse Guard(const internal::HttpGuardOptions& guard, 
 
 // ---- Unrouted requests ------------------------------------------------------
 
+// The shape of each route, for what an unrouted request is told: a run id
+// that is not one (400, as gRPC's INVALID_ARGUMENT), a method the resource
+// does not take (405 with Allow), and the route a refused body was for (its
+// metrics label). `id` marks the run-id segment; static files take GET.
+struct RouteShape {
+  const char* pattern;  // the path, [^/:]+ where the route takes a run id
+  const char* name;     // the route's metrics name after the method
+  const char* allow;
+};
+
+constexpr RouteShape kRouteShapes[] = {
+    {"/v1/runs", "/v1/runs", "GET, HEAD, POST"},
+    {"/v1/runs/([^/:]+)", "/v1/runs/{id}", "GET, HEAD"},
+    {"/v1/runs/([^/:]+):cancel", "/v1/runs/{id}:cancel", "POST"},
+    {"/v1/runs/([^/:]+):retry", "/v1/runs/{id}:retry", "POST"},
+    {"/v1/runs/([^/:]+):watch", "/v1/runs/{id}:watch", "GET, HEAD"},
+    {"/v1/runs/([^/:]+)/points", "/v1/runs/{id}/points", "GET, HEAD"},
+    {"/v1/runs/([^/:]+)/samples", "/v1/runs/{id}/samples", "GET, HEAD"},
+    {"/v1/runs/([^/:]+)/packings/[^/]+", "/v1/runs/{id}/packings/{point}", "GET, HEAD"},
+    {"/v1/runs/([^/:]+)/plot\\.(svg|png|pdf)", "/v1/runs/{id}/plot", "GET, HEAD"},
+    {"/healthz", "/healthz", "GET, HEAD"},
+    {"/metrics", "/metrics", "GET, HEAD"},
+    {"/v1/session", "/v1/session", "POST, DELETE"},
+};
+
+struct Matched {
+  const RouteShape* shape = nullptr;
+  std::string run_id;  // the run-id segment, if the route has one
+};
+
+Matched MatchShape(const std::string& path) {
+  for (const RouteShape& shape : kRouteShapes) {
+    std::smatch m;
+    const std::regex re(shape.pattern);
+    if (std::regex_match(path, m, re)) return {&shape, m.size() > 1 ? m[1].str() : ""};
+  }
+  return {};
+}
+
+bool AllowsMethod(const RouteShape& shape, const std::string& method) {
+  for (absl::string_view m : absl::StrSplit(shape.allow, ", ")) {
+    if (m == method) return true;
+  }
+  return false;
+}
+
+bool IsRunId(const std::string& id) {
+  int64_t v = 0;
+  return absl::SimpleAtoi(id, &v) && v > 0 && id.find_first_not_of("0123456789") == id.npos;
+}
+
 // What an unrouted request, or one httplib refused with `http_status`, is told.
-absl::Status UnroutedStatus(const httplib::Request& req, int http_status) {
+absl::Status UnroutedStatus(const httplib::Request& req, int http_status, const Matched& match) {
   if (http_status == 413) {
     return wire::WithHttpStatus(
         absl::ResourceExhaustedError("body: the request is larger than the server accepts"), 413);
   }
   if (http_status == 400) return absl::InvalidArgumentError("malformed HTTP request");
+  if (match.shape != nullptr && !match.run_id.empty() && !IsRunId(match.run_id)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "name: '", TruncateUtf8(match.run_id, 64),
+        "' is not a run id: give a positive integer, as in /v1/runs/12"));
+  }
+  if (match.shape != nullptr && !AllowsMethod(*match.shape, req.method)) {
+    return wire::WithHttpStatus(
+        absl::UnimplementedError(absl::StrCat(req.method, " is not a method of ",
+                                                match.shape->name, ": use ", match.shape->allow)),
+        405);
+  }
   return absl::NotFoundError(absl::StrCat("no such resource: ", req.method, " ", req.path));
 }
 
-// Unrouted requests and httplib's own refusals (413, 400) get JSON errors too.
+// Unrouted requests and httplib's own refusals (413, 400) get JSON errors
+// too, with the body's code the response's.
 httplib::Server::HandlerResponse Unrouted(Metrics* metrics, const httplib::Request& req,
                                           httplib::Response& res) {
   if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-  const int http_status = res.status;
-  SendError(res, UnroutedStatus(req, http_status));
-  res.status = http_status == 413 || http_status == 400 ? http_status : 404;
-  if (metrics != nullptr) metrics->Record("http", "unmatched", absl::StrCat(res.status), {});
+  const Matched match = MatchShape(req.path);
+  const absl::Status st = UnroutedStatus(req, res.status, match);
+  SendError(res, st);
+  if (res.status == 405) res.set_header("Allow", match.shape->allow);
+  // Counted under the route's path (a refused body, a bad id, a method it
+  // does not take: httplib knows a fixed set of methods, so the labels stay
+  // few); a path of no route under "unmatched".
+  const std::string label = match.shape != nullptr
+                                ? absl::StrCat(req.method, " ", match.shape->name)
+                                : std::string("unmatched");
+  if (metrics != nullptr) metrics->Record("http", label, absl::StrCat(res.status), {});
   return httplib::Server::HandlerResponse::Handled;
 }
 

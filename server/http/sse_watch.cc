@@ -102,7 +102,8 @@ std::string EventFrame(const pb::WatchRunEvent& event) {
 }  // namespace
 
 void SseWatch::Serve(const httplib::Request& req, httplib::Response& res) const {
-  auto timer = std::make_shared<Metrics::Timer>(metrics_, "http", "GET /v1/runs/{id}:watch");
+  auto timer = std::make_shared<Metrics::Timer>(metrics_, "http", "GET /v1/runs/{id}:watch",
+                                                Metrics::kStream);
   const absl::Status st = Open(req, res, timer);
   if (!st.ok()) {
     SendError(res, st);

@@ -190,7 +190,7 @@ TEST_F(LimitsTest, RunSizeLimitsNameTheFieldValueAndLimitAndStoreNothing) {
   ExpectRefused(PostRun(SpecJson(1, "", 20, 12, "0.5,1,1.5,2,2.5")), 400, "INVALID_ARGUMENT",
                 "intensities: 5 points; this server takes at most 4 per run (--max-points)");
   ExpectRefused(PostRun(SpecJson(1, "", 20, 12, "0.5,1,1.5,2,2.5")), 400, "INVALID_ARGUMENT",
-                "\"field\":\"intensities\"");
+                "\"field\":\"spec.intensities\"");
   ExpectRefused(PostRun(SpecJson(1, "", 20, 200)), 400, "INVALID_ARGUMENT",
                 "4 + 200 = 204 taps per point; this server takes at most 100 (--max-taps)");
   const grpc::Status particles = GrpcSubmit(SpecProto(1, 60));
@@ -220,7 +220,7 @@ TEST_F(LimitsTest, LabelsMustBePrintableUtf8AndListingKeepsWorking) {
   ExpectRefused(PostRun(SpecJson(2, std::string(255, 'a') + "\xc3")), 400, "INVALID_ARGUMENT", "");
   // An OSC 52 sequence (writes a terminal's clipboard), as JSON escapes.
   ExpectRefused(PostRun(SpecJson(3, R"(x\u001b]52;c;SGVsbG8=\u0007)")), 400, "INVALID_ARGUMENT",
-                "\"field\":\"label\"");
+                "\"field\":\"spec.label\"");
   pb::SweepSpec osc = SpecProto(4);
   osc.set_label("x\x1b]52;c;SGVsbG8=\x07");
   const grpc::Status st = GrpcSubmit(osc);

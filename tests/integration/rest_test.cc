@@ -3,7 +3,12 @@
 // endpoint: submit, get, list with filters and paging, cancel, retry,
 // points and samples as JSON and CSV, packings, plots, the server-sent-event
 // watch until completion, health, metrics, and the error mapping.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <map>
 #include <memory>
@@ -12,11 +17,14 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "gmock/gmock.h"
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
@@ -367,8 +375,13 @@ TEST_F(RestTest, ErrorsAreJsonWithCodeStatusMessageAndField) {
   ExpectError(Post("/v1/runs", R"({"sepc":{}})"), 400, "INVALID_ARGUMENT", "sepc");
   std::string bad = SpecJson(1);
   bad.replace(bad.find("\"particles\":40"), 14, "\"particles\":0");
+  // The field is the request's JSON path, the message the domain's.
   ExpectError(Post("/v1/runs", absl::StrCat(R"({"spec":)", bad, "}")), 400, "INVALID_ARGUMENT",
-              "particles", "must be between 1");
+              "spec.particles", "must be between 1");
+  std::string eps = SpecJson(1);
+  eps.replace(eps.find("[0.5,1,2]"), 9, "[0.5,-1]");
+  ExpectError(Post("/v1/runs", absl::StrCat(R"({"spec":)", eps, "}")), 400, "INVALID_ARGUMENT",
+              "spec.intensities");
   ExpectError(Post("/v1/runs", ""), 400, "INVALID_ARGUMENT", "body");
   // Nothing was stored by any of them.
   const auto none = Get("/v1/runs");
@@ -394,6 +407,122 @@ TEST_F(RestTest, ErrorsAreJsonWithCodeStatusMessageAndField) {
   const auto health = Get("/healthz");
   EXPECT_EQ(health.first, 200);
   EXPECT_EQ(Str(ParseJson(health.second), "status"), "SERVING");
+}
+
+// A request as curl sends it: no Content-Length for `curl -X POST URL`. The
+// whole response, read until the server has sent it all (Content-Length) or
+// `seconds` pass; empty if nothing came.
+std::string RawRequest(int port, const std::string& request, int seconds = 10) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return "";
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string out;
+  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      send(fd, request.data(), request.size(), 0) == static_cast<ssize_t>(request.size())) {
+    const absl::Time deadline = absl::Now() + absl::Seconds(seconds);
+    while (absl::Now() < deadline) {
+      pollfd p{fd, POLLIN, 0};
+      if (poll(&p, 1, 100) <= 0) continue;
+      char buf[4096];
+      const ssize_t n = recv(fd, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      out.append(buf, static_cast<size_t>(n));
+      const size_t head = out.find("\r\n\r\n");
+      if (head == std::string::npos) continue;
+      const size_t at = absl::AsciiStrToLower(out.substr(0, head)).find("content-length: ");
+      size_t length = 0;
+      if (at != std::string::npos &&
+          absl::SimpleAtoi(out.substr(at + 16, out.find("\r\n", at) - at - 16), &length) &&
+          out.size() >= head + 4 + length) {
+        break;
+      }
+    }
+  }
+  close(fd);
+  return out;
+}
+
+TEST_F(RestTest, CurlStyleRequestsGetTheirAnswersAndHonestCodes) {
+  StartServer(/*workers=*/0);  // nothing runs: the run stays queued until cancelled
+  const std::string run = Submit(SpecJson(7));
+  const std::string host = absl::StrCat("Host: 127.0.0.1:", http_port_, "\r\n");
+  // `curl -X POST .../runs/N:cancel`: no body, no Content-Length.
+  const absl::Time start = absl::Now();
+  const std::string cancel =
+      RawRequest(http_port_, absl::StrCat("POST /v1/", run, ":cancel HTTP/1.1\r\n", host,
+                                          "User-Agent: curl/7.88.1\r\nAccept: */*\r\n\r\n"));
+  EXPECT_THAT(cancel, StartsWith("HTTP/1.1 200")) << cancel;
+  EXPECT_THAT(cancel, HasSubstr("\"state\":\"CANCELLED\""));
+  EXPECT_LT(absl::Now() - start, absl::Seconds(3));  // answered, not timed out
+  const std::string retry =
+      RawRequest(http_port_, absl::StrCat("POST /v1/", run, ":retry HTTP/1.1\r\n", host,
+                                          "Accept: */*\r\n\r\n"));
+  EXPECT_THAT(retry, StartsWith("HTTP/1.1 200")) << retry;
+  EXPECT_THAT(retry, HasSubstr("\"state\":\"QUEUED\""));
+
+  // A malformed run id is bad input, as over gRPC; not a missing resource.
+  ExpectError(Get("/v1/runs/abc"), 400, "INVALID_ARGUMENT", "name", "is not a run id");
+  ExpectError(Post("/v1/runs/x1:cancel", ""), 400, "INVALID_ARGUMENT", "name");
+  ExpectError(Get("/v1/runs/abc/points"), 400, "INVALID_ARGUMENT", "name");
+  ExpectError(Get("/v1/nothing"), 404, "NOT_FOUND", "");
+
+  // A method a resource does not take: 405, and Allow says which it does.
+  auto del = Client()->Delete(absl::StrCat("/v1/", run).c_str());
+  ASSERT_TRUE(del);
+  EXPECT_EQ(del->status, 405) << del->body;
+  EXPECT_EQ(del->get_header_value("Allow"), "GET, HEAD");
+  ExpectError({del->status, del->body}, 405, "UNIMPLEMENTED", "", "use GET, HEAD");
+  auto put = Client()->Put("/v1/runs", "{}", "application/json");
+  ASSERT_TRUE(put);
+  EXPECT_EQ(put->status, 405);
+  EXPECT_EQ(put->get_header_value("Allow"), "GET, HEAD, POST");
+  const std::string get_cancel = RawRequest(
+      http_port_, absl::StrCat("GET /v1/", run, ":cancel HTTP/1.1\r\n", host, "\r\n"));
+  EXPECT_THAT(get_cancel, StartsWith("HTTP/1.1 405"));
+  EXPECT_THAT(get_cancel, HasSubstr("Allow: POST\r\n"));
+
+  // A body over the limit: the body's code is the response's.
+  const auto huge = Post("/v1/runs", std::string(2 << 20, ' '));
+  EXPECT_EQ(huge.first, 413);
+  EXPECT_EQ(Field(Field(ParseJson(huge.second), "error").struct_value(), "code").number_value(),
+            413)
+      << huge.second;
+
+  // Responses that only set content (CSV, a plot) count as what was sent.
+  EXPECT_EQ(Get(absl::StrCat("/v1/", run, "/points?format=csv")).first, 200);
+  const auto metrics = Get("/metrics");
+  ASSERT_EQ(metrics.first, 200);
+  EXPECT_FALSE(absl::StrContains(metrics.second, "code=\"-1\"")) << metrics.second;
+  EXPECT_THAT(metrics.second,
+              HasSubstr(R"(tapsim_requests_total{face="http",method="GET /v1/runs/{id}/points",code="200"} 1)"));
+  EXPECT_THAT(metrics.second,
+              HasSubstr(R"(tapsim_requests_total{face="http",method="POST /v1/runs",code="413"} 1)"));
+  EXPECT_THAT(metrics.second,
+              HasSubstr(R"(tapsim_requests_total{face="http",method="DELETE /v1/runs/{id}",code="405"} 1)")
+              ) << "a 405 is its path's, under the method asked";
+}
+
+TEST_F(RestTest, StreamsAndWorkerCallsAreCountedApartFromRequests) {
+  StartServer(/*workers=*/1);
+  const std::string run = Submit(SpecJson(8));
+  EXPECT_EQ(WaitFinal(run), "SUCCEEDED");
+  const auto metrics = Get("/metrics");
+  ASSERT_EQ(metrics.first, 200);
+  const std::string& m = metrics.second;
+  // The SSE watch is a stream: in its own family, not the request histogram.
+  EXPECT_THAT(m, HasSubstr("# TYPE tapsim_streams_total counter"));
+  EXPECT_THAT(m, HasSubstr("# TYPE tapsim_stream_duration_seconds histogram"));
+  EXPECT_THAT(m, HasSubstr(R"(tapsim_streams_total{face="http",method="GET /v1/runs/{id}:watch",code="200"} 1)"));
+  EXPECT_FALSE(absl::StrContains(
+      m, R"(tapsim_request_duration_seconds_count{face="http",method="GET /v1/runs/{id}:watch")"));
+  // The embedded worker's WorkerQueue calls, counted (issue 8 left them out).
+  EXPECT_THAT(m, HasSubstr(R"(tapsim_requests_total{face="grpc",method="LeaseTask",code="OK"})"));
+  EXPECT_THAT(m, HasSubstr(R"(tapsim_requests_total{face="grpc",method="CompleteTask",code="OK"})"));
+  EXPECT_THAT(m, HasSubstr(R"(tapsim_streams_total{face="grpc",method="TaskStream",code="OK"})"));
+  EXPECT_FALSE(absl::StrContains(m, R"(tapsim_request_duration_seconds_count{face="grpc",method="TaskStream")"));
 }
 
 TEST_F(RestTest, WatchResumesAfterLastEventId) {
