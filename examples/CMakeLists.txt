@@ -4,8 +4,10 @@
 # build tree (<build>/examples/python/tapsim/v1/*_pb2*.py), never committed,
 # with Debian's protoc and grpc_python_plugin (protobuf-compiler,
 # protobuf-compiler-grpc); they run on Debian's python3-grpcio and
-# python3-protobuf. (Debian's python3-grpc-tools is not used: its protoc,
-# from gRPC 1.14, refuses proto3's `optional`, which tapsim.proto uses.)
+# python3-protobuf. Debian's python3-grpc-tools compiles the same protos
+# (they use no proto3 `optional`, which its protoc 3.5 refuses): users make
+# their stubs with `python3 -m grpc_tools.protoc` (README), as
+# tests/integration/grpc_sweep_test.py does.
 find_program(TAPSIM_GRPC_PYTHON_PLUGIN grpc_python_plugin)
 set(TAPSIM_PY_STUBS_DIR ${CMAKE_CURRENT_BINARY_DIR}/python
     CACHE INTERNAL "where tapsim_python_stubs writes the Python gRPC stubs")

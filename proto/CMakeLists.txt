@@ -6,7 +6,8 @@
 add_library(tapsim_proto STATIC
   tapsim/v1/sweep.proto
   tapsim/v1/tapsim.proto
-  tapsim/v1/worker_queue.proto)
+  tapsim/v1/worker_queue.proto
+  tapsim/v1/reflection_v1.proto)
 target_link_libraries(tapsim_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 target_include_directories(tapsim_proto PUBLIC ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET tapsim_proto LANGUAGE cpp)

@@ -95,13 +95,13 @@ absl::StatusOr<pb::GetResultsResponse> GetResults(ServiceCore& core,
   TAPSIM_ASSIGN_OR_RETURN(*resp.mutable_run(), RunToProto(core, run));
   TAPSIM_ASSIGN_OR_RETURN(std::vector<sim::PointSummary> summaries, core.GetSummaries(id));
   for (const sim::PointSummary& s : summaries) {
-    if (!req.has_point() || s.point == req.point()) *resp.add_summaries() = wire::ToProto(s);
+    if (!req.has_point() || s.point == req.point().value()) *resp.add_summaries() = wire::ToProto(s);
   }
   if (!req.include_samples()) return resp;
   store::PageRequest page{req.page_size() == 0 ? kDefaultSamplePage : req.page_size(),
                           req.page_token()};
   std::optional<int> point;
-  if (req.has_point()) point = req.point();
+  if (req.has_point()) point = req.point().value();
   TAPSIM_ASSIGN_OR_RETURN(store::SamplePage samples, core.GetSamples(id, point, page));
   for (const sim::Sample& s : samples.samples) *resp.add_samples() = wire::ToProto(s);
   resp.set_next_page_token(samples.next_page_token);

@@ -131,7 +131,8 @@ TEST_F(CommandsTest, FetchResultsReadsEveryPageAndKeepsTheCsvBytes) {
   ASSERT_TRUE(one.ok());
   EXPECT_EQ(one->samples.size(), 5u);
   EXPECT_EQ(one->points.size(), 1u);
-  EXPECT_EQ(fake_.service().results_requests().back().point(), 1);
+  EXPECT_TRUE(fake_.service().results_requests().back().has_point());
+  EXPECT_EQ(fake_.service().results_requests().back().point().value(), 1);
   EXPECT_EQ(FetchResults(*stub_, "runs/9", false, std::nullopt, call_).status().code(),
             absl::StatusCode::kNotFound);
 }

@@ -174,12 +174,12 @@ grpc::Status FakeTapSim::GetResults(grpc::ServerContext* context,
   if (run == nullptr) return grpc::Status(grpc::StatusCode::NOT_FOUND, "no run " + request->name());
   *response->mutable_run() = *run;
   for (const v1::PointSummary& p : summaries[request->name()]) {
-    if (!request->has_point() || p.point() == request->point()) *response->add_summaries() = p;
+    if (!request->has_point() || p.point() == request->point().value()) *response->add_summaries() = p;
   }
   if (!request->include_samples()) return grpc::Status::OK;
   std::vector<v1::Sample> chosen;
   for (const v1::Sample& s : samples[request->name()]) {
-    if (!request->has_point() || s.point() == request->point()) chosen.push_back(s);
+    if (!request->has_point() || s.point() == request->point().value()) chosen.push_back(s);
   }
   const int size = request->page_size() > 0 ? request->page_size() : default_samples_page;
   const int begin = Offset(request->page_token());

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/health_check_service_interface.h"
+#include "server/grpc/reflection_service.h"
 #include "server/grpc/tapsim_service.h"
 #include "server/grpc/worker_queue_service.h"
 #include "server/store/sqlite_store.h"
@@ -126,7 +127,8 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   s->core_->Start();
   s->tapsim_service_ = std::make_unique<TapSimService>(s->core_.get(), &s->metrics_, s->auth_.get(),
                                                        s->options_.max_grpc_watches);
-  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get(), s->auth_.get());
+  s->worker_service_ = std::make_unique<WorkerQueueService>(s->core_.get(), s->auth_.get(),
+                                                           &s->metrics_);
 
   grpc::EnableDefaultHealthCheckService(true);
   // --as-needed drops the reflection library unless something calls into it.
@@ -148,6 +150,13 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
   builder.SetMaxReceiveMessageSize(64 << 20);  // checkpoints of big beds
   builder.RegisterService(s->tapsim_service_.get());
   builder.RegisterService(s->worker_service_.get());
+  if (s->options_.reflection) {
+    // v1 beside the library's v1alpha, listing the same services.
+    s->reflection_v1_ = std::make_unique<ReflectionV1Service>(std::vector<std::string>{
+        "tapsim.v1.TapSim", "tapsim.v1.WorkerQueue", "grpc.health.v1.Health",
+        "grpc.reflection.v1alpha.ServerReflection", "grpc.reflection.v1.ServerReflection"});
+    builder.RegisterService(s->reflection_v1_.get());
+  }
   s->server_ = builder.BuildAndStart();
   if (s->server_ == nullptr || (!s->options_.listen.empty() && s->port_ == 0)) {
     s->core_->Shutdown();

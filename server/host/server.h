@@ -66,7 +66,8 @@ struct ServerOptions {
   // and key. With tls_client_ca too, gRPC callers must present a client
   // certificate signed by that CA. Empty: plaintext.
   std::string tls_cert_file, tls_key_file, tls_client_ca_file;
-  // Serve gRPC server reflection (grpc.reflection.v1alpha); off by default.
+  // Serve gRPC server reflection (grpc.reflection.v1alpha and v1); off by
+  // default.
   bool reflection = false;
   // Watch streams open at once, on each face: the REST face's server-sent
   // events (RestOptions::max_watch_streams) and gRPC WatchRun; one more is
@@ -117,7 +118,7 @@ class TapsimServer {
   std::unique_ptr<ServiceCore> core_;
   // Tokens are looked up in the core's store (it outlives this).
   std::unique_ptr<Authenticator> auth_;
-  std::unique_ptr<grpc::Service> tapsim_service_, worker_service_;
+  std::unique_ptr<grpc::Service> tapsim_service_, worker_service_, reflection_v1_;
   std::unique_ptr<grpc::Server> server_;
   Metrics metrics_;
   std::unique_ptr<RestServer> rest_;

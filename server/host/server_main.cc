@@ -88,7 +88,7 @@ void AddSecurityOptions(CLI::App& app, Flags& f) {
   app.add_flag("--insecure-listen", f.insecure_listen,
                "allow a listen address beyond loopback without TLS (behind a TLS proxy)");
   app.add_flag("--reflection", f.opt.reflection,
-               "serve gRPC server reflection (grpc.reflection.v1alpha), for grpcurl");
+               "serve gRPC server reflection (grpc.reflection.v1 and v1alpha), for grpcurl");
 }
 
 // tapsim-server token create|list|revoke: the admin's tools for tokens.

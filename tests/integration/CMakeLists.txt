@@ -75,7 +75,18 @@ add_test(NAME integration.tls
 add_test(NAME integration.grpc_client_example
   COMMAND ${TAPSIM_GRPC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/grpc_client_test.py
     ${tapsim_py_driver_args})
-set_tests_properties(integration.tls integration.grpc_client_example PROPERTIES
+# Issue 21: examples/grpc_sweep.py (submit, watch, results, packings) with
+# stubs the test makes with Debian's python3-grpc-tools (its own protoc).
+add_test(NAME integration.grpc_sweep_example
+  COMMAND ${TAPSIM_GRPC_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/grpc_sweep_test.py
+    --server-bin $<TARGET_FILE:tapsim-server>
+    --worker-bin $<TARGET_FILE:tapsim-worker>
+    --cli-bin $<TARGET_FILE:tapsim>
+    --example ${PROJECT_SOURCE_DIR}/examples/grpc_sweep.py
+    --stubs ${TAPSIM_PY_STUBS_DIR}
+    --proto-dir ${PROJECT_SOURCE_DIR}/proto)
+set_tests_properties(integration.tls integration.grpc_client_example
+  integration.grpc_sweep_example PROPERTIES
   LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # Issue 15, limits with clear errors: run sizes, text, queued runs per user,

@@ -16,6 +16,7 @@
 #include "google/protobuf/util/json_util.h"
 #include "grpcpp/grpcpp.h"
 #include "gtest/gtest.h"
+#include "proto/tapsim/v1/reflection_v1.grpc.pb.h"
 #include "proto/tapsim/v1/tapsim.grpc.pb.h"
 #include "proto/tapsim/v1/worker_queue.grpc.pb.h"
 #include "server/auth.h"
@@ -109,6 +110,7 @@ class AuthMatrixTest : public ::testing::Test {
     opt.db_path = db;
     opt.listen = "127.0.0.1:0";
     opt.http_listen = "127.0.0.1:0";
+    opt.reflection = true;
     auto s = server::TapsimServer::Start(opt);
     ASSERT_TRUE(s.ok()) << s.status();
     server_ = *std::move(s);
@@ -116,6 +118,7 @@ class AuthMatrixTest : public ::testing::Test {
                                    grpc::InsecureChannelCredentials());
     tapsim_ = pb::TapSim::NewStub(channel_);
     queue_ = pb::WorkerQueue::NewStub(channel_);
+    reflection_ = grpc::reflection::v1::ServerReflection::NewStub(channel_);
     http_ = std::make_unique<httplib::Client>("127.0.0.1", server_->http_port());
   }
   void TearDown() override {
@@ -160,6 +163,7 @@ class AuthMatrixTest : public ::testing::Test {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<pb::TapSim::Stub> tapsim_;
   std::unique_ptr<pb::WorkerQueue::Stub> queue_;
+  std::unique_ptr<grpc::reflection::v1::ServerReflection::Stub> reflection_;
   std::unique_ptr<httplib::Client> http_;
 };
 
@@ -220,6 +224,19 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
       req.set_name(run);
       pb::Run resp;
       grpc_row("TapSim.GetRun", Kind::kRead, tapsim_->GetRun(Context(c).get(), req, &resp));
+    }
+    {
+      // Reflection v1 describes the public contract: open, as v1alpha is.
+      auto ctx = Context(c);
+      auto stream = reflection_->ServerReflectionInfo(ctx.get());
+      grpc::reflection::v1::ServerReflectionRequest req;
+      req.set_list_services("");
+      grpc::reflection::v1::ServerReflectionResponse resp;
+      EXPECT_TRUE(stream->Write(req));
+      EXPECT_TRUE(stream->Read(&resp));
+      EXPECT_GE(resp.list_services_response().service_size(), 4);
+      stream->WritesDone();
+      grpc_row("ServerReflection.ServerReflectionInfo", Kind::kOpen, stream->Finish());
     }
     {
       pb::ListRunsRequest req;
@@ -351,7 +368,8 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
   }
 
   // Every method of both services has its rows.
-  for (const char* full_name : {"tapsim.v1.TapSim", "tapsim.v1.WorkerQueue"}) {
+  for (const char* full_name :
+       {"tapsim.v1.TapSim", "tapsim.v1.WorkerQueue", "grpc.reflection.v1.ServerReflection"}) {
     const google::protobuf::ServiceDescriptor* service =
         google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(full_name);
     ASSERT_NE(service, nullptr) << full_name;
