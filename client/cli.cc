@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_cat.h"
@@ -21,6 +22,7 @@
 #include "client/rpc.h"
 #include "sim/models/model_params.h"
 #include "sim/sweep/presets.h"
+#include "sim/sweep/statistics.h"
 #include "util/format.h"
 #include "wire/credentials.h"
 
@@ -45,6 +47,17 @@ std::string ParamHelp() {
     }
   }
   return help;
+}
+
+// "paper-A 10, paper-B 10, others 1": the presets' own --every.
+std::string PresetEveryHelp() {
+  std::vector<std::string> parts;
+  for (const std::string& name : sim::PresetNames()) {
+    const auto spec = sim::Preset(name);
+    if (spec.ok() && spec->every != 1) parts.push_back(absl::StrCat(name, " ", spec->every));
+  }
+  parts.push_back("the other presets 1");
+  return absl::StrCat("--preset ", absl::StrJoin(parts, ", "));
 }
 
 void AddSpecOptions(CLI::App& app, SpecFlags& f) {
@@ -93,7 +106,10 @@ void AddSpecOptions(CLI::App& app, SpecFlags& f) {
       ->type_name("N")
       ->group(g);
   app.add_option("--every", f.every,
-                 "measure every K-th tap of the window, 1 to average (default 1)")
+                 "measure every K-th tap of the window, 1 to average (default 1; " +
+                     PresetEveryHelp() +
+                     ");\nan --average that leaves a preset's K fewer than " +
+                     std::to_string(sim::kMinSamplesForError) + " measured taps is refused")
       ->type_name("K")
       ->group(g);
   app.add_option("--seed", f.seed, "random seed, an integer >= 0 (default 1)")
@@ -272,11 +288,20 @@ void AddPlot(CLI::App& app, PlotOptions& o) {
       "plot",
       "draw a run's results: phi (main and half-width windows) against epsilon with error bars,\n"
       "and the number of arches and mean arch size when the model has arches");
-  Footer(*cmd, "Example: tapsim plot 12 -o phi.png");
+  Footer(*cmd,
+         "Example: tapsim plot 12 -o phi.png\n"
+         "         tapsim plot 12 -o phi.pdf --size 1200x700   # vector, for a talk or a paper\n"
+         "         tapsim plot 12 -o phi.png --size 1200x700 --dpi 192   # 2400 x 1400 pixels");
   AddRunArgument(*cmd, o.run);
-  cmd->add_option("-o,--out", o.out, "the figure: FILE.png or FILE.svg")
+  cmd->add_option("-o,--out", o.out, "the figure: FILE.png, FILE.svg or FILE.pdf")
       ->type_name("FILE")
       ->required();
+  cmd->add_option("--size", o.size,
+                  "the whole figure's size in pixels (1/96 inch; a PDF page is 0.75 pt each),\n"
+                  "100 to 8000 each (default 800 wide, 420 a panel)")
+      ->type_name("WxH");
+  cmd->add_option("--dpi", o.dpi, "PNG resolution: image pixels = size x dpi / 96 (default 96)")
+      ->type_name("N");
   cmd->add_flag("--quiet,-q", o.quiet, "no message on stderr");
   AddServerOptions(*cmd, o.call);
 }

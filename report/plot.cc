@@ -19,6 +19,7 @@
 
 #include <cairo.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -26,7 +27,9 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "report/cairo_file.h"
 #include "report/plot_layout.h"
 #include "util/status_macros.h"
@@ -293,11 +296,20 @@ void DrawTitleAndXLabel(cairo_t* cr, const Figure& f, const Plan& plan) {
     SetFont(cr, kTitleFontPx, /*bold=*/true);
     ShowText(cr, f.title, mid, kOuterPadPx + Ascent(cr), Align::kCenter);
   }
+  double baseline = plan.panels.back().bottom + kTickLenPx + kTickLabelGapPx + kTickFontPx;
   if (!f.x_label.empty()) {
     SetFont(cr, kLabelFontPx);
-    const double baseline = plan.panels.back().bottom + kTickLenPx + kTickLabelGapPx + kTickFontPx +
-                            kAxisLabelGapPx + Ascent(cr);
+    baseline += kAxisLabelGapPx + Ascent(cr);
     ShowText(cr, f.x_label, mid, baseline, Align::kCenter);
+  }
+  if (!f.caption.empty()) {
+    // A caption wider than the figure is set smaller, down to 8 px.
+    SetFont(cr, kCaptionFontPx);
+    const double room = plan.width - 2 * kOuterPadPx, wide = TextWidth(cr, f.caption);
+    if (wide > room) SetFont(cr, std::max(8.0, kCaptionFontPx * room / wide));
+    baseline += kCaptionGapPx + Ascent(cr);
+    SetColor(cr, Hex(0x444444));
+    ShowText(cr, f.caption, mid, baseline, Align::kCenter);
   }
 }
 
@@ -319,23 +331,39 @@ void DrawFigure(cairo_t* cr, const Figure& f, const Plan& plan) {
 }  // namespace
 }  // namespace internal
 
+absl::Status ApplyFigureSize(absl::string_view text, absl::string_view option, Figure& figure) {
+  const std::vector<absl::string_view> parts = absl::StrSplit(text, absl::ByAnyChar("xX"));
+  int w = 0, h = 0;
+  if (parts.size() != 2 || !absl::SimpleAtoi(parts[0], &w) || !absl::SimpleAtoi(parts[1], &h) ||
+      w < 100 || h < 100 || w > 8000 || h > 8000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        option, ": '", text, "' is not WIDTHxHEIGHT in pixels, 100 to 8000 each (e.g. 1600x900)"));
+  }
+  figure.width_px = w;
+  figure.panel_height_px = std::max<int>(1, h / std::max<size_t>(1, figure.panels.size()));
+  return absl::OkStatus();
+}
+
 absl::Status WriteFigure(const Figure& figure, const std::string& path) {
   if (!IsPictureFileName(path)) {
-    return absl::InvalidArgumentError(absl::StrCat("'", path, "': want a .png or .svg file name"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("'", path, "': want a .png, .svg or .pdf file name"));
   }
   TAPSIM_RETURN_IF_ERROR(internal::ValidateFigure(figure));
   const int height = static_cast<int>(figure.panels.size()) * figure.panel_height_px;
-  return DrawToFile(path, figure.width_px, height, [&](cairo_t* cr) {
-    internal::DrawFigure(cr, figure, internal::BuildPlan(cr, figure));
-  });
+  return DrawToFile(
+      path, figure.width_px, height,
+      [&](cairo_t* cr) { internal::DrawFigure(cr, figure, internal::BuildPlan(cr, figure)); },
+      figure.dpi);
 }
 
 absl::StatusOr<std::string> RenderFigure(const Figure& figure, absl::string_view format) {
   TAPSIM_RETURN_IF_ERROR(internal::ValidateFigure(figure));
   const int height = static_cast<int>(figure.panels.size()) * figure.panel_height_px;
-  return DrawToBytes(format, figure.width_px, height, [&](cairo_t* cr) {
-    internal::DrawFigure(cr, figure, internal::BuildPlan(cr, figure));
-  });
+  return DrawToBytes(
+      format, figure.width_px, height,
+      [&](cairo_t* cr) { internal::DrawFigure(cr, figure, internal::BuildPlan(cr, figure)); },
+      figure.dpi);
 }
 
 }  // namespace tapsim::report

@@ -162,8 +162,9 @@ int TickTarget(double length_px, double spacing_px, int most) {
 
 double XAxisBandPx(const Figure& f) {
   const double ticks = kTickLenPx + kTickLabelGapPx + kTickFontPx;
-  if (f.x_label.empty()) return ticks + kOuterPadPx;
-  return ticks + kAxisLabelGapPx + 1.3 * kLabelFontPx + kOuterPadPx;
+  const double caption = f.caption.empty() ? 0 : kCaptionGapPx + 1.3 * kCaptionFontPx;
+  if (f.x_label.empty()) return ticks + caption + kOuterPadPx;
+  return ticks + kAxisLabelGapPx + 1.3 * kLabelFontPx + caption + kOuterPadPx;
 }
 
 // Rows of equal height between the title band and the x-axis band.

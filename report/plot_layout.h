@@ -32,6 +32,8 @@ namespace tapsim::report::internal {
 
 inline constexpr double kTickFontPx = 12;
 inline constexpr double kLabelFontPx = 14;
+inline constexpr double kCaptionFontPx = 12;
+inline constexpr double kCaptionGapPx = 6;
 
 inline constexpr double kOuterPadPx = 10;
 inline constexpr double kTickLenPx = 5;

@@ -115,6 +115,43 @@ TEST(WriteFigureTest, PngHasSignatureAndDocumentedSize) {
   EXPECT_EQ(BigEndian32(png, 20), 3u * 300u);
 }
 
+// A figure for a talk or a paper: PDF (vector), a page of 0.75 pt a pixel.
+TEST(WriteFigureTest, PdfIsWrittenAndRendered) {
+  const std::string path = TempPath("three.pdf");
+  ASSERT_TRUE(WriteFigure(ThreePanelFigure(), path).ok());
+  const std::string pdf = ReadFile(path);
+  EXPECT_EQ(pdf.substr(0, 5), "%PDF-");
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 480 675 ]"), std::string::npos)  // 640 x 900 px
+      << pdf.substr(0, 2000);
+  const absl::StatusOr<std::string> bytes = RenderFigure(ThreePanelFigure(), "PDF");
+  ASSERT_TRUE(bytes.ok()) << bytes.status();
+  EXPECT_EQ(bytes->substr(0, 5), "%PDF-");
+  EXPECT_TRUE(WriteFigure(ThreePanelFigure(), TempPath("upper.PDF")).ok());
+}
+
+// --dpi scales a PNG's pixels, not its layout; --size sets the whole figure.
+TEST(WriteFigureTest, DpiAndSizeSetThePngPixels) {
+  Figure f = ThreePanelFigure();
+  ASSERT_TRUE(ApplyFigureSize("1200x600", "--size", f).ok());
+  EXPECT_EQ(f.width_px, 1200);
+  EXPECT_EQ(f.panel_height_px, 200);  // three panels share the height
+  f.dpi = 192;
+  const std::string path = TempPath("sized.png");
+  ASSERT_TRUE(WriteFigure(f, path).ok());
+  const std::string png = ReadFile(path);
+  ASSERT_GE(png.size(), 24u);
+  EXPECT_EQ(BigEndian32(png, 16), 2400u);
+  EXPECT_EQ(BigEndian32(png, 20), 1200u);
+  for (const char* bad : {"12x7", "1200", "axb", "1200x700x3", "9000x700", ""}) {
+    Figure g = ThreePanelFigure();
+    const absl::Status st = ApplyFigureSize(bad, "--size", g);
+    EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(st.message().find("--size"), absl::string_view::npos);
+  }
+  f.dpi = 5;
+  EXPECT_EQ(WriteFigure(f, TempPath("lowdpi.png")).code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST(WriteFigureTest, PngShowsTheSeries) {
   const std::string path = TempPath("pixels.png");
   ASSERT_TRUE(WriteFigure(ThreePanelFigure(), path).ok());
@@ -155,7 +192,7 @@ TEST(RenderFigureTest, BytesAreThoseOfTheFile) {
         << format;
   }
   EXPECT_EQ(RenderFigure(ThreePanelFigure(), "SVG")->substr(0, 5), "<?xml");
-  EXPECT_EQ(RenderFigure(ThreePanelFigure(), "pdf").status().code(),
+  EXPECT_EQ(RenderFigure(ThreePanelFigure(), "jpg").status().code(),
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(RenderFigure(Figure{}, "png").status().code(), absl::StatusCode::kInvalidArgument);
 }

@@ -36,12 +36,19 @@
     return e.err > 0 ? `${fmt(e.mean, digits)} ± ${fmt(e.err, 2)}` : fmt(e.mean, digits);
   }
   const pad2 = (n) => String(n).padStart(2, '0');
+  // The browser's zone as "UTC" or "UTC+01:00": a time without it is ambiguous.
+  function fmtZone(d) {
+    const off = -d.getTimezoneOffset();
+    if (off === 0) return 'UTC';
+    const a = Math.abs(off);
+    return `UTC${off > 0 ? '+' : '-'}${pad2(Math.floor(a / 60))}:${pad2(a % 60)}`;
+  }
   function fmtTime(ts) {
     if (!ts) return '–';
     const d = new Date(ts);
     if (isNaN(d)) return ts;
     return `${d.getFullYear()}-${pad2(d.getMonth() + 1)}-${pad2(d.getDate())} ` +
-      `${pad2(d.getHours())}:${pad2(d.getMinutes())}:${pad2(d.getSeconds())}`;
+      `${pad2(d.getHours())}:${pad2(d.getMinutes())}:${pad2(d.getSeconds())} ${fmtZone(d)}`;
   }
   function fmtDuration(s) {
     if (!finite(s) || s < 0) return '–';
@@ -146,5 +153,5 @@
     }
   }
 
-  Object.assign(T, { FINAL_STATES, $, num, est, finite, runId, modelOf, fmt, fmtPm, fmtTime, fmtDuration, fmtInt, fmtPercent, el, bar, stateBadge, ApiError, request, getJson, showMessage, checkHealth, askForToken, signIn, signOut });
+  Object.assign(T, { FINAL_STATES, $, num, est, finite, runId, modelOf, fmt, fmtPm, fmtTime, fmtZone, fmtDuration, fmtInt, fmtPercent, el, bar, stateBadge, ApiError, request, getJson, showMessage, checkHealth, askForToken, signIn, signOut });
 })(window.tapsim = window.tapsim || {});

@@ -134,6 +134,20 @@
     scaleKeys.forEach((key, k) => {
       axes.push({ scale: key, label: spec.axes[key], side: k === 0 ? 3 : 1, grid: { show: k === 0 }, size: 60 });
     });
+    // Without a cursor over the plot the legend shows each series' last
+    // plotted value (uPlot leaves it "–" until hovered); with one, the value
+    // under it.
+    const lastIdx = (arr) => {
+      for (let i = arr.length - 1; i >= 0; i--) if (arr[i] !== null && finite(arr[i])) return i;
+      return null;
+    };
+    const legendValue = (digits) => (u, v, si, idx) => {
+      if (idx === null || idx === undefined) {
+        const j = lastIdx(u.data[si === 0 ? 1 : si]);
+        return j === null ? '–' : fmt(u.data[si][j], digits);
+      }
+      return v === null ? '–' : fmt(v, digits);
+    };
     const width = Math.max(280, container.clientWidth || 600);
     const opts = {
       width,
@@ -143,7 +157,7 @@
       legend: { show: true },
       cursor: { points: { size: 8 } },
       series: [
-        { label: spec.x.label, value: (u, v) => (v === null ? '–' : fmt(v)) },
+        { label: spec.x.label, value: legendValue(4) },
         ...spec.series.map((s) => ({
           label: s.label,
           scale: s.scale || 'y',
@@ -151,7 +165,7 @@
           width: s.lineWidth === undefined ? 1 : s.lineWidth,
           spanGaps: false,
           points: { show: true, size: s.pointSize || 7, stroke: s.color, fill: s.color },
-          value: (u, v) => (v === null ? '–' : fmt(v, 5)),
+          value: legendValue(5),
         })),
       ],
       hooks: { draw: [drawOverlays] },

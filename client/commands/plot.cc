@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/commands/results.h"
+#include "report/cairo_file.h"
 #include "report/plot.h"
 #include "report/results_format.h"
 #include "client/output/run_format.h"
@@ -18,9 +19,20 @@ int PlotCommand(const PlotOptions& o, v1::TapSim::StubInterface& stub) {
     return ReportBadInput("plot", st.message());
   }
   if (o.out.empty())
-    return ReportBadInput("plot", "-o: give the figure's file, FILE.png or FILE.svg");
+    return ReportBadInput("plot", "-o: give the figure's file, FILE.png, FILE.svg or FILE.pdf");
   if (absl::Status st = CheckFigurePath(o.out, "-o"); !st.ok()) {
     return ReportBadInput("plot", st.message());
+  }
+  if (!(o.dpi >= report::kMinDpi && o.dpi <= report::kMaxDpi)) {
+    return ReportBadInput("plot", absl::StrCat("--dpi: ", o.dpi, " is not between ",
+                                               report::kMinDpi, " and ", report::kMaxDpi));
+  }
+  // The size is checked before anything is fetched (the panels come later).
+  report::Figure probe;
+  if (!o.size.empty()) {
+    if (absl::Status st = report::ApplyFigureSize(o.size, "--size", probe); !st.ok()) {
+      return ReportBadInput("plot", st.message());
+    }
   }
   auto name = RunName(o.run);
   if (!name.ok()) return ReportBadInput("plot", name.status().message());
@@ -31,11 +43,11 @@ int PlotCommand(const PlotOptions& o, v1::TapSim::StubInterface& stub) {
                   StateName(results->run.state()));
     return 1;
   }
-  report::Figure figure = report::ResultsFigure(results->spec, results->points);
   const v1::Run& run = results->run;
-  figure.title =
-      absl::StrCat(run.name(), run.label().empty() ? "" : absl::StrCat(" \"", run.label(), "\""),
-                   ": ", figure.title);
+  report::Figure figure =
+      report::ResultsFigure(results->spec, results->points, {run.name(), run.label()});
+  figure.dpi = o.dpi;
+  if (!o.size.empty()) (void)report::ApplyFigureSize(o.size, "--size", figure);  // checked above
   if (absl::Status st = report::WriteFigure(figure, o.out); !st.ok()) {
     absl::FPrintF(stderr, "tapsim plot: %s\n", st.message());
     return 1;

@@ -1,6 +1,9 @@
 #include "client/commands/results.h"
 
 #include <algorithm>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "absl/strings/ascii.h"
@@ -51,7 +54,7 @@ absl::StatusOr<FetchedResults> FetchResults(v1::TapSim::StubInterface& stub,
     v1::GetResultsRequest request;
     request.set_name(run_name);
     request.set_include_samples(samples);
-    if (point.has_value()) request.set_point(*point);
+    if (point.has_value()) request.mutable_point()->set_value(*point);
     request.set_page_size(page_size);
     request.set_page_token(token);
     v1::GetResultsResponse page;
@@ -85,11 +88,40 @@ std::string FormatResults(const FetchedResults& r, const ResultsOutput& o) {
   return o.samples ? report::SamplesCsv(r.samples) : report::SummaryTable(r.spec, r.points);
 }
 
+absl::Status CheckWritablePath(const std::string& path, absl::string_view option) {
+  if (path.empty()) return absl::OkStatus();
+  const size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) {
+      return absl::InvalidArgumentError(absl::StrCat(option, ": '", path, "' is a directory"));
+    }
+    if (access(path.c_str(), W_OK) != 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(option, ": '", path, "' exists and cannot be written"));
+    }
+    return absl::OkStatus();
+  }
+  if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(option, ": '", path, "': there is no directory ", dir));
+  }
+  if (access(dir.c_str(), W_OK | X_OK) != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(option, ": '", path, "': the directory ", dir, " cannot be written"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckFigurePath(const std::string& path, absl::string_view option) {
   const std::string lower = absl::AsciiStrToLower(path);
-  if (absl::EndsWith(lower, ".png") || absl::EndsWith(lower, ".svg")) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(option, ": '", path, "' must end in .png or .svg"));
+  if (!(absl::EndsWith(lower, ".png") || absl::EndsWith(lower, ".svg") ||
+        absl::EndsWith(lower, ".pdf"))) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(option, ": '", path, "' must end in .png, .svg or .pdf"));
+  }
+  return CheckWritablePath(path, option);
 }
 
 int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_view command) {
@@ -105,7 +137,9 @@ int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_v
     if (!o.quiet) absl::FPrintF(stderr, "tapsim %s: wrote %s\n", command, o.out);
   }
   if (!o.plot.empty()) {
-    if (absl::Status st = report::WriteFigure(report::ResultsFigure(r.spec, r.points), o.plot); !st.ok()) {
+    const report::Figure figure =
+        report::ResultsFigure(r.spec, r.points, {r.run.name(), r.run.label()});
+    if (absl::Status st = report::WriteFigure(figure, o.plot); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: --plot: %s\n", command, st.message());
       return 1;
     }
@@ -117,6 +151,9 @@ int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_v
                   r.run.name(), StateName(r.run.state()),
                   r.run.error().empty() ? "" : absl::StrCat(" (", TerminalSafe(r.run.error()), ")"),
                   r.points.size());
+  }
+  for (const std::string& w : report::PrecisionWarnings(r.points)) {
+    absl::FPrintF(stderr, "tapsim %s: warning: %s\n", command, w);
   }
   int capped = 0;
   for (const auto& p : r.points) capped += p.capped_taps;
@@ -139,6 +176,9 @@ int ResultsCommand(const ResultsOptions& o, v1::TapSim::StubInterface& stub) {
     if (absl::Status st = CheckFigurePath(o.output.plot, "--plot"); !st.ok()) {
       return ReportBadInput("results", st.message());
     }
+  }
+  if (absl::Status st = CheckWritablePath(o.output.out, "--out"); !st.ok()) {
+    return ReportBadInput("results", st.message());
   }
   auto name = RunName(o.run);
   if (!name.ok()) return ReportBadInput("results", name.status().message());

@@ -60,6 +60,10 @@ int PrintResults(const FetchedResults& results, const ResultsOutput& output,
 
 // INVALID_ARGUMENT unless `path` ends in .png or .svg (any case); names `option`.
 absl::Status CheckFigurePath(const std::string& path, absl::string_view option);
+// OK when a file could be written at `path` now (its directory exists and
+// is writable, or the file exists and is): checked before a simulation
+// starts, so a bad --out or --plot is exit 2 with nothing submitted.
+absl::Status CheckWritablePath(const std::string& path, absl::string_view option);
 
 struct ResultsOptions {
   std::string run;

@@ -37,12 +37,14 @@ std::string Describe(const sim::SweepSpec& s, int workers, const std::string& db
   int64_t taps = 0;
   for (int t = 0; t < sim::TaskCount(s); ++t) taps += sim::TapsPerTask(s, t);
   return absl::StrFormat(
-      "model %s, %d %s, W=%g%s %s, %d points x (%d + %d) taps, %s protocol, seed %d, %d worker%s; "
-      "%d taps in all; database %s",
+      "model %s, %d %s, W=%g%s %s, %d point%s x (%d + %d) taps, measured every %d (%d a point), "
+      "%s protocol, seed %d, %d worker%s; %d taps in all; database %s",
       sim::ModelName(s.model), s.particles, s.container.dim == 2 ? "disks" : "spheres",
       s.container.width, s.container.dim == 3 ? absl::StrFormat(" D=%g", s.container.depth) : "",
-      sim::BoundaryName(s.container.boundary), sim::PointCount(s), s.equilibrate, s.average,
-      sim::ProtocolName(s.protocol), s.seed, workers, workers == 1 ? "" : "s", taps, db);
+      sim::BoundaryName(s.container.boundary), sim::PointCount(s),
+      sim::PointCount(s) == 1 ? "" : "s", s.equilibrate, s.average, s.every,
+      sim::SamplesPerPoint(s), sim::ProtocolName(s.protocol), s.seed, workers,
+      workers == 1 ? "" : "s", taps, db);
 }
 
 absl::Status CheckOptions(const RunOptions& o) {
@@ -51,15 +53,18 @@ absl::Status CheckOptions(const RunOptions& o) {
     return absl::InvalidArgumentError("--workers: must be between 0 (one per core) and 4096");
   }
   if (o.db.empty()) return absl::InvalidArgumentError("--db: give a file (or :memory:)");
+  if (absl::Status st = CheckWritablePath(o.out, "--out"); !st.ok()) return st;
   if (!o.plot.empty()) return CheckFigurePath(o.plot, "--plot");
   return absl::OkStatus();
 }
 
 // Watches the run to its end, or to Ctrl-C (CANCELLED).
 absl::StatusOr<v1::Run> Follow(v1::TapSim::StubInterface& stub, const v1::Run& run,
-                               const CallOptions& call, bool quiet) {
+                               const CallOptions& call, bool quiet, bool prints_table) {
   WatchViewOptions view = TerminalWatchView(call, quiet);
   view.interrupted = &g_interrupted;
+  // The table comes once: printed after the run, not also in the last frame.
+  view.points_when_final = !prints_table;
   return WatchUntilDone(stub, run.name(), view);
 }
 
@@ -135,7 +140,8 @@ int RunCommand(const RunOptions& o) {
   g_interrupted = false;
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
-  absl::StatusOr<v1::Run> final_run = Follow(*stub, run, call, o.quiet);
+  const bool prints_table = o.format == "table" && !o.samples;
+  absl::StatusOr<v1::Run> final_run = Follow(*stub, run, call, o.quiet, prints_table);
   if (!final_run.ok() && g_interrupted) {
     // The workers checkpoint and hand their tasks back before the server stops.
     (*server)->Shutdown();

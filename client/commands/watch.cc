@@ -48,7 +48,9 @@ bool Retryable(absl::StatusCode code) {
 class Watcher {
  public:
   Watcher(v1::TapSim::StubInterface& stub, std::string name, const WatchViewOptions& options)
-      : stub_(stub), name_(std::move(name)), o_(options), view_(name_) {}
+      : stub_(stub), name_(std::move(name)), o_(options), view_(name_) {
+    view_.set_points_when_final(options.points_when_final);
+  }
 
   absl::StatusOr<v1::Run> Watch() {
     std::thread ticker([this] { Tick(); });

@@ -32,6 +32,9 @@ struct WatchViewOptions {
   bool quiet = false;  // show nothing (the function still watches)
   int columns = 100;   // terminal size for the frame; rows 0: unlimited
   int rows = 0;
+  // false: the final frame leaves out the table of points (the caller
+  // prints the results table itself, so it appears once).
+  bool points_when_final = true;
   // Polled every few tens of ms; once true the watch stops with CANCELLED
   // (the run itself is not cancelled). May be null.
   const std::atomic<bool>* interrupted = nullptr;

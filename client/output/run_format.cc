@@ -46,13 +46,17 @@ std::string Intensities(const v1::SweepSpec& s) {
 
 }  // namespace
 
+std::string Count(int64_t n, absl::string_view noun) {
+  return absl::StrCat(n, " ", noun, n == 1 ? "" : "s");
+}
+
 std::string SpecSummary(const v1::SweepSpec& s) {
   return absl::StrFormat(
-      "model %s, %d %s, W=%s%s %s; %s; (%d + %d) taps per point, %s, seed %d", ModelName(s),
-      s.particles(), s.dim() == 3 ? "spheres" : "disks", ShortestDouble(s.width()),
+      "model %s, %d %s, W=%s%s %s; %s; (%d + %d) taps per point, measured every %d, %s, seed %d",
+      ModelName(s), s.particles(), s.dim() == 3 ? "spheres" : "disks", ShortestDouble(s.width()),
       s.dim() == 3 ? absl::StrCat(" D=", ShortestDouble(s.depth())) : "",
       absl::AsciiStrToLower(v1::SweepSpec::Boundary_Name(s.boundary())), Intensities(s),
-      s.equilibrate(), s.average(),
+      s.equilibrate(), s.average(), s.every(),
       absl::AsciiStrToLower(v1::SweepSpec::Protocol_Name(s.protocol())), s.seed());
 }
 
@@ -214,8 +218,8 @@ std::string RunDetails(const v1::Run& run, const v1::RunSnapshot* snapshot, absl
   absl::StrAppend(&out, "  spec hash ", OrDash(run.spec_hash()), "\n");
   if (!run.error().empty()) absl::StrAppend(&out, "  error     ", TerminalSafe(run.error(), true), "\n");
   if (snapshot != nullptr && snapshot->tasks_size() > 0) {
-    absl::StrAppendFormat(&out, "  %d of %d points finished\n", snapshot->summaries_size(),
-                          run.spec().intensities_size());
+    absl::StrAppendFormat(&out, "  %d of %s finished\n", snapshot->summaries_size(),
+                          Count(run.spec().intensities_size(), "point"));
     absl::StrAppend(&out, TaskLines(*snapshot, now));
   }
   return out;

@@ -32,6 +32,9 @@ std::string TaskStateName(tapsim::v1::Task::State state);
 std::string ModelName(const tapsim::v1::SweepSpec& spec);
 bool IsFinal(tapsim::v1::Run::State state);
 
+// "1 point", "3 points": a count with its noun, plural unless it is 1.
+std::string Count(int64_t n, absl::string_view noun);
+
 // Percent of taps done, 0 to 100 (0 when the total is not known).
 double ProgressPercent(int64_t done, int64_t total);
 

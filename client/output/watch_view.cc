@@ -69,9 +69,9 @@ void WatchView::Apply(const v1::WatchRunEvent& event, absl::Time now) {
       run_ = s.run();
       has_run_ = true;
       const Totals t = ComputeTotals();
-      log_.push_back(absl::StrFormat("%s: %s; %d of %d points finished; %d/%d taps (%.1f%%)", name_,
+      log_.push_back(absl::StrFormat("%s: %s; %d of %s finished; %d/%d taps (%.1f%%)", name_,
                                      StateName(run_.state()), summaries_.size(),
-                                     run_.spec().intensities_size(), t.done, t.total,
+                                     Count(run_.spec().intensities_size(), "point"), t.done, t.total,
                                      ProgressPercent(t.done, t.total)));
       last_progress_log_ = now;
       last_logged_done_ = t.done;
@@ -83,9 +83,12 @@ void WatchView::Apply(const v1::WatchRunEvent& event, absl::Time now) {
     case v1::WatchRunEvent::kSummary: {
       const v1::PointSummary& p = event.summary();
       summaries_[p.point()] = p;
-      log_.push_back(absl::StrFormat("%s: point %d (%s) finished: phi %.5f +- %.5f, %d samples",
-                                     name_, p.point(), PointName(p.point()), p.phi().mean(),
-                                     p.phi().err(), p.samples()));
+      log_.push_back(absl::StrFormat("%s: point %d (%s) finished: phi %.5f +- %s, %s", name_,
+                                     p.point(), PointName(p.point()), p.phi().mean(),
+                                     std::isnan(p.phi().err())
+                                         ? std::string("n/a")
+                                         : absl::StrFormat("%.5f", p.phi().err()),
+                                     Count(p.samples(), "sample")));
       break;
     }
     case v1::WatchRunEvent::kRun:
@@ -171,7 +174,16 @@ WatchView::Totals WatchView::ComputeTotals() const {
     t.done = run_.taps_done();
     t.total = run_.taps_total();
   }
+  // Tasks run side by side: the run ends with its slowest unfinished task,
+  // and not before the work left at the summed rate (queued tasks wait for
+  // a slot). Either alone is optimistic.
   if (t.rate > 0) t.eta_seconds = std::max<double>(0, t.total - t.done) / t.rate;
+  for (const auto& [index, task] : tasks_) {
+    if (task.progress.state() != v1::Task::LEASED) continue;
+    const double rate = TaskRate(task.progress.task());
+    const int64_t left = task.progress.taps_total() - task.progress.taps_done();
+    if (rate > 0 && left > 0) t.eta_seconds = std::max(t.eta_seconds, left / rate);
+  }
   return t;
 }
 
@@ -255,8 +267,8 @@ std::vector<std::string> WatchView::PointLines(int max_lines) const {
   for (const auto& [point, p] : summaries_) points.push_back(wire::FromProto(p));
   std::vector<std::string> table =
       absl::StrSplit(report::SummaryTable(sim::SweepSpec{}, points), '\n', absl::SkipEmpty());
-  std::vector<std::string> lines = {absl::StrFormat("%d of %d points finished:", summaries_.size(),
-                                                    run_.spec().intensities_size())};
+  std::vector<std::string> lines = {absl::StrFormat(
+      "%d of %s finished:", summaries_.size(), Count(run_.spec().intensities_size(), "point"))};
   const size_t room = static_cast<size_t>(max_lines) - 1;
   if (table.size() > room) {
     const size_t skipped = table.size() - room + 1;  // the header stays, one line says how many
@@ -276,7 +288,11 @@ std::string WatchView::Frame(absl::Time now, int columns, int rows) const {
   const int task_room =
       std::min({static_cast<int>(all_tasks.size()), std::max(3, avail / 2), avail});
   const std::vector<std::string> tasks = TaskLines(now, task_room);
-  const std::vector<std::string> points = PointLines(avail - static_cast<int>(tasks.size()));
+  // A finished run's table is left out where the caller prints it anyway.
+  const bool final = has_run_ && IsFinal(run_.state());
+  const std::vector<std::string> points =
+      final && !points_when_final_ ? std::vector<std::string>()
+                                   : PointLines(avail - static_cast<int>(tasks.size()));
   lines.insert(lines.end(), tasks.begin(), tasks.end());
   lines.insert(lines.end(), points.begin(), points.end());
   if (!notice_.empty()) lines.push_back(notice_);

@@ -70,6 +70,9 @@ class WatchView {
 
   // A line shown under the frame (e.g. "reconnecting in 2s"); empty: none.
   void SetNotice(std::string notice) { notice_ = std::move(notice); }
+  // false: a final run's frame has no table of points (`tapsim run` prints
+  // that table itself, once). Default true.
+  void set_points_when_final(bool show) { points_when_final_ = show; }
 
  private:
   struct TaskView {
@@ -92,6 +95,7 @@ class WatchView {
   std::map<int, tapsim::v1::PointSummary> summaries_;
   std::vector<std::string> log_;
   std::string notice_;
+  bool points_when_final_ = true;
   absl::Time last_progress_log_ = absl::InfinitePast();
   int64_t last_logged_done_ = -1;
 };

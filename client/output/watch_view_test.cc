@@ -1,6 +1,7 @@
 #include "client/output/watch_view.h"
 
 #include "absl/strings/str_split.h"
+#include "client/output/run_format.h"
 #include "client/testing/fake_tapsim.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -13,6 +14,7 @@ using ::testing::HasSubstr;
 using testing::MakeRun;
 using ::testing::Not;
 using testing::ProgressEvent;
+using testing::RunEvent;
 using testing::SnapshotEvent;
 using testing::SummaryEvent;
 
@@ -44,7 +46,8 @@ TEST(WatchViewTest, MeasuresRatesFromProgressEvents) {
   EXPECT_EQ(t.total, 220);
   EXPECT_EQ(t.running, 2);
   EXPECT_DOUBLE_EQ(t.rate, 6.5);
-  EXPECT_DOUBLE_EQ(t.eta_seconds, 185 / 6.5);
+  // Not 185 taps at 6.5 taps/s: task 0 alone needs 80 more at 2 taps/s.
+  EXPECT_DOUBLE_EQ(t.eta_seconds, 80 / 2.0);
   // Taps going back (resumed from a checkpoint) restart the measurement.
   view.Apply(At(ProgressEvent(5, 0, 20, 110), kT0 + absl::Seconds(11)), kT0);
   EXPECT_DOUBLE_EQ(view.TaskRate("runs/1/tasks/0"), 0);
@@ -98,6 +101,37 @@ TEST(WatchViewTest, LogLinesForChangesAndPeriodicProgress) {
   // Nothing done since: no line.
   EXPECT_TRUE(view.TakeLogLines(kT0 + absl::Seconds(12), absl::Seconds(5)).empty());
   EXPECT_THAT(view.Frame(kT0), Not(HasSubstr("\x1b")));
+}
+
+// Two tasks side by side: the fast one is nearly done, the slow one is not.
+// The run ends with the slow one, not when the summed rate says.
+TEST(WatchViewTest, EtaIsThatOfTheSlowestUnfinishedTask) {
+  WatchView view("runs/1");
+  view.Apply(SnapshotEvent(1, MakeRun(1, v1::Run::RUNNING, 2), 2), kT0);
+  view.Apply(ProgressEvent(2, 0, 90, 100, 10), kT0);  // 10 left at 10 taps/s: 1 s
+  view.Apply(ProgressEvent(3, 1, 20, 100, 1), kT0);   // 80 left at 1 tap/s: 80 s
+  const WatchView::Totals t = view.ComputeTotals();
+  EXPECT_DOUBLE_EQ(t.rate, 11);
+  EXPECT_DOUBLE_EQ(t.eta_seconds, 80);  // not 90 / 11 = 8.2 s
+  EXPECT_THAT(view.Frame(kT0, 200), HasSubstr("ETA 1m20s"));
+}
+
+// `tapsim run` prints the table after the run: its last frame has none.
+TEST(WatchViewTest, FinalFrameLeavesTheTableToTheCallerAndCountsInWords) {
+  WatchView view("runs/1");
+  view.Apply(SnapshotEvent(1, MakeRun(1, v1::Run::RUNNING, 1), 1), kT0);
+  view.Apply(SummaryEvent(2, 0), kT0);
+  EXPECT_THAT(view.Frame(kT0, 200), HasSubstr("1 of 1 point finished"));
+  view.Apply(RunEvent(3, MakeRun(1, v1::Run::RUNNING, 1), v1::Run::SUCCEEDED), kT0);
+  EXPECT_THAT(view.Frame(kT0, 200), HasSubstr("0.30000 +- 0.00003"));
+  view.set_points_when_final(false);
+  const std::string frame = view.Frame(kT0, 200);
+  EXPECT_THAT(frame, HasSubstr("SUCCEEDED"));
+  EXPECT_THAT(frame, Not(HasSubstr("+-")));
+  EXPECT_THAT(frame, Not(HasSubstr("points finished")));
+  EXPECT_EQ(Count(1, "point"), "1 point");
+  EXPECT_EQ(Count(2, "point"), "2 points");
+  EXPECT_EQ(Count(0, "sample"), "0 samples");
 }
 
 TEST(WatchViewTest, BarFillsByFraction) {

@@ -10,7 +10,7 @@
 //   N
 //   Lattice="W 0 0 0 D 0 0 0 H" Properties=species:S:1:pos:R:3:radius:R:1[:arch:I:1:
 //     support1:I:1:support2:I:1[:support3:I:1]] pbc="X Y F" [support_codes="..."] COMMENT
-//   P x y z r [arch s1 s2 [s3]]        (one line per particle, in bed order)
+//   X x y z r [arch s1 s2 [s3]]        (one line per particle, in bed order)
 //
 // - Lattice: the container as a box from the origin: W its width, D its depth
 //   (3D) or 1 (2D, where every y is 0: a slab one diameter thick), H the top
@@ -18,7 +18,8 @@
 //   bed.
 // - pbc: "T F F" for a 2D periodic container, "F F F" for 2D walls (hard or
 //   soft), "T T F" in 3D (periodic in x and y); z (the floor) never is.
-// - Per particle: species "P", the centre (x, y, z) with z the height above
+// - Per particle: species "X" (a dummy element: kXyzSpecies), the centre
+//   (x, y, z) with z the height above
 //   the floor, the radius. With supports, then the particle's arch (its index
 //   in FindArches(*supports).arch_of, numbered by smallest member; -1 when in
 //   no arch) and its supports exactly as Supports stores them: 2 columns in
@@ -42,8 +43,11 @@
 
 namespace tapsim::sim {
 
-// The species name every particle gets (monodisperse or not: radius tells).
-inline constexpr char kXyzSpecies[] = "P";
+// The species name every particle gets (monodisperse or not: radius tells):
+// "X", the dummy element that ASE (ase.io.read) and other extended-XYZ
+// readers take as "no element" (files of tapsim before 0.2 say "P", read as
+// phosphorus by them; tapsim reads both, the species is not used).
+inline constexpr char kXyzSpecies[] = "X";
 
 // REQUIRES: bed.pos and bed.radius of one size; supports null or of
 // bed.size() particles and dim bed.dim(). A supports record of another size

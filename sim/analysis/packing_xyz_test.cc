@@ -48,11 +48,11 @@ TEST(PackingXyzTest, TwoDimensionalBedWithSupportsGivesArchAndSupportColumns) {
             "Properties=species:S:1:pos:R:3:radius:R:1:arch:I:1:support1:I:1:support2:I:1 "
             "pbc=\"F F F\" support_codes=\"-1:none -2:floor -3:left_wall -4:right_wall\" "
             "point=3 epsilon=0.5 model=B taps=120\n"
-            "P 2 0 0.5 0.5 -1 -2 -2\n"
-            "P 4.6 0 0.5 0.5 -1 -2 -2\n"
-            "P 2.8 0 1.1 0.5 0 0 3\n"
-            "P 3.8 0 1.1 0.5 0 2 1\n"
-            "P 0.5 0 1.3 0.5 -1 -3 0\n");
+            "X 2 0 0.5 0.5 -1 -2 -2\n"
+            "X 4.6 0 0.5 0.5 -1 -2 -2\n"
+            "X 2.8 0 1.1 0.5 0 0 3\n"
+            "X 3.8 0 1.1 0.5 0 2 1\n"
+            "X 0.5 0 1.3 0.5 -1 -3 0\n");
 }
 
 TEST(PackingXyzTest, PeriodicTwoDimensionalBedIsPeriodicInXOnly) {
@@ -84,9 +84,9 @@ TEST(PackingXyzTest, ThreeDimensionalBedHasThreeSupportColumnsAndItsDepth) {
             "Properties=species:S:1:pos:R:3:radius:R:1:arch:I:1:support1:I:1:support2:I:1:"
             "support3:I:1 pbc=\"T T F\" "
             "support_codes=\"-1:none -2:floor -3:left_wall -4:right_wall\" point=0 model=A");
-  EXPECT_EQ(lines[2], "P 1 1 0.5 0.5 -1 -2 -2 -2");
-  EXPECT_EQ(lines[4], "P 1.5 1.8660254037844386 0.5 0.5 -1 -2 -2 -2");
-  EXPECT_EQ(lines[5], "P 1.5 1.2886751345948129 1.3125 0.5 -1 0 1 2");
+  EXPECT_EQ(lines[2], "X 1 1 0.5 0.5 -1 -2 -2 -2");
+  EXPECT_EQ(lines[4], "X 1.5 1.8660254037844386 0.5 0.5 -1 -2 -2 -2");
+  EXPECT_EQ(lines[5], "X 1.5 1.2886751345948129 1.3125 0.5 -1 0 1 2");
   EXPECT_EQ(lines[6], "");
 }
 
@@ -99,8 +99,8 @@ TEST(PackingXyzTest, WithoutSupportsOnlyPositionsAndRadii) {
             "2\n"
             "Lattice=\"12.39 0 0 0 1 0 0 0 1\" Properties=species:S:1:pos:R:3:radius:R:1 "
             "pbc=\"F F F\" point=0 model=C\n"
-            "P 0.30000000000000004 0 0.5 0.5\n"
-            "P 1.5 0 0.5 0.45\n");
+            "X 0.30000000000000004 0 0.5 0.5\n"
+            "X 1.5 0 0.5 0.45\n");
 }
 
 TEST(PackingXyzTest, SupportsOfAnotherSizeAreLeftOut) {

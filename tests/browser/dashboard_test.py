@@ -20,6 +20,7 @@ import argparse
 import html.parser
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -298,7 +299,8 @@ def run_test(a, tmp, procs, chromium):
 
     # The finished run's page.
     page = f'{base}/#/runs/{done["name"].split("/")[-1]}'
-    dom = Dom(chromium_run(chromium, tmp, ['--dump-dom', page]))
+    page_html = chromium_run(chromium, tmp, ["--dump-dom", page])
+    dom = Dom(page_html)
     checks.eq('run page ready', dom.body.get('data-ready'), '1')
     checks.eq('points of the phi(epsilon) plot', dom.attr('phi-plot', 'data-points'), str(len(rows)))
     checks.eq('points of the arches plot', dom.attr('arches-plot', 'data-points'), str(len(eps)))
@@ -314,6 +316,18 @@ def run_test(a, tmp, procs, chromium):
     checks.eq('points of the n(s) plot', dom.attr('sizes-plot', 'data-points'),
               str(len(shown.get('archSizeDistribution', {})) if shown else 0))
     checks.eq('particles in the packing picture', dom.attr('packing', 'data-particles'), '60')
+    # Issue 21: with no cursor over it, a legend shows each series' last
+    # plotted value (the point of largest epsilon), not "-"; times carry
+    # their zone.
+    at = page_html.find('id="phi-plot"')
+    legend = re.findall(r'class="u-value"[^>]*>([^<]*)<', page_html[at:])[:3]
+    last = max(summaries, key=lambda p: float(p['epsilon'].get('mean', 0)))
+    checks.true('phi-plot legend: epsilon and phi of the last point',
+                len(legend) == 3 and abs(float(legend[0]) - float(last['epsilon']['mean'])) < 1e-3 and
+                abs(float(legend[1]) - float(last['phi']['mean'])) < 1e-4, f'{legend} vs {last.get("phi")}')
+    checks.true('run page times carry their zone',
+                re.search(r'\d{4}-\d\d-\d\d \d\d:\d\d:\d\d UTC([+-]\d\d:\d\d)?<', page_html) is not None,
+                re.sub(r"\s+", " ", page_html[page_html.find("Created"):][:300]))
     checks.eq('taps done on the progress bar', dom.attr('run-progress', 'data-taps-done'),
               str(int(done.get('tapsTotal', '0'))))
 

@@ -16,6 +16,7 @@ namespace tapsim {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::ProcessResult;
 using testing::RunProcess;
 using ::testing::StartsWith;
@@ -46,6 +47,21 @@ TEST(CliTest, HelpExplainsTheOptions) {
                              "--param", "--format", "--plot", "--workers", "step_xy", "paper-C2"}) {
     EXPECT_THAT(run.out, HasSubstr(option));
   }
+}
+
+// A preset's every is no secret: --help says it, and the run's first line.
+TEST(CliTest, PresetsEveryIsShownInHelpAndTheSpecEcho) {
+  EXPECT_THAT(Tapsim({"run", "--help"}).out, HasSubstr("paper-B 10"));
+  const ProcessResult r = Tapsim({"run", "--particles", "8", "--eps", "1", "--equilibrate", "1",
+                                  "--average", "4", "--every", "2", "--db", ":memory:"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 point x (1 + 4) taps, measured every 2 (2 a point)"));
+  // Two measured taps: no error bar, said so, never "+- 0.00000".
+  EXPECT_THAT(r.out, HasSubstr("+- n/a"));
+  EXPECT_THAT(r.out, Not(HasSubstr("+- 0.00000")));
+  EXPECT_THAT(r.err, HasSubstr("warning: point 0: phi rests on as few as 2 measured taps"));
+  // On a terminal or not, the table comes once.
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
 }
 
 TEST(CliTest, HelpNamesThePackingCommandAndOption) {
@@ -149,6 +165,15 @@ TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
       {{"run", "--param", "window=0"}, "--param window"},
       {{"run", "--format", "xml"}, "--format"},
       {{"run", "--plot", "phi.jpg"}, "--plot"},
+      // Issue 21: an --average the preset's every (10) leaves one tap of;
+      // paths that cannot be written, found before anything runs.
+      {{"run", "--preset", "paper-B", "--average", "15"}, "--average"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "/no/such/dir/phi.png"},
+       "--plot"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--out",
+        "/no/such/dir/phi.csv"},
+       "--out"},
       {{"run", "--no-such-option"}, "--no-such-option"},
       {{"run", "--particles"}, "--particles"},
   };
