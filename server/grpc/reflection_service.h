@@ -11,6 +11,7 @@
 #define TAPSIM_SERVER_GRPC_REFLECTION_SERVICE_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "proto/tapsim/v1/reflection_v1.grpc.pb.h"

@@ -416,10 +416,16 @@ struct Matched {
 };
 
 Matched MatchShape(const std::string& path) {
-  for (const RouteShape& shape : kRouteShapes) {
+  static const auto* const kPatterns = [] {
+    auto* v = new std::vector<std::regex>();
+    for (const RouteShape& shape : kRouteShapes) v->emplace_back(shape.pattern);
+    return v;
+  }();
+  for (size_t i = 0; i < kPatterns->size(); ++i) {
     std::smatch m;
-    const std::regex re(shape.pattern);
-    if (std::regex_match(path, m, re)) return {&shape, m.size() > 1 ? m[1].str() : ""};
+    if (std::regex_match(path, m, (*kPatterns)[i])) {
+      return {&kRouteShapes[i], m.size() > 1 ? m[1].str() : ""};
+    }
   }
   return {};
 }

@@ -132,20 +132,21 @@ TEST(CliTest, ArchesOfAModelBPackingUseItsRecordedSupports) {
 // from the rise of the centre of mass, arches from the contact history.
 TEST(CliTest, ModelDRunsAndReportsTheMeasuredEpsilon) {
   const ProcessResult r = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
-                                  "--gamma", "5", "--equilibrate", "0", "--average", "2",
+                                  "--gamma", "5", "--equilibrate", "0", "--average", "8",
                                   "--db", ":memory:", "--format", "csv", "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> rows = absl::StrSplit(r.out, '\n', absl::SkipEmpty());
   ASSERT_EQ(rows.size(), 2u) << r.out;
   const std::vector<std::string> f = absl::StrSplit(rows[1], ',');
   EXPECT_GT(std::stod(f[1]), 0) << rows[1];  // epsilon, measured
-  EXPECT_GT(std::stod(f[2]), 0) << rows[1];  // and its error
+  EXPECT_GT(std::stod(f[2]), 0) << rows[1];  // and its error (8 taps: the fewest that carry one)
   EXPECT_EQ(f[4], "5") << rows[1];           // gamma as set
   const ProcessResult table = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
                                       "--gamma", "5", "--equilibrate", "0", "--average", "1",
                                       "--db", ":memory:", "--quiet"});
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_THAT(table.out, HasSubstr("epsilon (measured)"));
+  EXPECT_THAT(table.out, HasSubstr(" +- n/a"));  // one tap: no error bar, not +- 0
 }
 
 TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {

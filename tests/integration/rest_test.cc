@@ -509,7 +509,20 @@ TEST_F(RestTest, StreamsAndWorkerCallsAreCountedApartFromRequests) {
   StartServer(/*workers=*/1);
   const std::string run = Submit(SpecJson(8));
   EXPECT_EQ(WaitFinal(run), "SUCCEEDED");
-  const auto metrics = Get("/metrics");
+  // A stream is counted when the server lets it go, just after its last
+  // bytes reached the client: wait (up to 10 s) for that.
+  const std::string watch_line =
+      R"(tapsim_streams_total{face="http",method="GET /v1/runs/{id}:watch",code="200"} 1)";
+  std::pair<int, std::string> metrics;
+  for (int i = 0; i < 100; ++i) {
+    metrics = Get("/metrics");
+    if (metrics.first != 200 ||
+        (absl::StrContains(metrics.second, watch_line) &&
+         absl::StrContains(metrics.second, R"(method="TaskStream",code="OK")"))) {
+      break;
+    }
+    absl::SleepFor(absl::Milliseconds(100));
+  }
   ASSERT_EQ(metrics.first, 200);
   const std::string& m = metrics.second;
   // The SSE watch is a stream: in its own family, not the request histogram.
