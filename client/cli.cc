@@ -457,8 +457,15 @@ CLI::App* AddRun(CLI::App& app, RunOptions& o) {
       ->type_name("FILE")
       ->group(g);
   run->add_option("--plot", o.plot,
-                  "draw phi against epsilon with error bars into FILE.png or FILE.svg")
+                  "draw phi against epsilon with error bars into FILE.png, FILE.svg or FILE.pdf")
       ->type_name("FILE")
+      ->group(g);
+  run->add_option("--plot-size", o.plot_size,
+                  "that figure's size in pixels (1/96 inch), as tapsim plot --size")
+      ->type_name("WxH")
+      ->group(g);
+  run->add_option("--plot-dpi", o.plot_dpi, "that figure's PNG resolution (default 96)")
+      ->type_name("N")
       ->group(g);
   run->add_option("--packings", o.packings,
                   "also save each point's final packing as DIR/point-K.xyz (extended XYZ, as\n"

@@ -10,6 +10,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "report/cairo_file.h"
 #include "report/plot.h"
 #include "report/results_format.h"
 #include "client/output/run_format.h"
@@ -114,6 +115,15 @@ absl::Status CheckWritablePath(const std::string& path, absl::string_view option
   return absl::OkStatus();
 }
 
+absl::Status CheckPlotShape(const std::string& size, double dpi) {
+  if (!(dpi >= report::kMinDpi && dpi <= report::kMaxDpi)) {
+    return absl::InvalidArgumentError(absl::StrCat("--plot-dpi: ", dpi, " is not between ",
+                                                   report::kMinDpi, " and ", report::kMaxDpi));
+  }
+  report::Figure probe;
+  return size.empty() ? absl::OkStatus() : report::ApplyFigureSize(size, "--plot-size", probe);
+}
+
 absl::Status CheckFigurePath(const std::string& path, absl::string_view option) {
   const std::string lower = absl::AsciiStrToLower(path);
   if (!(absl::EndsWith(lower, ".png") || absl::EndsWith(lower, ".svg") ||
@@ -137,8 +147,16 @@ int PrintResults(const FetchedResults& r, const ResultsOutput& o, absl::string_v
     if (!o.quiet) absl::FPrintF(stderr, "tapsim %s: wrote %s\n", command, o.out);
   }
   if (!o.plot.empty()) {
-    const report::Figure figure =
+    report::Figure figure =
         report::ResultsFigure(r.spec, r.points, {r.run.name(), r.run.label()});
+    figure.dpi = o.plot_dpi;
+    if (absl::Status st = o.plot_size.empty()
+                              ? absl::OkStatus()
+                              : report::ApplyFigureSize(o.plot_size, "--plot-size", figure);
+        !st.ok()) {
+      absl::FPrintF(stderr, "tapsim %s: %s\n", command, st.message());
+      return 2;
+    }
     if (absl::Status st = report::WriteFigure(figure, o.plot); !st.ok()) {
       absl::FPrintF(stderr, "tapsim %s: --plot: %s\n", command, st.message());
       return 1;

@@ -43,9 +43,14 @@ struct ResultsOutput {
   std::string format = "table";  // table | csv | json
   bool samples = false;          // per-tap rows instead of per-point summaries
   std::string out;               // write the results here; the table still goes to stdout
-  std::string plot;              // also draw ResultsFigure into this .png/.svg
+  std::string plot;              // also draw ResultsFigure into this .png/.svg/.pdf
   bool quiet = false;            // no messages on stderr (warnings included)
+  std::string plot_size;         // "WxH" of that figure (report::ApplyFigureSize); empty: default
+  double plot_dpi = 96;          // its PNG resolution
 };
+
+// --plot-size and --plot-dpi, checked before anything runs.
+absl::Status CheckPlotShape(const std::string& size, double dpi);
 
 // The formatted results as `format` asks: SummaryCsv/SamplesCsv (csv),
 // ResultsJson with the run's own spec (json), SummaryTable or, with

@@ -54,6 +54,7 @@ absl::Status CheckOptions(const RunOptions& o) {
   }
   if (o.db.empty()) return absl::InvalidArgumentError("--db: give a file (or :memory:)");
   if (absl::Status st = CheckWritablePath(o.out, "--out"); !st.ok()) return st;
+  if (absl::Status st = CheckPlotShape(o.plot_size, o.plot_dpi); !st.ok()) return st;
   if (!o.plot.empty()) return CheckFigurePath(o.plot, "--plot");
   return absl::OkStatus();
 }
@@ -156,8 +157,8 @@ int RunCommand(const RunOptions& o) {
 
   auto results = FetchResults(*stub, run.name(), o.samples, std::nullopt, call);
   if (!results.ok()) return ReportError("run", results.status(), call);
-  int code = PrintResults(
-      *results, ResultsOutput{o.format, o.samples, o.out, o.plot, o.quiet}, "run");
+  const ResultsOutput output{o.format, o.samples, o.out, o.plot, o.quiet, o.plot_size, o.plot_dpi};
+  int code = PrintResults(*results, output, "run");
   if (!o.packings.empty()) code = std::max(code, WriteRunPackings(*stub, run.name(), o, call));
   (*server)->Shutdown();
   return code;

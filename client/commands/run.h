@@ -24,7 +24,9 @@ struct RunOptions {
   bool samples = false;          // per-tap rows instead of per-point summaries
   std::string format = "table";  // table | csv | json
   std::string out;     // write the formatted results here (the table still goes to stdout)
-  std::string plot;    // .png or .svg
+  std::string plot;    // .png, .svg or .pdf
+  std::string plot_size;  // "WxH" of the figure; empty: the default
+  double plot_dpi = 96;   // its PNG resolution
   std::string packings;  // write each point's final packing as DIR/point-K.xyz; empty: none
   bool quiet = false;  // no progress or messages
 };

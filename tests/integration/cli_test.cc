@@ -175,6 +175,12 @@ TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
       {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--out",
         "/no/such/dir/phi.csv"},
        "--out"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "phi.pdf", "--plot-size", "12x7"},
+       "--plot-size"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "phi.png", "--plot-dpi", "5"},
+       "--plot-dpi"},
       {{"run", "--no-such-option"}, "--no-such-option"},
       {{"run", "--particles"}, "--particles"},
   };
@@ -234,6 +240,18 @@ TEST(CliTest, TableJsonAndPlotFiles) {
   const ProcessResult s = Tapsim(Tiny({"-q", "--plot", svg}));
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_THAT(testing::ReadFileOrEmpty(svg), HasSubstr("<svg"));
+  // A PDF of a chosen size, and a sharper PNG (issue 21).
+  const std::string pdf = dir + "/phi.pdf", big = dir + "/big.png";
+  ASSERT_EQ(Tapsim(Tiny({"-q", "--plot", pdf, "--plot-size", "1200x700"})).exit_code, 0);
+  EXPECT_THAT(testing::ReadFileOrEmpty(pdf), StartsWith("%PDF-"));
+  EXPECT_THAT(testing::ReadFileOrEmpty(pdf), HasSubstr("/MediaBox [ 0 0 900 525 ]"));
+  ASSERT_EQ(Tapsim(Tiny({"-q", "--plot", big, "--plot-size", "1000x500", "--plot-dpi", "192"}))
+                .exit_code,
+            0);
+  const std::string bytes = testing::ReadFileOrEmpty(big);
+  ASSERT_GE(bytes.size(), 24u);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[18]) * 256 + static_cast<unsigned char>(bytes[19]),
+            2000);  // IHDR width: 1000 px at 192 dpi
 }
 
 // A spec file (protobuf JSON) gives the same run as the same spec in flags.
