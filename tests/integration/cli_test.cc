@@ -16,6 +16,7 @@ namespace tapsim {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::ProcessResult;
 using testing::RunProcess;
 using ::testing::StartsWith;
@@ -46,6 +47,21 @@ TEST(CliTest, HelpExplainsTheOptions) {
                              "--param", "--format", "--plot", "--workers", "step_xy", "paper-C2"}) {
     EXPECT_THAT(run.out, HasSubstr(option));
   }
+}
+
+// A preset's every is no secret: --help says it, and the run's first line.
+TEST(CliTest, PresetsEveryIsShownInHelpAndTheSpecEcho) {
+  EXPECT_THAT(Tapsim({"run", "--help"}).out, HasSubstr("paper-B 10"));
+  const ProcessResult r = Tapsim({"run", "--particles", "8", "--eps", "1", "--equilibrate", "1",
+                                  "--average", "4", "--every", "2", "--db", ":memory:"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 point x (1 + 4) taps, measured every 2 (2 a point)"));
+  // Two measured taps: no error bar, said so, never "+- 0.00000".
+  EXPECT_THAT(r.out, HasSubstr("+- n/a"));
+  EXPECT_THAT(r.out, Not(HasSubstr("+- 0.00000")));
+  EXPECT_THAT(r.err, HasSubstr("warning: point 0: phi rests on as few as 2 measured taps"));
+  // On a terminal or not, the table comes once.
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
 }
 
 TEST(CliTest, HelpNamesThePackingCommandAndOption) {
@@ -116,20 +132,21 @@ TEST(CliTest, ArchesOfAModelBPackingUseItsRecordedSupports) {
 // from the rise of the centre of mass, arches from the contact history.
 TEST(CliTest, ModelDRunsAndReportsTheMeasuredEpsilon) {
   const ProcessResult r = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
-                                  "--gamma", "5", "--equilibrate", "0", "--average", "2",
+                                  "--gamma", "5", "--equilibrate", "0", "--average", "8",
                                   "--db", ":memory:", "--format", "csv", "--quiet"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> rows = absl::StrSplit(r.out, '\n', absl::SkipEmpty());
   ASSERT_EQ(rows.size(), 2u) << r.out;
   const std::vector<std::string> f = absl::StrSplit(rows[1], ',');
   EXPECT_GT(std::stod(f[1]), 0) << rows[1];  // epsilon, measured
-  EXPECT_GT(std::stod(f[2]), 0) << rows[1];  // and its error
+  EXPECT_GT(std::stod(f[2]), 0) << rows[1];  // and its error (8 taps: the fewest that carry one)
   EXPECT_EQ(f[4], "5") << rows[1];           // gamma as set
   const ProcessResult table = Tapsim({"run", "--model", "D", "--particles", "20", "--width", "5",
                                       "--gamma", "5", "--equilibrate", "0", "--average", "1",
                                       "--db", ":memory:", "--quiet"});
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_THAT(table.out, HasSubstr("epsilon (measured)"));
+  EXPECT_THAT(table.out, HasSubstr(" +- n/a"));  // one tap: no error bar, not +- 0
 }
 
 TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
@@ -149,6 +166,21 @@ TEST(CliTest, BadInputExitsTwoAndNamesTheOption) {
       {{"run", "--param", "window=0"}, "--param window"},
       {{"run", "--format", "xml"}, "--format"},
       {{"run", "--plot", "phi.jpg"}, "--plot"},
+      // Issue 21: an --average the preset's every (10) leaves one tap of;
+      // paths that cannot be written, found before anything runs.
+      {{"run", "--preset", "paper-B", "--average", "15"}, "--average"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "/no/such/dir/phi.png"},
+       "--plot"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--out",
+        "/no/such/dir/phi.csv"},
+       "--out"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "phi.pdf", "--plot-size", "12x7"},
+       "--plot-size"},
+      {{"run", "--particles", "8", "--average", "8", "--eps", "1", "--db", ":memory:", "--plot",
+        "phi.png", "--plot-dpi", "5"},
+       "--plot-dpi"},
       {{"run", "--no-such-option"}, "--no-such-option"},
       {{"run", "--particles"}, "--particles"},
   };
@@ -208,6 +240,18 @@ TEST(CliTest, TableJsonAndPlotFiles) {
   const ProcessResult s = Tapsim(Tiny({"-q", "--plot", svg}));
   ASSERT_EQ(s.exit_code, 0) << s.err;
   EXPECT_THAT(testing::ReadFileOrEmpty(svg), HasSubstr("<svg"));
+  // A PDF of a chosen size, and a sharper PNG (issue 21).
+  const std::string pdf = dir + "/phi.pdf", big = dir + "/big.png";
+  ASSERT_EQ(Tapsim(Tiny({"-q", "--plot", pdf, "--plot-size", "1200x700"})).exit_code, 0);
+  EXPECT_THAT(testing::ReadFileOrEmpty(pdf), StartsWith("%PDF-"));
+  EXPECT_THAT(testing::ReadFileOrEmpty(pdf), HasSubstr("/MediaBox [ 0 0 900 525 ]"));
+  ASSERT_EQ(Tapsim(Tiny({"-q", "--plot", big, "--plot-size", "1000x500", "--plot-dpi", "192"}))
+                .exit_code,
+            0);
+  const std::string bytes = testing::ReadFileOrEmpty(big);
+  ASSERT_GE(bytes.size(), 24u);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[18]) * 256 + static_cast<unsigned char>(bytes[19]),
+            2000);  // IHDR width: 1000 px at 192 dpi
 }
 
 // A spec file (protobuf JSON) gives the same run as the same spec in flags.
