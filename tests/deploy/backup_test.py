@@ -24,9 +24,7 @@ import argparse
 import glob
 import os
 import sqlite3
-import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'integration'))
@@ -130,25 +128,8 @@ def main():
     parser.add_argument('--server-bin', required=True)
     parser.add_argument('--cli-bin', required=True)
     args = parser.parse_args()
-    tmp = tempfile.mkdtemp(prefix='tapsim-backup-')
-    ps = procs.Procs(tmp)
-    try:
-        passed = test(args, tmp, ps)
-        log(NAME, f'PASSED ({passed} checks)')
-        print(f'{passed} passed, 0 failed', flush=True)
-        return 0
-    except (Failure, OSError, subprocess.SubprocessError, sqlite3.Error, KeyError, ValueError,
-            IndexError) as e:
-        log(NAME, f'FAILED: {e}')
-        log(NAME, ps.tails())
-        print('0 passed, 1 failed', flush=True)
-        return 1
-    finally:
-        ps.stop_all()
-        if not os.environ.get('TAPSIM_KEEP_TMP'):
-            subprocess.run(['rm', '-rf', tmp])
-        else:
-            log(NAME, f'kept {tmp}')
+    return procs.run_checks(NAME, test, args, (args.server_bin, args.cli_bin),
+                            extra_errors=(sqlite3.Error,))
 
 
 if __name__ == '__main__':

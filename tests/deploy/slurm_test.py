@@ -38,7 +38,6 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'integration'))
@@ -237,32 +236,11 @@ def main():
             return procs.SKIP
         log(NAME, f'FAILED: cannot run Slurm here: {why}; set TAPSIM_SKIP_SLURM_TEST=1 to skip')
         return 1
-    for b in (args.server_bin, args.worker_bin, args.cli_bin, args.autoscale_bin):
-        if not os.access(b, os.X_OK):
-            log(NAME, f'FAILED: {b} is not an executable')
-            return 1
     for a in ('server_bin', 'worker_bin', 'cli_bin', 'autoscale_bin', 'job_script'):
         setattr(args, a, os.path.abspath(getattr(args, a)))  # jobs run in another folder
-    tmp = tempfile.mkdtemp(prefix='tapsim-slurm-')
-    os.chmod(tmp, 0o755)
-    ps = procs.Procs(tmp)
-    try:
-        passed = test(args, tmp, ps)
-        log(NAME, f'PASSED ({passed} checks)')
-        print(f'{passed} passed, 0 failed', flush=True)
-        return 0
-    except (Failure, RuntimeError, OSError, subprocess.SubprocessError, KeyError, ValueError,
-            IndexError) as e:
-        log(NAME, f'FAILED: {e}')
-        log(NAME, ps.tails())
-        print('0 passed, 1 failed', flush=True)
-        return 1
-    finally:
-        ps.stop_all()
-        if not os.environ.get('TAPSIM_KEEP_TMP'):
-            subprocess.run(['rm', '-rf', tmp])
-        else:
-            log(NAME, f'kept {tmp}')
+    return procs.run_checks(NAME, test, args,
+                            (args.server_bin, args.worker_bin, args.cli_bin, args.autoscale_bin),
+                            extra_errors=(RuntimeError,), tmp_mode=0o755)
 
 
 if __name__ == '__main__':

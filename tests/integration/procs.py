@@ -117,15 +117,21 @@ def make_token(server_bin, db, user, role, path):
     return token
 
 
-def main_of(name, test, parser):
-    """Runs test(args, tmp, procs) -> checks passed; exit 0 pass, 1 fail, 77 skip."""
-    args = parser.parse_args()
-    for b in (args.server_bin, args.worker_bin, args.cli_bin):
+def run_checks(name, test, args, binaries, extra_errors=(), tmp_mode=None):
+    """Runs test(args, tmp, procs) -> checks passed (None: skipped) in a new
+    temporary folder (mode tmp_mode if given), stopping every process it
+    started; exit 0 pass, 1 fail, 77 skip. `binaries` must be executables;
+    `extra_errors` are exception types that fail the test like Failure."""
+    for b in binaries:
         if not os.access(b, os.X_OK):
             log(name, f'FAILED: {b} is not an executable')
             return 1
     tmp = tempfile.mkdtemp(prefix=f'tapsim-{name}-')
+    if tmp_mode is not None:
+        os.chmod(tmp, tmp_mode)
     procs = Procs(tmp)
+    errors = (Failure, OSError, subprocess.SubprocessError, KeyError, ValueError,
+              IndexError) + tuple(extra_errors)
     try:
         passed = test(args, tmp, procs)
         if passed is None:
@@ -133,7 +139,7 @@ def main_of(name, test, parser):
         log(name, f'PASSED ({passed} checks)')
         print(f'{passed} passed, 0 failed', flush=True)
         return 0
-    except (Failure, OSError, subprocess.SubprocessError, KeyError, ValueError, IndexError) as e:
+    except errors as e:
         log(name, f'FAILED: {e}')
         log(name, procs.tails())
         print('0 passed, 1 failed', flush=True)
@@ -144,6 +150,12 @@ def main_of(name, test, parser):
             subprocess.run(['rm', '-rf', tmp])
         else:
             log(name, f'kept {tmp}')
+
+
+def main_of(name, test, parser):
+    """Runs test(args, tmp, procs) -> checks passed; exit 0 pass, 1 fail, 77 skip."""
+    args = parser.parse_args()
+    return run_checks(name, test, args, (args.server_bin, args.worker_bin, args.cli_bin))
 
 
 def add_binary_args(parser):
