@@ -25,7 +25,7 @@
 # Runs are kept in reproduce/out/reproduce.db: a second call reuses them.
 #
 # Usage: [TAPSIM_BUILD_DIR=build] [PARTICLES=N] [WIDTH=W] [VARIANTS="o0-s200 ..."]
-#        [EQUILIBRATE=20] [AVERAGE=40] [EVERY=2]
+#        [EQUILIBRATE=20] [AVERAGE=40] [EVERY=2] [SKIP_C3=1: no C3 run, c3 not scored]
 #        reproduce/model-a-variants.sh [more 'tapsim run' options]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -41,10 +41,13 @@ protocol=(--particles "$particles" --width "$width" --depth "$width" --eps "$eps
           --equilibrate "${EQUILIBRATE:-20}" --average "${AVERAGE:-40}" --every "${EVERY:-2}" --seed 2008 --db "$root/reproduce/out/reproduce.db")
 variants=${VARIANTS:-"o0-s200 o0-s1000 o0-s2000 o1-s200 o1-s1000 o1-s2000 o2-s200 o2-s1000 o2-s2000"}
 
-echo "model-a-variants: model C3, the same bed and protocol" >&2
-"$tapsim" run --preset paper-C3 "${protocol[@]}" --format csv --out "$out/c3.csv" "$@" >/dev/null
-c3min=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
-                 m == "" || $c["phi"] < m { m = $c["phi"]; e = $c["epsilon"] } END { print e }' "$out/c3.csv")
+c3min=""
+if [[ ${SKIP_C3:-0} != 1 ]]; then
+  echo "model-a-variants: model C3, the same bed and protocol" >&2
+  "$tapsim" run --preset paper-C3 "${protocol[@]}" --format csv --out "$out/c3.csv" "$@" >/dev/null
+  c3min=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+                   m == "" || $c["phi"] < m { m = $c["phi"]; e = $c["epsilon"] } END { print e }' "$out/c3.csv")
+fi
 
 for v in $variants; do
   order=${v%%-*}; order=${order#o}
@@ -55,7 +58,7 @@ for v in $variants; do
     --packings "$out/$v" --format csv --out "$out/$v.csv" "$@" >/dev/null
 done
 
-echo "## Model A variants: $particles spheres in $width x $width, epsilon $eps (C3's minimum at $c3min)"
+echo "## Model A variants: $particles spheres in $width x $width, epsilon $eps (C3's minimum at ${c3min:-(not run)})"
 echo
 echo "| variant | c1 phi(>=3.5) in [0.57,0.59] | c2 max phi in [0.59,0.62] | c3 min within 0.5 of C3 | c4 size(lowest) in [3.5,7] | c5 size(min) in [9,15] | c6 size grows | c7 number not rising | c8 fraction flat 15% | c9 both fall beyond | passed |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
