@@ -47,9 +47,13 @@ class Deposition {
       while (!unstable_.empty()) {
         const int i =
             unstable_.at(static_cast<int>(rng.Below(static_cast<uint32_t>(unstable_.size()))));
-        while (unstable_.contains(i)) {
+        // A sphere held where it is (kIdleTurn steps of zero length in a
+        // row: on two supports the three-point rule cannot keep, one of
+        // them unstable) waits for its supports: the next draw comes and it
+        // stays in the draw.
+        for (int idle = 0; unstable_.contains(i) && idle < kIdleTurn;) {
           if (Capped()) return st_;
-          Step(i, rng, hook);
+          idle = Step(i, rng, hook) ? 0 : idle + 1;
         }
       }
       return st_;
@@ -77,7 +81,8 @@ class Deposition {
     st_.capped = true;
     return true;
   }
-  void Step(int i, RandomStream& rng, const DrMoveHook& hook) {
+  // One step of sphere i; false when it left i where it was.
+  bool Step(int i, RandomStream& rng, const DrMoveHook& hook) {
     const Vec3 from = bed_.pos[i];
     switch (Count(i)) {
       case 0:
@@ -91,8 +96,10 @@ class Deposition {
         break;
     }
     ++st_.moves;
-    if (bed_.pos[i] == from) ++st_.zero_moves;
+    const bool moved = bed_.pos[i] != from;
+    if (!moved) ++st_.zero_moves;
     if (hook) hook(i, from, bed_.pos[i]);
+    return moved;
   }
   void MakeUnstable(int j) {
     if (unstable_.contains(j)) return;
@@ -308,6 +315,10 @@ class Deposition {
     }
   }
 
+  // Steps of zero length in a row after which a sphere of order 2 yields
+  // its turn. A release followed by a new contact is two; a stuck sphere
+  // repeats them forever.
+  static constexpr int kIdleTurn = 16;
   // A certificate no fall may rely on (unknown, or voided).
   static constexpr double kUnknown = HUGE_VAL;
   // Slack on both sides of a certificate, in d (pd_deposition.cc).

@@ -550,5 +550,45 @@ TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
   ASSERT_TRUE(model.ok()) << model.status();
 }
 
+
+
+// A random sphere to rest can reach a place where it is held on two
+// supports, one of them unstable, that the three-point rule cannot keep:
+// the groove releases one support and the roll on the other meets it again
+// at once, every step of zero length. Only the unstable support moving can
+// end that, so the sphere's turn ends and the next draw comes (before, this
+// deposition ran to its move cap: 1.2 M moves, 0.5 M of them zero-length,
+// sphere 154 between 202 and 366). The other two orders pass it as they did.
+TEST(DrDepositionTest, ARandomSphereHeldByAnUnstableSupportYieldsItsTurn) {
+  constexpr double kStuck[][3] = {
+#include "sim/models/drop_and_roll/stuck_bed_testdata.inc"
+  };
+  std::vector<Vec3> pos;
+  for (const auto& c : kStuck) pos.emplace_back(c[0], c[1], c[2]);
+  ASSERT_EQ(pos.size(), 400u);
+  const Container box{3, 5, 5, Boundary::kPeriodic};
+  for (const DrOrder order : {DrOrder::kRandomToRest, DrOrder::kRandomSteps, DrOrder::kSequential}) {
+    SCOPED_TRACE(static_cast<int>(order));
+    Bed bed = MakeBed(pos, box);
+    Supports s = Supports::Unsupported(bed.size(), 3);
+    RandomStream rng(2008, StreamId::kBallistic, 2, 22);
+    DrParams p;
+    p.order = order;
+    p.max_moves = 1200000;
+    int longest_idle = 0, idle = 0, last = -1;
+    const DrStats st = DrDeposit(bed, s, p, rng, [&](int id, const Vec3& from, const Vec3& to) {
+      idle = (id == last && from == to) ? idle + 1 : 0;
+      last = id;
+      longest_idle = std::max(longest_idle, idle);
+    });
+    EXPECT_FALSE(st.capped) << st.moves << " moves, " << st.zero_moves << " zero-length";
+    const absl::Status valid = CheckDeposit3D(bed, s, kBudget);
+    EXPECT_TRUE(valid.ok()) << valid;
+    if (order == DrOrder::kRandomToRest) {
+      EXPECT_LE(longest_idle, 16);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace tapsim::sim::drop_and_roll
