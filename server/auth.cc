@@ -30,6 +30,7 @@ bool Allows(Role role, Method method) {
     case Method::kGetResults:
     case Method::kGetPacking:
     case Method::kMetrics:
+    case Method::kGetReport:
       return role == Role::kViewer || role == Role::kSubmitter || role == Role::kAdmin;
     case Method::kSubmitSweep:
     case Method::kCancelRun:
@@ -90,6 +91,7 @@ absl::string_view MethodName(Method method) {
     case Method::kCompleteTask: return "CompleteTask";
     case Method::kFailTask: return "FailTask";
     case Method::kMetrics: return "Metrics";
+    case Method::kGetReport: return "GetReport";
   }
   return "unknown";
 }

@@ -7,7 +7,7 @@
 // the hashes are compared in constant time. `tapsim-server token create`
 // prints a token once; nothing can show it again.
 //
-//   viewer     reads: runs, results, packings, watches, metrics
+//   viewer     reads: runs, results, packings, watches, metrics, reports
 //   submitter  a viewer that also submits, and cancels and retries its own runs
 //   admin      everything, anyone's runs included
 //   worker     the WorkerQueue service only, and no user call
@@ -59,6 +59,8 @@ enum class Method {
   kCompleteTask,
   kFailTask,
   kMetrics,
+  // GET /reports/...: the reports of `tapsim reproduce` (--reports-dir).
+  kGetReport,
 };
 absl::string_view MethodName(Method method);
 

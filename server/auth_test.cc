@@ -103,7 +103,7 @@ TEST(AuthPolicyTest, RolesAllowWhatTheIssueSays) {
   const Principal viewer{"v", Role::kViewer}, submitter{"s", Role::kSubmitter},
       admin{"a", Role::kAdmin}, worker{"w", Role::kWorker};
   for (Method m : {Method::kGetRun, Method::kListRuns, Method::kWatchRun, Method::kGetResults,
-                   Method::kGetPacking, Method::kMetrics}) {
+                   Method::kGetPacking, Method::kMetrics, Method::kGetReport}) {
     EXPECT_TRUE(Authorize(viewer, m).ok());
     EXPECT_TRUE(Authorize(submitter, m).ok());
     EXPECT_TRUE(Authorize(admin, m).ok());

@@ -180,6 +180,7 @@ absl::StatusOr<std::unique_ptr<TapsimServer>> TapsimServer::Start(ServerOptions 
     rest.tls_cert_file = s->options_.tls_cert_file;
     rest.tls_key_file = s->options_.tls_key_file;
     rest.files = s->options_.web_files;
+    rest.reports_dir = s->options_.reports_dir;
     rest.allowed_hosts = s->options_.http_allowed_hosts;
     rest.max_watch_streams = s->options_.max_sse_watches;
     rest.gauges = [core = s->core_.get()] { return ServiceGauges(*core); };

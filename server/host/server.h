@@ -46,6 +46,9 @@ struct ServerOptions {
   std::vector<std::string> http_allowed_hosts;
   // The dashboard's files, served by the REST face at / and /static/.
   std::vector<StaticFile> web_files;
+  // The folder of `tapsim reproduce`'s reports, served at /reports/ by the
+  // REST face (RestOptions::reports_dir); empty: not served.
+  std::string reports_dir;
   int embedded_workers = 0;  // worker slots run inside this process
   // Limits of a task's failed attempts (store::SqliteStore::Options): failures
   // its workers report, and leases lost in a row without progress.

@@ -198,6 +198,11 @@ void AddServingOptions(CLI::App& app, Flags& f) {
         }
         return "";
       });
+  app.add_option("--reports-dir", f.opt.reports_dir,
+                 "serve the reports of `tapsim reproduce` in DIR (one NAME/ folder each, with "
+                 "its report.json) at /reports/ on --http, to viewers, and link runs to them on "
+                 "the dashboard. Off unless given")
+      ->type_name("DIR");
   app.add_option("--embedded-workers", f.opt.embedded_workers,
                  "run N worker slots inside this process (default 0: workers connect with "
                  "tapsim-worker)")
@@ -377,6 +382,10 @@ bool FinishOptions(Flags& flags) {
   opt.require_tokens = !flags.no_auth;
   if (absl::Status st = tapsim::server::CheckListenPolicy(opt, flags.insecure_listen); !st.ok()) {
     absl::FPrintF(stderr, "tapsim-server: %s\n", st.message());
+    return false;
+  }
+  if (!opt.reports_dir.empty() && opt.http_listen.empty()) {
+    absl::FPrintF(stderr, "tapsim-server: --reports-dir serves reports over --http: give both\n");
     return false;
   }
   if (flags.no_auth) LogLine("warning: --no-auth: every caller is an admin; serving loopback only");

@@ -8,6 +8,7 @@ tapsim_cc_library(NAME tapsim_http
     http_auth.cc
     http_guard.cc
     session.cc
+    report_files.cc
   HDRS
     rest_server.h
     query.h
@@ -16,9 +17,10 @@ tapsim_cc_library(NAME tapsim_http
     http_auth.h
     http_guard.h
     session.h
+    report_files.h
   DEPS tapsim_server PkgConfig::HTTPLIB
   PRIVATE_DEPS tapsim_report tapsim_wire tapsim_util)
 
 if(TAPSIM_BUILD_TESTS)
-  tapsim_cc_test(NAME tapsim_http_test SRCS http_guard_test.cc DEPS tapsim_http tapsim_wire)
+  tapsim_cc_test(NAME tapsim_http_test SRCS http_guard_test.cc report_files_test.cc DEPS tapsim_http tapsim_wire)
 endif()

@@ -20,6 +20,7 @@
 #include "server/http/http_auth.h"
 #include "server/http/http_guard.h"
 #include "server/http/query.h"
+#include "server/http/report_files.h"
 #include "server/http/rest_reply.h"
 #include "server/http/session.h"
 #include "server/http/sse_watch.h"
@@ -350,6 +351,65 @@ void AddSessionRoutes(httplib::Server& http, const RestOptions& options) {
               }));
 }
 
+// ---- Reports (tapsim reproduce's folders; --reports-dir) --------------------
+
+absl::Status ReportsOff() {
+  return absl::NotFoundError(
+      "reports are not served here: start tapsim-server with --reports-dir DIR (the folder "
+      "`tapsim reproduce --out DIR/NAME` writes its reports into)");
+}
+
+// GET /reports/: {"reports": [{"name", "scale", "created", "index"}]}.
+absl::Status ServeReportList(const internal::ReportsDir* reports, const Authenticator* auth,
+                             const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_ASSIGN_OR_RETURN(const Principal who, HttpCaller(auth, req));
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetReport));
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  if (reports == nullptr) return ReportsOff();
+  TAPSIM_ASSIGN_OR_RETURN(std::vector<internal::ReportEntry> entries, reports->List());
+  google::protobuf::Struct body;
+  google::protobuf::ListValue& list = *body.mutable_fields()->operator[]("reports").mutable_list_value();
+  for (const internal::ReportEntry& e : entries) {
+    auto& f = *list.add_values()->mutable_struct_value()->mutable_fields();
+    f["name"].set_string_value(e.name);
+    f["scale"].set_string_value(e.scale);
+    f["created"].set_string_value(e.created);
+    f["index"].set_string_value(absl::StrCat("/reports/", e.name, "/index.html"));
+  }
+  SendJson(res, body);
+  return absl::OkStatus();
+}
+
+// GET /reports/NAME/FILE: one of a report's files, under a policy that lets
+// its page show inline styles and data: images and run no script.
+absl::Status ServeReportFile(const internal::ReportsDir* reports, const Authenticator* auth,
+                             const httplib::Request& req, httplib::Response& res) {
+  TAPSIM_ASSIGN_OR_RETURN(const Principal who, HttpCaller(auth, req));
+  TAPSIM_RETURN_IF_ERROR(Authorize(who, Method::kGetReport));
+  TAPSIM_RETURN_IF_ERROR(Query(req).Only({}));
+  if (reports == nullptr) return ReportsOff();
+  TAPSIM_ASSIGN_OR_RETURN(internal::ReportFile file,
+                          reports->Read(req.matches[1].str(), req.matches[2].str()));
+  res.headers.erase("Content-Security-Policy");
+  res.set_header("Content-Security-Policy", internal::kReportCsp);
+  res.set_header("Cache-Control", "no-cache");
+  res.set_content(std::move(file.bytes), file.content_type.c_str());
+  return absl::OkStatus();
+}
+
+// `reports` (null without --reports-dir) must outlive the server.
+void AddReportRoutes(httplib::Server& http, const internal::ReportsDir* reports,
+                     const Authenticator* auth, Metrics* metrics) {
+  http.Get(R"(/reports/?)",
+           Route(metrics, "GET /reports/", [reports, auth](const auto& req, auto& res) {
+             return ServeReportList(reports, auth, req, res);
+           }));
+  http.Get(R"(/reports/([^/]+)/([^/]+))",
+           Route(metrics, "GET /reports/{name}/{file}", [reports, auth](const auto& req, auto& res) {
+             return ServeReportFile(reports, auth, req, res);
+           }));
+}
+
 // ---- Requests refused before routing ----------------------------------------
 
 // The HOST of a HOST:PORT listen address ("" for ":8080"), without brackets.
@@ -408,6 +468,8 @@ constexpr RouteShape kRouteShapes[] = {
     {"/healthz", "/healthz", "GET, HEAD"},
     {"/metrics", "/metrics", "GET, HEAD"},
     {"/v1/session", "/v1/session", "POST, DELETE"},
+    {"/reports/?", "/reports/", "GET, HEAD"},
+    {"/reports/[^/]+/[^/]+", "/reports/{name}/{file}", "GET, HEAD"},
 };
 
 struct Matched {
@@ -499,6 +561,11 @@ RestServer::~RestServer() { Stop(); }
 absl::StatusOr<std::unique_ptr<RestServer>> RestServer::Start(ServiceCore* core,
                                                               RestOptions options) {
   std::unique_ptr<RestServer> s(new RestServer(core, std::move(options)));
+  if (!s->options_.reports_dir.empty()) {
+    absl::StatusOr<internal::ReportsDir> reports = internal::ReportsDir::Open(s->options_.reports_dir);
+    if (!reports.ok()) return reports.status();
+    s->reports_ = std::make_unique<internal::ReportsDir>(*std::move(reports));
+  }
   const std::string& listen = s->options_.listen;
   const size_t colon = listen.rfind(':');
   int port = -1;
@@ -553,6 +620,7 @@ void RestServer::Routes() {
            [watch](const httplib::Request& req, httplib::Response& res) { watch.Serve(req, res); });
   AddServiceRoutes(http, core_, options_);
   AddSessionRoutes(http, options_);
+  AddReportRoutes(http, reports_.get(), options_.auth, metrics);
   AddStaticFiles(http, options_.files);
   internal::HttpGuardOptions guard;
   guard.listen_host = ListenHost(options_.listen);

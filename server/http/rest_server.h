@@ -15,6 +15,10 @@
 //   GET  /v1/runs/{id}/plot.svg|png     -> phi (and arches) against epsilon
 //   GET  /v1/runs/{id}:watch            ?afterSeq=&includeSamples= -> server-sent events
 //                                       (at most max_watch_streams at once; then 429)
+//   GET  /reports/                      -> {"reports": [{name, scale, created, index}]}
+//   GET  /reports/{name}/{file}         a report's index.html, report.md, report.json or
+//                                       figN.png|svg|pdf (report_files.h; --reports-dir),
+//                                       under a policy with no script (kReportCsp)
 //   POST /v1/session                    {"token"} -> the dashboard's cookie (session.h)
 //   DELETE /v1/session                  -> the cookie cleared
 //   GET  /healthz, GET /metrics, GET / and /static/... (the dashboard)
@@ -51,6 +55,9 @@ struct Request;
 }
 
 namespace tapsim::server {
+namespace internal {
+class ReportsDir;
+}
 
 // A static file of the dashboard, served at `path` ("/" for index.html).
 struct StaticFile {
@@ -87,6 +94,9 @@ struct RestOptions {
   // loopback, localhost): tapsim-server --http-allowed-host.
   std::vector<std::string> allowed_hosts;
   std::vector<StaticFile> files;
+  // The folder of `tapsim reproduce`'s reports, served at /reports/ (an
+  // existing directory, or Start() fails); empty: those routes answer 404.
+  std::string reports_dir;
 };
 
 class RestServer {
@@ -110,6 +120,7 @@ class RestServer {
   const RestOptions options_;
   std::unique_ptr<httplib::Server> http_;
   WatchSlots watch_slots_;  // before the routes that hold its slots
+  std::unique_ptr<internal::ReportsDir> reports_;  // null without reports_dir
   std::thread thread_;
   int port_ = 0;
   std::atomic<bool> stopping_{false};
