@@ -33,6 +33,15 @@ tapsim_cc_test(NAME tapsim_auth_matrix_test LABEL integration
   DEPS tapsim_testing tapsim_host tapsim_store tapsim_wire PkgConfig::HTTPLIB protobuf::libprotobuf
     absl::strings)
 
+# Issue 20: tapsim-server --reports-dir serves tapsim reproduce's reports at
+# /reports/ (a copy of tests/fixtures/reports/demo): types, the report
+# policy, traversal attempts, roles, and 404 without the flag.
+tapsim_cc_test(NAME tapsim_reports_rest_test LABEL integration
+  SRCS reports_rest_test.cc
+  DEPS tapsim_testing tapsim_host tapsim_store PkgConfig::HTTPLIB protobuf::libprotobuf
+    absl::strings)
+target_compile_definitions(tapsim_reports_rest_test PRIVATE TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Issue 15, "Browsers" and "Error hygiene": Host, Origin and Content-Type
 # refused before any route, the security headers, the dashboard's sign-in
 # cookie, and a store failure reaching clients without SQL or path.

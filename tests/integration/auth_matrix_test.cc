@@ -4,6 +4,8 @@
 // ports, a temporary database), with the code each must get. One table:
 // adding an RPC or a route without its row here fails the completeness test
 // at the bottom.
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -106,8 +108,14 @@ class AuthMatrixTest : public ::testing::Test {
       tokens_[Caller::kAdmin] = make("ada", Role::kAdmin);
       other_worker_token_ = make("node2", Role::kWorker);
     }
+    // A report for the /reports/ routes (--reports-dir).
+    const std::string reports = dir + "/reports";
+    ASSERT_EQ(std::system(("mkdir -p '" + reports + "/demo'").c_str()), 0);
+    std::ofstream(reports + "/demo/report.json") << R"({"name":"demo","runs":[],"rows":[]})";
+    std::ofstream(reports + "/demo/index.html") << "<!doctype html><p>demo</p>";
     server::ServerOptions opt;
     opt.db_path = db;
+    opt.reports_dir = reports;
     opt.listen = "127.0.0.1:0";
     opt.http_listen = "127.0.0.1:0";
     opt.reflection = true;
@@ -357,6 +365,14 @@ TEST_F(AuthMatrixTest, EveryMethodAndRouteAsEveryCaller) {
              http_->Post(base + ":cancel", h, "{}", "application/json"));
     http_row("POST /v1/runs/{id}:retry", Kind::kChangeRun,
              http_->Post(base + ":retry", h, "{}", "application/json"));
+    // Issue 20: tapsim reproduce's reports (--reports-dir), read as runs are.
+    for (const char* path : {"/reports/", "/reports/demo/index.html"}) {
+      const httplib::Result r = http_->Get(path, h);
+      http_row(path[9] == '\0' ? "GET /reports/" : "GET /reports/{name}/{file}", Kind::kRead, r);
+      if (Expected(Kind::kRead, c) == Want::kAllowed) {
+        EXPECT_EQ(r ? r->status : -1, 200) << path << " as " << CallerName(c);
+      }
+    }
     http_row("GET /healthz", Kind::kOpen, http_->Get("/healthz", h));
     http_row("GET / (dashboard)", Kind::kOpen, http_->Get("/", h));
     // The session routes: the token in the body is what counts.
