@@ -21,10 +21,13 @@ tapsim_embed_files(
     common.js ${CMAKE_CURRENT_SOURCE_DIR}/common.js
     plot.js ${CMAKE_CURRENT_SOURCE_DIR}/plot.js
     packing.js ${CMAKE_CURRENT_SOURCE_DIR}/packing.js
+    paper_panel.js ${CMAKE_CURRENT_SOURCE_DIR}/paper_panel.js
     runs_page.js ${CMAKE_CURRENT_SOURCE_DIR}/runs_page.js
     run_page.js ${CMAKE_CURRENT_SOURCE_DIR}/run_page.js
     app.js ${CMAKE_CURRENT_SOURCE_DIR}/app.js
     style.css ${CMAKE_CURRENT_SOURCE_DIR}/style.css
+    # The paper's values: the one copy, report/paper_values.json (issue 20).
+    paper_values.json ${PROJECT_SOURCE_DIR}/report/paper_values.json
     uPlot.iife.min.js ${TAPSIM_UPLOT_DIR}/dist/uPlot.iife.min.js
     uPlot.min.css ${TAPSIM_UPLOT_DIR}/dist/uPlot.min.css
     uPlot.LICENSE.txt ${TAPSIM_UPLOT_DIR}/LICENSE)

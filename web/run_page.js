@@ -1,5 +1,6 @@
 // One run's page (#/runs/N): header, progress and ETA, phi and arches against
-// epsilon, phi against tap and the final packing of a chosen point,
+// epsilon, the paper's values for the figures a reproduce run feeds
+// (paper_panel.js), phi against tap and the final packing of a chosen point,
 // downloads, point summaries. Live while the run is not final: it follows
 // GET /v1/runs/N:watch (server-sent events; EventSource resumes with
 // Last-Event-ID) and redraws at most every REDRAW_MS.
@@ -10,7 +11,7 @@
     FINAL_STATES, $, num, est, finite, modelOf,
     fmt, fmtPm, fmtTime, fmtDuration, fmtInt, fmtPercent,
     el, bar, stateBadge, request, getJson, showMessage,
-    drawPlot, parseXyz, drawPacking,
+    drawPlot, parseXyz, drawPacking, PaperPanels,
   } = T;
 
   const SAMPLE_PAGE_SIZE = 10000;
@@ -34,6 +35,7 @@
       this.stopped = false;
       this.dirty = new Set();
       $('#run-view').hidden = false;
+      $('#paper-card').hidden = true;
       for (const c of document.querySelectorAll('#run-view .plot')) c.dataset.points = '0';
       $('#point-select').onchange = (e) => this.choosePoint(Number(e.target.value));
       this.start();
@@ -62,7 +64,9 @@
         return;
       }
       this.renderAll();
-      await this.choosePoint(this.defaultPoint());
+      // The paper's values for the figures this run feeds (paper_panel.js).
+      const paper = new PaperPanels(this.run).render();
+      await Promise.all([this.choosePoint(this.defaultPoint()), paper]);
       if (this.stopped) return;  // left the page meanwhile
       if (!FINAL_STATES.has(this.run.state)) this.watch();
       this.ticker = setInterval(() => { if (!this.isFinal()) this.renderProgress(); }, 1000);

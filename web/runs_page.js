@@ -1,11 +1,13 @@
 // The runs table (#/ and #/?state=...&model=...): one row per run, filters
-// turned into ListRuns' filter language, refreshed every few seconds.
+// turned into ListRuns' filter language, refreshed every few seconds. A run
+// tagged report:NAME (tapsim reproduce) links to that report and to the runs
+// of its tag (paper_panel.js).
 (function (T) {
   'use strict';
 
   const {
     $, num, runId, modelOf, fmtTime, fmtPercent,
-    el, bar, stateBadge, getJson, showMessage,
+    el, bar, stateBadge, getJson, showMessage, reportOf, reportLinks,
   } = T;
 
   const RUNS_PAGE_SIZE = 100;
@@ -96,10 +98,12 @@
       const spec = run.spec || {};
       const done = num(run.tapsDone), total = num(run.tapsTotal);
       const dims = spec.dim ? ` ${spec.dim}D` : '';
+      const report = reportOf(run);
       const tr = el('tr', { 'data-run': run.name, 'data-state': run.state || '' },
         el('td', {}, el('a', { href: `#/runs/${id}`, text: run.name })),
         el('td', { text: `${modelOf(run)}${dims}`, title: `${num(spec.particles)} particles` }),
         el('td', { class: 'wrap', text: run.label || '' }),
+        el('td', {}, report ? reportLinks(report) : ''),
         el('td', {}, stateBadge(run.state)),
         el('td', {}, bar(done, total), fmtPercent(done, total)),
         el('td', { text: fmtTime(run.createTime), title: run.createTime || '' }),

@@ -25,6 +25,18 @@ TEST(WebAssetsTest, HasTheDashboardAndUPlot) {
   EXPECT_THAT(FindFile(""), IsNull());
 }
 
+// Issue 20: the paper's values are embedded from report/paper_values.json
+// itself (the one source), not from a copy under web/.
+TEST(WebAssetsTest, EmbedsThePapersValues) {
+  const EmbeddedFile* f = FindFile("paper_values.json");
+  ASSERT_THAT(f, NotNull());
+  EXPECT_EQ(f->content_type, "application/json");
+  const std::string text(f->data);
+  EXPECT_THAT(text, HasSubstr("\"quoted\""));
+  EXPECT_THAT(text, HasSubstr("\"id\": \"b-plateau\""));
+  EXPECT_THAT(FindFile("paper_panel.js"), NotNull());
+}
+
 TEST(WebAssetsTest, ContentTypesFollowTheExtension) {
   EXPECT_EQ(FindFile("index.html")->content_type, "text/html; charset=utf-8");
   EXPECT_EQ(FindFile("app.js")->content_type, "text/javascript; charset=utf-8");
@@ -54,7 +66,7 @@ TEST(WebAssetsTest, IndexLoadsOnlyEmbeddedFiles) {
     EXPECT_THAT(FindFile(url.substr(8)), NotNull()) << url;
     ++refs;
   }
-  EXPECT_EQ(refs, 9);  // two stylesheets, uPlot and the dashboard's six scripts
+  EXPECT_EQ(refs, 10);  // two stylesheets, uPlot and the dashboard's seven scripts
 }
 
 }  // namespace
