@@ -131,6 +131,9 @@ TEST_F(ReportsRestTest, ServesEachFileWithItsTypeAndTheReportPolicy) {
     EXPECT_THAT(csp, HasSubstr("img-src data: 'self'"));
     EXPECT_THAT(csp, HasSubstr("style-src 'unsafe-inline'"));
     EXPECT_THAT(csp, Not(HasSubstr("script-src")));
+    EXPECT_THAT(csp, HasSubstr("frame-ancestors 'none'"));
+    EXPECT_EQ(r->get_header_value("X-Frame-Options"), "DENY");
+    EXPECT_EQ(r->get_header_value("Referrer-Policy"), "no-referrer");
   }
   // HEAD too, for link checkers.
   auto head = http_->Head("/reports/demo/index.html",
