@@ -2,15 +2,18 @@
 """The durations on the command lines of tapsim-worker, tapsim-server and
 tapsim-autoscale (util/duration.h): a bad one exits 2 with a message naming
 the flag and the form expected; --give-up-after ends a worker whose server
-never answers with exit 3 and says why.
+never answers with exit 3 and says why. And --reports-dir (issue 20): without
+--http, or naming no directory, tapsim-server exits 2 naming the flag.
 
     tests/deploy/flags_test.py --server-bin ... --worker-bin ... --autoscale-bin ...
 """
 import argparse
 import os
+import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 
 
@@ -28,6 +31,14 @@ def main():
     p.add_argument('--worker-bin', required=True)
     p.add_argument('--autoscale-bin', required=True)
     a = p.parse_args()
+    tmp = tempfile.mkdtemp(prefix='flags_test-')
+    try:
+        return check(a, tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def check(a, tmp):
     with socket.socket() as s:  # a port nobody listens on
         s.bind(('127.0.0.1', 0))
         dead = f'127.0.0.1:{s.getsockname()[1]}'
@@ -38,6 +49,10 @@ def main():
         ([a.worker_bin, '--give-up-after', '-5m'], '--give-up-after', '30s, 10m, 2h'),
         ([a.server_bin, '--no-auth', '--backup-every', '1.5h'], '--backup-every', '30s, 10m'),
         ([a.autoscale_bin, '--job-script', '/dev/null', '--poll', 'soon'], '--poll', '30s, 10m'),
+        ([a.server_bin, '--no-auth', '--reports-dir', tmp], '--reports-dir', 'give both'),
+        ([a.server_bin, '--no-auth', '--db', os.path.join(tmp, 'lab.db'), '--listen', '127.0.0.1:0',
+          '--http', '127.0.0.1:0', '--reports-dir', os.path.join(tmp, 'nothing-here')],
+         '--reports-dir', 'not a directory'),
     ]
     passed = 0
     for argv, flag, words in cases:
