@@ -91,18 +91,16 @@ std::string StringField(const google::protobuf::Struct& s, const char* key) {
 
 absl::Status CheckReportName(absl::string_view name) {
   if (name.empty() || name.size() > kMaxNameBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("name: a report name has 1 to ", kMaxNameBytes, " characters, got ",
-                     name.size()));
+    return absl::InvalidArgumentError(absl::StrCat("name: a report name has 1 to ", kMaxNameBytes,
+                                                   " characters, got ", name.size()));
   }
   const bool allowed = std::all_of(name.begin(), name.end(), [](char c) {
-    return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
-           c == '-';
+    return absl::ascii_isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
   });
   if (!allowed || name.find_first_not_of('.') == absl::string_view::npos) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "name: '", absl::CHexEscape(TruncateUtf8(name, kMaxNameBytes)),
-        "' is not a report name: letters, digits and . _ - only, not only dots"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("name: '", absl::CHexEscape(TruncateUtf8(name, kMaxNameBytes)),
+                     "' is not a report name: letters, digits and . _ - only, not only dots"));
   }
   return absl::OkStatus();
 }
@@ -127,9 +125,10 @@ absl::StatusOr<ReportsDir> ReportsDir::Open(const std::string& dir) {
   absl::StatusOr<std::string> real = RealPath(dir);
   struct stat st;
   if (!real.ok() || stat(real->c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "--reports-dir ", dir, ": not a directory (the folder `tapsim reproduce --out` writes "
-                               "its reports into, one NAME/ each)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--reports-dir ", dir,
+                     ": not a directory (the folder `tapsim reproduce --out` writes "
+                     "its reports into, one NAME/ each)"));
   }
   if (*real == "/") real->clear();  // so that root_ + "/" is "/"
   return ReportsDir(*std::move(real));
@@ -148,13 +147,12 @@ absl::StatusOr<std::string> ReportsDir::Resolve(absl::string_view name,
   return real;
 }
 
-absl::StatusOr<ReportFile> ReportsDir::Read(absl::string_view name,
-                                            absl::string_view file) const {
+absl::StatusOr<ReportFile> ReportsDir::Read(absl::string_view name, absl::string_view file) const {
   TAPSIM_RETURN_IF_ERROR(CheckReportName(name));
   TAPSIM_ASSIGN_OR_RETURN(std::string type, ReportContentType(file));
   TAPSIM_ASSIGN_OR_RETURN(const std::string path, Resolve(name, file));
-  TAPSIM_ASSIGN_OR_RETURN(std::string bytes,
-                          ReadRegularFile(path, kMaxReportFileBytes, absl::StrCat(name, "/", file)));
+  TAPSIM_ASSIGN_OR_RETURN(
+      std::string bytes, ReadRegularFile(path, kMaxReportFileBytes, absl::StrCat(name, "/", file)));
   return ReportFile{std::move(bytes), std::move(type)};
 }
 

@@ -36,7 +36,8 @@ class ReportsDirTest : public ::testing::Test {
     for (const char* name : {"demo", "other", "no-json"}) {
       ASSERT_EQ(mkdir((dir_ + "/" + name).c_str(), 0755), 0);
     }
-    Write(dir_ + "/demo/report.json", R"({"name":"demo","scale":"quick","created":"2026-12-20T05:00:00Z"})");
+    Write(dir_ + "/demo/report.json",
+          R"({"name":"demo","scale":"quick","created":"2026-12-20T05:00:00Z"})");
     Write(dir_ + "/demo/index.html", "<!doctype html><p>demo</p>");
     Write(dir_ + "/demo/fig2.svg", "<svg xmlns='http://www.w3.org/2000/svg'/>");
     Write(dir_ + "/other/report.json", "not json");
@@ -71,7 +72,8 @@ TEST_F(ReportsDirTest, ServesTheAllowedFilesWithTheirTypes) {
 }
 
 TEST_F(ReportsDirTest, RefusesNamesThatAreNotReportNames) {
-  for (const char* name : {"..", ".", "...", "a/b", "/etc", "a b", "a\nb", "a\x01", "\xc3\xa9t\xc3\xa9", ""}) {
+  for (const char* name :
+       {"..", ".", "...", "a/b", "/etc", "a b", "a\nb", "a\x01", "\xc3\xa9t\xc3\xa9", ""}) {
     const absl::Status st = reports_->Read(name, "index.html").status();
     EXPECT_EQ(st.code(), absl::StatusCode::kInvalidArgument) << name;
     EXPECT_THAT(st.message(), HasSubstr("name:")) << name;
@@ -123,8 +125,8 @@ TEST_F(ReportsDirTest, ListsTheFoldersWithAReportJson) {
   Write(top_ + "/report.json", "{}");
   auto list = reports_->List();
   ASSERT_TRUE(list.ok()) << list.status();
-  ASSERT_THAT(*list, ElementsAre(Field(&ReportEntry::name, "demo"),
-                                 Field(&ReportEntry::name, "other")));
+  ASSERT_THAT(*list,
+              ElementsAre(Field(&ReportEntry::name, "demo"), Field(&ReportEntry::name, "other")));
   EXPECT_EQ((*list)[0].scale, "quick");
   EXPECT_EQ((*list)[0].created, "2026-12-20T05:00:00Z");
   EXPECT_EQ((*list)[1].scale, "");  // its report.json is no JSON: listed, no fields

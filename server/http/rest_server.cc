@@ -368,7 +368,7 @@ absl::Status ServeReportList(const internal::ReportsDir* reports, const Authenti
   if (reports == nullptr) return ReportsOff();
   TAPSIM_ASSIGN_OR_RETURN(std::vector<internal::ReportEntry> entries, reports->List());
   google::protobuf::Struct body;
-  google::protobuf::ListValue& list = *body.mutable_fields()->operator[]("reports").mutable_list_value();
+  google::protobuf::ListValue& list = *(*body.mutable_fields())["reports"].mutable_list_value();
   for (const internal::ReportEntry& e : entries) {
     auto& f = *list.add_values()->mutable_struct_value()->mutable_fields();
     f["name"].set_string_value(e.name);
@@ -405,9 +405,10 @@ void AddReportRoutes(httplib::Server& http, const internal::ReportsDir* reports,
              return ServeReportList(reports, auth, req, res);
            }));
   http.Get(R"(/reports/([^/]+)/([^/]+))",
-           Route(metrics, "GET /reports/{name}/{file}", [reports, auth](const auto& req, auto& res) {
-             return ServeReportFile(reports, auth, req, res);
-           }));
+           Route(metrics, "GET /reports/{name}/{file}",
+                 [reports, auth](const auto& req, auto& res) {
+                   return ServeReportFile(reports, auth, req, res);
+                 }));
 }
 
 // ---- Requests refused before routing ----------------------------------------
@@ -562,7 +563,8 @@ absl::StatusOr<std::unique_ptr<RestServer>> RestServer::Start(ServiceCore* core,
                                                               RestOptions options) {
   std::unique_ptr<RestServer> s(new RestServer(core, std::move(options)));
   if (!s->options_.reports_dir.empty()) {
-    absl::StatusOr<internal::ReportsDir> reports = internal::ReportsDir::Open(s->options_.reports_dir);
+    absl::StatusOr<internal::ReportsDir> reports =
+        internal::ReportsDir::Open(s->options_.reports_dir);
     if (!reports.ok()) return reports.status();
     s->reports_ = std::make_unique<internal::ReportsDir>(*std::move(reports));
   }

@@ -182,13 +182,13 @@ TEST_F(ReportsRestTest, ServesNothingOutsideTheListOrTheFolder) {
       {"/reports/demo//etc/passwd", 0},
       {"/reports/%2fetc/passwd", 0},
       {"/reports/demo/%2fetc%2fpasswd", 404},
-      {"/reports/demo/fig1.png", 404},         // a symlink to the secret
-      {"/reports/outside/report.json", 404},   // a symlink to the folder above
+      {"/reports/demo/fig1.png", 404},        // a symlink to the secret
+      {"/reports/outside/report.json", 404},  // a symlink to the folder above
       {"/reports/outside/secret.txt", 404},
-      {"/reports/demo/secret.txt", 404},       // not a report file
+      {"/reports/demo/secret.txt", 404},  // not a report file
       {"/reports/demo/fig8.png", 404},
       {"/reports/demo/index.html.bak", 404},
-      {"/reports/demo/fig3.png", 404},         // allowed, but absent
+      {"/reports/demo/fig3.png", 404},  // allowed, but absent
       {absl::StrCat("/reports/", std::string(49, 'a'), "/index.html"), 400},
       {"/reports/de%01mo/index.html", 400},
       {"/reports/de%0amo/index.html", 400},
