@@ -18,8 +18,9 @@
 //
 // Test hooks: #paper-card data-figures ("fig2,fig4"), each panel
 // section[data-figure] with data-report ("shown", "missing", "none", "error"),
-// each quoted row tr[data-quoted] with data-paper and data-ours, and each link
-// to another run a[data-other-run].
+// each quoted row tr[data-quoted] with data-paper and data-ours, and each other
+// run [data-other-run] (a link unless this server has no run of that name) with
+// data-here ("same", "other", "absent", "unknown": see checkRuns).
 (function (T) {
   'use strict';
 
@@ -30,6 +31,11 @@
   const validReport = (name) => REPORT_NAME.test(name) && /[^.]/.test(name);
   const FIGURE_TAG = /^fig([1-7])$/;
   const RUN_NAME = /^runs\/(\d+)$/;
+  // The report's other runs looked up on this server at most (GET /v1/runs/N).
+  const MAX_CHECKED_RUNS = 50;
+  // Spec hashes agree when one is a prefix of the other (a report may shorten
+  // them); a missing one agrees with anything.
+  const sameHash = (a, b) => !a || !b || a.startsWith(b) || b.startsWith(a);
 
   function reportOf(run) {
     for (const tag of (run && run.tags) || []) {
@@ -99,13 +105,47 @@
         return;
       }
       const { report, state, note } = await this.loadReport();
-      $('#paper-note').textContent = note;
+      this.here = report ? await this.checkRuns(report) : new Map();
+      $('#paper-note').textContent = note + (report ? this.mineNote(report) : '');
       $('#paper-note').append(...this.noteLinks(state));
       for (const fig of this.figures) {
         const figure = (values.figures || []).find((f) => f.id === fig);
         const quoted = (values.quoted || []).filter((q) => q.figure === fig);
         this.box.append(this.panel(fig, figure, quoted, report, state, values.source));
       }
+    }
+
+    // The report's other runs behind this run's figures, as this server
+    // knows them: run name -> "same" (its spec hash is the report's), "other"
+    // (this server's run of that name is another sweep: the report was made
+    // on another server), "absent" or "unknown".
+    async checkRuns(report) {
+      const names = new Set();
+      for (const r of report.runs || []) {
+        if (!r || r.run === this.run.name || !RUN_NAME.test(String(r.run))) continue;
+        if ((r.figures || []).some((f) => this.figures.includes(f))) names.add(String(r.run));
+      }
+      const hashes = new Map((report.runs || []).filter(Boolean).map((r) => [String(r.run), String(r.spec_hash || '')]));
+      const here = new Map();
+      await Promise.all([...names].slice(0, MAX_CHECKED_RUNS).map(async (name) => {
+        try {
+          const run = await getJson(`/v1/${name}`);
+          here.set(name, sameHash(run.specHash, hashes.get(name)) ? 'same' : 'other');
+        } catch (e) {
+          here.set(name, e instanceof ApiError && e.status === 404 ? 'absent' : 'unknown');
+        }
+      }));
+      return here;
+    }
+
+    // Whether this run is one of the report's (by name and spec hash).
+    mineNote(report) {
+      const mine = (report.runs || []).find((r) => r && r.run === this.run.name);
+      if (!mine) return `This run is not among the report's runs (it lists ${(report.runs || []).length}). `;
+      if (!sameHash(this.run.specHash, String(mine.spec_hash || ''))) {
+        return `The report's ${mine.run} has another spec hash than this run: the report was made on another server. `;
+      }
+      return '';
     }
 
     // The report's report.json: {report, state, note}.
@@ -195,9 +235,14 @@
       runs.forEach((r, i) => {
         const m = RUN_NAME.exec(String(r.run));
         const what = [r.model && `model ${r.model}`, r.preset].filter(Boolean).join(', ');
+        const here = this.here.get(String(r.run)) || 'unknown';
         if (i) p.append(', ');
-        p.append(m ? el('a', { href: `#/runs/${m[1]}`, 'data-other-run': r.run, text: r.run }) : String(r.run));
+        p.append(m && here !== 'absent' ?
+          el('a', { href: `#/runs/${m[1]}`, 'data-other-run': r.run, 'data-here': here, text: r.run }) :
+          el('span', { 'data-other-run': r.run, 'data-here': here, text: String(r.run) }));
         if (what) p.append(` (${what})`);
+        if (here === 'absent') p.append(' – not on this server');
+        if (here === 'other') p.append(' – on this server, another sweep of that name');
       });
       return p;
     }

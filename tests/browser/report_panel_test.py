@@ -12,8 +12,9 @@ and one untagged run, then has headless Chromium load:
   untagged one links nowhere, and the tag filter report:demo keeps the one;
 - the tagged run's page: a paper panel per figure (fig2, fig5) with the
   caption from paper_values.json, the paper's 0.785 beside the fixture's
-  ours 0.7791 for b-plateau, the verdict, and links to the report's other
-  runs behind Fig. 2 (runs/2, runs/3);
+  ours 0.7791 for b-plateau, the verdict, and the report's other runs
+  behind Fig. 2, linked, each checked against this server's run of that
+  name by its spec hash (the same sweep, another one, or none);
 - the same run on a server without --reports-dir: the paper's values alone,
   and the page says the report is not on this server;
 - the report page itself, under its own policy (inline style, data: image).
@@ -26,6 +27,7 @@ the process, REST and Chromium helpers are dashboard_test.py's.
 """
 import argparse
 import html.parser
+import json
 import os
 import shutil
 import subprocess
@@ -75,8 +77,9 @@ class PanelDom(html.parser.HTMLParser):
             self.other_runs[self._panel] = []
         if tag == 'tr' and 'data-quoted' in a and self._panel:
             self.quoted[(self._panel, a['data-quoted'])] = a
-        if tag == 'a' and 'data-other-run' in a and self._panel:
-            self.other_runs[self._panel].append((a['data-other-run'], a.get('href')))
+        if 'data-other-run' in a and self._panel:
+            self.other_runs[self._panel].append(
+                (a['data-other-run'], a.get('href') if tag == 'a' else None, a.get('data-here')))
 
     def handle_endtag(self, tag):
         if tag == 'tr':
@@ -139,14 +142,28 @@ def run_test(a, tmp, procs, chromium):
     server, grpc, base = start_server(a, procs, tmp, 'server', reports)
     tagged = submit(a, grpc, 1, TAGS, LABEL)
     plain = submit(a, grpc, 2, ['browser-test'], 'not a reproduce run')
+    third = submit(a, grpc, 3, ['browser-test'], 'another sweep')
     cancel(a, grpc, tagged)
-    # The fixture's report.json names runs/1 as model B's run of Figs. 2, 4, 5.
-    checks.eq('the tagged run is the one the fixture names', tagged, 'runs/1')
+    # The fixture's report.json names runs/1 as model B's run of Figs. 2, 4, 5,
+    # and runs/2 to runs/4 behind Fig. 2: runs/1 and runs/2 get the spec
+    # hashes of this server's runs of those names (the report's runs), runs/3
+    # keeps one of another sweep, and runs/4 this server has not.
+    checks.eq('the runs are the ones the fixture names', [tagged, plain, third],
+              ['runs/1', 'runs/2', 'runs/3'])
+    rest = Rest(base)
+    path = os.path.join(reports, 'demo', 'report.json')
+    with open(path) as f:
+        report = json.load(f)
+    for r in report['runs']:
+        if r['run'] in (tagged, plain):
+            r['spec_hash'] = rest.json('GET', f'/v1/{r["run"]}')['specHash']
+    with open(path, 'w') as f:
+        json.dump(report, f)
 
     # The runs table: the link to the report, and the tag filter.
     dom = PanelDom(chromium_run(chromium, tmp, ['--dump-dom', f'{base}/#/']))
     checks.eq('runs page ready', dom.body.get('data-ready'), '1')
-    checks.eq('rows', sorted(dom.rows), sorted([tagged, plain]))
+    checks.eq('rows', sorted(dom.rows), sorted([tagged, plain, third]))
     checks.eq('report link of the tagged run', dom.rows[tagged], ['/reports/demo/index.html'])
     checks.eq('no report link for the untagged run', dom.rows[plain], [])
     dom = PanelDom(chromium_run(chromium, tmp, ['--dump-dom', f'{base}/#/?tag=report:demo']))
@@ -173,9 +190,12 @@ def run_test(a, tmp, procs, chromium):
     checks.true("fig2: what the paper says", "plateau at large epsilon is phi ~ 0.785" in text)
     checks.true('the disagreeing row shows its verdict and why',
                 'disagree' in text and 'quick scale: beds too small (fixture)' in text)
-    checks.eq('other runs behind Fig. 2', dom.other_runs['fig2'],
-              [('runs/2', '#/runs/2'), ('runs/3', '#/runs/3')])
-    checks.eq('other runs behind Fig. 5', dom.other_runs['fig5'], [('runs/2', '#/runs/2')])
+    checks.eq('other runs behind Fig. 2 (link, and how this server knows them)', dom.other_runs['fig2'],
+              [('runs/2', '#/runs/2', 'same'), ('runs/3', '#/runs/3', 'other'), ('runs/4', None, 'absent')])
+    checks.eq('other runs behind Fig. 5', dom.other_runs['fig5'], [('runs/2', '#/runs/2', 'same')])
+    checks.true('runs/4 is said to be not on this server', 'runs/4 (model B, paper-B) – not on this server' in text)
+    checks.true('this run is the report\'s own: no warning about it',
+                'not among the report' not in text and 'another spec hash' not in text)
     os.makedirs(a.out, exist_ok=True)
     shot = os.path.join(a.out, 'report-panel.png')
     chromium_run(chromium, tmp, [f'--screenshot={shot}', '--window-size=1280,2600', page])
