@@ -29,6 +29,7 @@ tapsim_cc_library(NAME tapsim_sim
     models/granular_dynamics/dem_pair_kernel.cc
     models/granular_dynamics/history_supports.cc
     models/granular_dynamics/granular_dynamics_model.cc
+    models/granular_dynamics/restitution.cc
     models/drop_and_roll/sphere_geometry.cc
     models/drop_and_roll/dr_deposition.cc
     models/drop_and_roll/mc_compaction.cc

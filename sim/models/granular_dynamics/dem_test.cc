@@ -9,6 +9,7 @@
 
 #include "gtest/gtest.h"
 #include "sim/checkpoint.h"
+#include "sim/models/granular_dynamics/restitution.h"
 
 namespace tapsim::sim::granular_dynamics {
 namespace {
@@ -68,6 +69,27 @@ TEST(DemTest, TwoDisksHeadOn) {
   // Head on: no tangential motion arises.
   EXPECT_EQ(dem.omega()[0], 0.0);
   EXPECT_EQ(dem.vz()[1], 0.0);
+}
+
+// The function `tapsim reproduce` quotes e_n from runs the same collision.
+TEST(DemTest, CollideHeadOnIsTheHeadOnTest) {
+  DemParams p;
+  p.g = 0;
+  DemEngine dem = Make(p, 10.0, {4.495, 5.505}, {5.0, 5.0});
+  dem.SetVelocity(0, 0.5, 0, 0);
+  dem.SetVelocity(1, -0.5, 0, 0);
+  const Collision by_hand = Collide(dem, [](const DemEngine& d) { return d.vx()[0] - d.vx()[1]; });
+  absl::StatusOr<HeadOnCollision> c = CollideHeadOn(DemParams{});
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->restitution, by_hand.restitution);
+  EXPECT_EQ(c->contact_steps, by_hand.contact_steps);
+  EXPECT_NEAR(c->restitution, 0.058, 0.006);
+  // More damping, less rebound.
+  DemParams stiff_damping;
+  stiff_damping.gamma_n = 400;
+  absl::StatusOr<HeadOnCollision> damped = CollideHeadOn(stiff_damping);
+  ASSERT_TRUE(damped.ok()) << damped.status();
+  EXPECT_LT(damped->restitution, c->restitution);
 }
 
 TEST(DemTest, DiskHitsFloor) {
