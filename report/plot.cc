@@ -77,9 +77,15 @@ absl::Status ValidateSeries(const PlotSeries& s, size_t panel, size_t index) {
     return absl::InvalidArgumentError(
         absl::StrCat(where, ": y_err has ", s.y_err.size(), " values, want ", s.y.size()));
   }
-  for (double e : s.y_err) {
-    if (e < 0) {
-      return absl::InvalidArgumentError(absl::StrCat(where, ": negative error bar ", e));
+  if (!s.x_err.empty() && s.x_err.size() != s.x.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(where, ": x_err has ", s.x_err.size(), " values, want ", s.x.size()));
+  }
+  for (const std::vector<double>* errs : {&s.y_err, &s.x_err}) {
+    for (double e : *errs) {
+      if (e < 0) {
+        return absl::InvalidArgumentError(absl::StrCat(where, ": negative error bar ", e));
+      }
     }
   }
   return absl::OkStatus();
@@ -167,8 +173,14 @@ void DrawErrorBars(cairo_t* cr, const PlotSeries& s, const Plan& plan, const Pan
   cairo_stroke(cr);
 }
 
+void SetDash(cairo_t* cr, bool dashed) {
+  static constexpr double kDash[] = {6, 4};
+  cairo_set_dash(cr, kDash, dashed ? 2 : 0, 0);
+}
+
 void DrawLine(cairo_t* cr, const PlotSeries& s, const Plan& plan, const PanelGeom& g) {
   cairo_set_line_width(cr, kSeriesLineWidthPx);
+  SetDash(cr, s.dashed);
   bool pen_down = false;
   double x, y, err;
   for (size_t i = 0; i < s.x.size(); ++i) {
@@ -184,11 +196,30 @@ void DrawLine(cairo_t* cr, const PlotSeries& s, const Plan& plan, const PanelGeo
     pen_down = true;
   }
   cairo_stroke(cr);
+  SetDash(cr, false);
 }
 
-void DrawMarker(cairo_t* cr, double x, double y) {
+// A filled symbol of about the same area whatever its shape.
+void DrawMarker(cairo_t* cr, double x, double y, Marker marker) {
+  const double r = kMarkerRadiusPx;
   cairo_new_sub_path(cr);
-  cairo_arc(cr, x, y, kMarkerRadiusPx, 0, 2 * std::numbers::pi);
+  switch (marker) {
+    case Marker::kNone:
+      return;
+    case Marker::kCircle:
+      cairo_arc(cr, x, y, r, 0, 2 * std::numbers::pi);
+      break;
+    case Marker::kSquare:
+      cairo_rectangle(cr, x - 0.9 * r, y - 0.9 * r, 1.8 * r, 1.8 * r);
+      break;
+    case Marker::kDiamond:
+      cairo_move_to(cr, x, y - 1.3 * r);
+      cairo_line_to(cr, x + 1.3 * r, y);
+      cairo_line_to(cr, x, y + 1.3 * r);
+      cairo_line_to(cr, x - 1.3 * r, y);
+      cairo_close_path(cr);
+      break;
+  }
   cairo_fill(cr);
 }
 
@@ -204,7 +235,7 @@ void DrawSeries(cairo_t* cr, const PlotPanel& panel, const Plan& plan, const Pan
     if (s.connect) DrawLine(cr, s, plan, g);
     double x, y, err;
     for (size_t i = 0; i < s.x.size(); ++i) {
-      if (PointAt(s, i, &x, &y, &err)) DrawMarker(cr, MapX(plan, x), MapY(g, y));
+      if (PointAt(s, i, &x, &y, &err)) DrawMarker(cr, MapX(plan, x), MapY(g, y), s.marker);
     }
   }
   cairo_restore(cr);
@@ -276,11 +307,13 @@ void DrawLegend(cairo_t* cr, const PlotPanel& panel, const Plan& plan, const Pan
     SetColor(cr, kPalette[j % kPalette.size()]);
     if (s.connect) {
       cairo_set_line_width(cr, kSeriesLineWidthPx);
+      SetDash(cr, s.dashed);
       cairo_move_to(cr, sx, row);
       cairo_line_to(cr, sx + kLegendSamplePx, row);
       cairo_stroke(cr);
+      SetDash(cr, false);
     }
-    DrawMarker(cr, sx + kLegendSamplePx / 2, row);
+    DrawMarker(cr, sx + kLegendSamplePx / 2, row, s.marker);
     SetColor(cr, kInk);
     ShowText(cr, s.label, sx + kLegendSamplePx + kLegendPadPx, row + digit / 2, Align::kLeft);
     row += kLegendRowPx;

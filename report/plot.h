@@ -14,12 +14,18 @@
 
 namespace tapsim::report {
 
+// The symbol drawn at each point (the paper's figures tell series apart so).
+enum class Marker { kCircle, kSquare, kDiamond, kNone };
+
 struct PlotSeries {
   std::string label;  // legend text; empty = no legend entry
   std::vector<double> x;
   std::vector<double> y;
   std::vector<double> y_err;  // empty, or one non-negative half-width per point
   bool connect = true;        // draw a line through the points (in x order given)
+  std::vector<double> x_err;  // as y_err, horizontal (a measured x); empty: none
+  Marker marker = Marker::kCircle;
+  bool dashed = false;  // the line dashed (a fit or a reference curve)
 };
 
 struct PlotPanel {

@@ -39,7 +39,9 @@ Range XDataRange(const Figure& f) {
   for (const PlotPanel& panel : f.panels) {
     for (const PlotSeries& s : panel.series) {
       for (size_t i = 0; i < s.x.size(); ++i) {
-        if (PointAt(s, i, &x, &y, &err)) r.Include(x);
+        if (!PointAt(s, i, &x, &y, &err)) continue;
+        r.Include(x - XErrAt(s, i));
+        r.Include(x + XErrAt(s, i));
       }
     }
   }
@@ -232,6 +234,10 @@ bool PointAt(const PlotSeries& s, size_t i, double* x, double* y, double* err) {
   *y = s.y[i];
   *err = i < s.y_err.size() && Plottable(s.y_err[i]) ? s.y_err[i] : 0;
   return true;
+}
+
+double XErrAt(const PlotSeries& s, size_t i) {
+  return i < s.x_err.size() && Plottable(s.x_err[i]) ? s.x_err[i] : 0;
 }
 
 void SetFont(cairo_t* cr, double size_px, bool bold) {

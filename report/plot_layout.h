@@ -49,6 +49,8 @@ inline constexpr double kLegendSamplePx = 24;
 
 // A point of a series; false if it is to be skipped. `err` is 0 without a bar.
 bool PointAt(const PlotSeries& s, size_t i, double* x, double* y, double* err);
+// The horizontal error bar of point i (0 without one).
+double XErrAt(const PlotSeries& s, size_t i);
 
 struct Range {
   double lo = std::numeric_limits<double>::infinity();

@@ -229,8 +229,9 @@ Figure ResultsFigure(const sim::SweepSpec& spec, const std::vector<sim::PointSum
                              sim::SamplesPerPoint(spec),
                              " measured taps a point; none where fewer than ",
                              sim::kMinSamplesForError, " taps");
-  PlotSeries main{"main window", {}, {}, {}, true}, half{"half-width window", {}, {}, {}, true};
-  PlotSeries arches{"", {}, {}, {}, true}, size{"", {}, {}, {}, true};
+  PlotSeries main, half, arches, size;
+  main.label = "main window";
+  half.label = "half-width window";
   for (const auto& p : points) {
     main.x.push_back(p.epsilon.mean);
     main.y.push_back(p.phi.mean);
