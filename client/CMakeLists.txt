@@ -1,7 +1,8 @@
 # tapsim_client: the CLI's commands over gRPC and its terminal views
-# (output/). Results leave through report/; only `tapsim run`
-# (commands/run.cc, compiled into the binary) links server/host for its
-# embedded server, so the client's tests never link the server.
+# (output/). Results leave through report/; only `tapsim run` and
+# `tapsim reproduce` (commands/run.cc, reproduce.cc and embedded_server.cc,
+# compiled into the binary) link server/host for their embedded server, so
+# the client's tests never link the server.
 tapsim_cc_library(NAME tapsim_client
   SRCS
     spec_options.cc
@@ -12,6 +13,7 @@ tapsim_cc_library(NAME tapsim_client
     commands/list.cc
     commands/packing.cc
     commands/plot.cc
+    commands/reproduce_plan.cc
     commands/results.cc
     commands/retry.cc
     commands/status.cc
@@ -25,7 +27,8 @@ tapsim_cc_library(NAME tapsim_client
     PkgConfig::CAIRO)
 
 # CLI11 is slow to compile: it lives in cli.cc alone.
-add_executable(tapsim main.cc cli.cc commands/run.cc)
+add_executable(tapsim main.cc cli.cc commands/run.cc commands/embedded_server.cc
+  commands/reproduce.cc)
 target_link_libraries(tapsim PRIVATE tapsim_client tapsim_host tapsim_report tapsim_wire tapsim_util
   CLI11::CLI11 absl::strings absl::str_format absl::synchronization absl::time)
 tapsim_apply_flags(tapsim)
@@ -33,6 +36,7 @@ tapsim_apply_flags(tapsim)
 if(TAPSIM_BUILD_TESTS)
   tapsim_cc_test(NAME tapsim_client_test
     SRCS spec_options_test.cc packing_file_test.cc commands/arches_test.cc
+      commands/reproduce_plan_test.cc
     DEPS tapsim_client PkgConfig::FONTCONFIG)
   # The commands over gRPC, against a fake TapSim server on 127.0.0.1.
   tapsim_cc_test(NAME tapsim_client_rpc_test

@@ -13,6 +13,7 @@
 #include "client/commands/list.h"
 #include "client/commands/packing.h"
 #include "client/commands/plot.h"
+#include "client/commands/reproduce.h"
 #include "client/commands/results.h"
 #include "client/commands/retry.h"
 #include "client/commands/run.h"
@@ -483,6 +484,57 @@ CLI::App* AddRun(CLI::App& app, RunOptions& o) {
   return run;
 }
 
+
+CLI::App* AddReproduce(CLI::App& app, ReproduceOptions& o) {
+  CLI::App* cmd = app.add_subcommand(
+      "reproduce",
+      "reproduce the paper: submit every sweep its seven figures need (one per model: A, B, C2,\n"
+      "C3, D), follow them with one progress view, and write a report beside the paper's\n"
+      "values: DIR/index.html (one self-contained page), report.md, report.json and\n"
+      "fig1..fig7 as .png, .svg and .pdf, drawn as the paper draws them, with a table of every\n"
+      "number the paper quotes (ours, its error, agree/disagree) and the spec hash, seed, code\n"
+      "version and wall time of every run. Prints that table on stdout.\n"
+      "Scales (two cores; the runs go on whatever --server has):\n"
+      "  quick    small beds, few taps: the whole report in about 2 minutes (CI runs it);\n"
+      "           it shows the shapes, not the paper's values\n"
+      "  reduced  the beds and taps of the reproduce/*.sh scripts (B 500 disks, C2 300, D 200,\n"
+      "           A and C3 400 spheres): about an hour and a half, estimated from the scripts\n"
+      "  paper    Table I's set-ups (presets paper-A/B/C2/C3/D): days on two cores; meant\n"
+      "           for a lab server with many workers\n"
+      "Resumable: the same command again reuses every finished run (same spec hash) and\n"
+      "continues the unfinished ones from their checkpoints; Ctrl-C exits 130 and keeps them.\n"
+      "Runs are tagged reproduce, report:NAME, scale:SCALE and figN (tapsim list --tag).");
+  Footer(*cmd,
+         "Example: tapsim reproduce --scale quick --out reproduce-quick   # then open its index.html\n"
+         "         tapsim reproduce --scale reduced --server lab:7070 --token-file ~/.tapsim-token\n"
+         "         tapsim reproduce --scale quick --only fig2,fig5 --out b-and-d --format csv");
+  cmd->add_option("--scale", o.scale, "quick, reduced (default) or paper")->type_name("SCALE");
+  cmd->add_option("--out", o.out,
+                  "the report's folder, created if missing (default reproduce-SCALE)")
+      ->type_name("DIR");
+  cmd->add_option("--name", o.name,
+                  "the report's name, [A-Za-z0-9._-] up to 48 (default: --out's last part)")
+      ->type_name("NAME");
+  cmd->add_option("--seed", o.seed, "the seed of every sweep (default 2008)")->type_name("S");
+  cmd->add_option("--only", o.only,
+                  "only these figures and the runs they need, e.g. fig2,fig5 (default all)")
+      ->type_name("FIGS");
+  AddFormat(*cmd, o.format, "report.json");
+  cmd->add_flag("--quiet,-q", o.quiet, "no progress or messages on stderr");
+  const std::string e = "Where it runs (default: an embedded server, as tapsim run)";
+  cmd->add_option("--db", o.db, "the embedded server's database file (default ./tapsim.db)")
+      ->type_name("FILE")
+      ->group(e);
+  cmd->add_option("--workers", o.workers,
+                  "the embedded server's worker slots (default: one per core)")
+      ->type_name("N")
+      ->group(e);
+  AddServerOptions(*cmd, o.call);
+  cmd->get_option("--server")->description(
+      "send the sweeps to this tapsim server instead of running them here");
+  return cmd;
+}
+
 }  // namespace
 
 int Main(int argc, char** argv) {
@@ -515,6 +567,8 @@ int Main(int argc, char** argv) {
   AddRetry(app, retry);
   ArchesOptions arches;
   AddArches(app, arches);
+  ReproduceOptions reproduce;
+  CLI::App* reproduce_cmd = AddReproduce(app, reproduce);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -547,6 +601,10 @@ int Main(int argc, char** argv) {
   if (name == "cancel") return CancelCommand(cancel);
   if (name == "retry") return RetryCommand(retry);
   if (name == "arches") return ArchesCommand(arches);
+  if (name == "reproduce") {
+    reproduce.remote = reproduce_cmd->get_option("--server")->count() > 0;
+    return ReproduceCommand(reproduce);
+  }
   return kExitBadInput;
 }
 

@@ -11,13 +11,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "client/commands/embedded_server.h"
 #include "client/commands/packing.h"
 #include "client/commands/results.h"
 #include "client/commands/submit.h"
 #include "client/commands/watch.h"
 #include "client/rpc.h"
 #include "wire/spec_convert.h"
-#include "server/host/server.h"
 #include "sim/models/model_params.h"
 
 namespace tapsim::client {
@@ -107,26 +107,17 @@ int RunCommand(const RunOptions& o) {
                   sim::ModelName(spec.model));
     return kExitFailure;
   }
-  const int workers = o.workers > 0 ? o.workers : std::max(1u, std::thread::hardware_concurrency());
+  const int workers = EmbeddedWorkerCount(o.workers);
   if (!o.quiet) absl::FPrintF(stderr, "tapsim run: %s\n", Describe(spec, workers, o.db));
 
-  server::ServerOptions server_options;
-  server_options.db_path = o.db;
-  server_options.listen = "";  // in-process only: nothing listens on the network
-  server_options.embedded_workers = workers;
-  auto server = server::TapsimServer::Start(server_options);
-  if (!server.ok()) {
-    absl::FPrintF(stderr, "tapsim run: %s\n", server.status().message());
+  absl::StatusOr<EmbeddedServer> embedded = StartEmbeddedServer(o.db, workers);
+  if (!embedded.ok()) {
+    absl::FPrintF(stderr, "tapsim run: %s\n", embedded.status().message());
     return kExitFailure;
   }
-  auto stub = v1::TapSim::NewStub((*server)->InProcessChannel());
-  CallOptions call;
-  call.server = absl::StrCat("the embedded server on ", o.db);
-  // In-process: the CLI is the server's own user, with a token that lives
-  // only as long as this process.
-  absl::StatusOr<std::string> token = (*server)->LocalUserToken(DefaultOwner());
-  if (!token.ok()) return ReportError("run", token.status(), call);
-  call.creds.token = *token;
+  std::unique_ptr<server::TapsimServer>& server = embedded->server;
+  v1::TapSim::Stub* stub = embedded->stub.get();
+  const CallOptions& call = embedded->call;
 
   auto response = SubmitSpec(*stub, *proto, call, o.force, "");
   if (!response.ok()) return ReportError("run", response.status(), call);
@@ -145,7 +136,7 @@ int RunCommand(const RunOptions& o) {
   absl::StatusOr<v1::Run> final_run = Follow(*stub, run, call, o.quiet, prints_table);
   if (!final_run.ok() && g_interrupted) {
     // The workers checkpoint and hand their tasks back before the server stops.
-    (*server)->Shutdown();
+    server->Shutdown();
     absl::FPrintF(stderr,
                   "tapsim run: interrupted; %s is kept in %s: run the same command again to "
                   "continue it from its checkpoints\n",
@@ -160,7 +151,7 @@ int RunCommand(const RunOptions& o) {
   const ResultsOutput output{o.format, o.samples, o.out, o.plot, o.quiet, o.plot_size, o.plot_dpi};
   int code = PrintResults(*results, output, "run");
   if (!o.packings.empty()) code = std::max(code, WriteRunPackings(*stub, run.name(), o, call));
-  (*server)->Shutdown();
+  server->Shutdown();
   return code;
 }
 
