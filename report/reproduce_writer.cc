@@ -77,6 +77,32 @@ std::vector<const ModelResult*> ModelsOf(const ReproduceReport& r, const std::st
   return out;
 }
 
+// Whether each model's phi(epsilon) falls to a minimum and rises again
+// (CheckMinimumThenRise), one line each.
+std::string ShapeLines(const ReproduceReport& r) {
+  std::string out = absl::StrCat(
+      "phi(epsilon) falls to a minimum inside the range and rises again when both ends stand "
+      "above the minimum by more than ", kShapeSigmas,
+      " combined standard errors (as reproduce/check-shape.awk):\n\n");
+  for (const ModelResult& m : r.input.models) {
+    std::vector<double> phi, err;
+    for (const ReproducePoint& p : m.points) {
+      phi.push_back(p.phi);
+      err.push_back(p.phi_err);
+    }
+    const ShapeCheck c = CheckMinimumThenRise(phi, err);
+    if (c.minimum < 0) continue;
+    absl::StrAppendFormat(&out,
+                          "- model %s: minimum phi %.4f at epsilon %.3g; %s, %s, %s: %s\n",
+                          m.model, phi[c.minimum], m.points[c.minimum].epsilon,
+                          c.interior ? "inside the range" : "at an end of the range",
+                          c.falls ? "falls to it" : "no significant fall",
+                          c.rises ? "rises after it" : "no significant rise",
+                          c.ok() ? "the paper's shape" : "not the paper's shape at this size");
+  }
+  return out;
+}
+
 }  // namespace
 
 ReproduceReport BuildReproduceReport(const PaperValues& paper, ReproduceInput input) {
@@ -112,6 +138,28 @@ std::string ReportJson(const ReproduceReport& report) {
     for (const std::string& fig : m.figures) *figs.mutable_list_value()->add_values() = Str(fig);
     figs.mutable_list_value();
     rf["figures"] = figs;
+    // Beyond the contract's fields: the points behind the figures.
+    Value points;
+    for (const ReproducePoint& p : m.points) {
+      Value point;
+      auto& pf = *point.mutable_struct_value()->mutable_fields();
+      pf["epsilon"] = NumberOrNull(p.epsilon);
+      pf["epsilon_err"] = NumberOrNull(p.epsilon_err);
+      pf["gamma"] = NumberOrNull(p.gamma);
+      pf["expansion"] = NumberOrNull(p.expansion);
+      pf["expansion_sd"] = NumberOrNull(p.expansion_sd);
+      pf["phi"] = NumberOrNull(p.phi);
+      pf["phi_err"] = NumberOrNull(p.phi_err);
+      pf["phi_half"] = NumberOrNull(p.phi_half);
+      pf["phi_half_err"] = NumberOrNull(p.phi_half_err);
+      pf["arches"] = NumberOrNull(p.arches);
+      pf["arches_err"] = NumberOrNull(p.arches_err);
+      pf["mean_arch_size"] = NumberOrNull(p.mean_arch_size);
+      pf["mean_arch_size_err"] = NumberOrNull(p.mean_arch_size_err);
+      *points.mutable_list_value()->add_values() = point;
+    }
+    points.mutable_list_value();
+    rf["points"] = points;
     *runs.mutable_list_value()->add_values() = run;
   }
   runs.mutable_list_value();
@@ -154,7 +202,7 @@ std::string ReportMarkdown(const PaperValues& paper, const ReproduceReport& repo
                     MdCell(q.paper), " | ", MdCell(q.ours), " | ", MdCell(q.error), " | ",
                     q.verdict, " | ", MdCell(q.why), " |\n");
   }
-  absl::StrAppend(&md, "\n## Figures\n\n");
+  absl::StrAppend(&md, "\n## Shapes\n\n", ShapeLines(report), "\n## Figures\n\n");
   for (const ReportFigure& f : report.figures) {
     absl::StrAppend(&md, "### ", f.id, "\n\n![", f.id, "](", f.id, ".png)\n\n", f.caption,
                     " Files: ", f.id, ".png, ", f.id, ".svg, ", f.id, ".pdf.\n\n");

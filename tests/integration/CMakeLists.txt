@@ -97,3 +97,16 @@ tapsim_cc_test(NAME tapsim_limits_test LABEL integration
     absl::strings)
 target_compile_definitions(tapsim_limits_test PRIVATE
   TAPSIM_SERVER_BINARY="$<TARGET_FILE:tapsim-server>")
+
+# Issue 20: `tapsim reproduce --scale quick` end to end (the whole report,
+# then the same command again reusing every run). One ctest test,
+# integration.reproduce_quick, about two minutes of two cores.
+add_executable(tapsim_reproduce_test reproduce_test.cc)
+target_link_libraries(tapsim_reproduce_test PRIVATE tapsim_testing protobuf::libprotobuf
+  absl::strings GTest::gmock GTest::gtest_main)
+tapsim_apply_flags(tapsim_reproduce_test)
+target_compile_definitions(tapsim_reproduce_test PRIVATE TAPSIM_BINARY="$<TARGET_FILE:tapsim>"
+  TAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(tapsim_reproduce_test tapsim)
+add_test(NAME integration.reproduce_quick COMMAND tapsim_reproduce_test)
+set_tests_properties(integration.reproduce_quick PROPERTIES LABELS integration TIMEOUT 900)
