@@ -252,6 +252,28 @@ TEST(WriteFigureTest, RejectsNegativeErrorBar) {
   EXPECT_EQ(WriteFigure(f, TempPath("negative.png")).code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Horizontal error bars: checked as the vertical ones, and drawn (they
+// widen the x range, so a bar's ends move the frame's content).
+TEST(WriteFigureTest, XErrorBarsMarkersAndDashes) {
+  Figure f = ThreePanelFigure();
+  f.panels[0].series[0].x_err = {0.05, 0.05, 0.05, 0.05};  // one short
+  EXPECT_EQ(WriteFigure(f, TempPath("xerr.png")).code(), absl::StatusCode::kInvalidArgument);
+  f.panels[0].series[0].x_err = {0.05, 0.05, -0.05, 0.05, 0.05};
+  EXPECT_EQ(WriteFigure(f, TempPath("xerr.png")).code(), absl::StatusCode::kInvalidArgument);
+  f.panels[0].series[0].x_err = {0.05, 0.05, 0.05, 0.05, 0.5};
+  f.panels[0].series[0].marker = Marker::kSquare;
+  f.panels[0].series[1].marker = Marker::kDiamond;
+  f.panels[0].series[1].dashed = true;
+  f.panels[1].series[0].marker = Marker::kNone;
+  ASSERT_TRUE(WriteFigure(f, TempPath("xerr.png")).ok());
+  const PixelCounts with_bars = CountPixels(TempPath("xerr.png"));
+  EXPECT_GT(with_bars.first_series, 0);
+  EXPECT_GT(with_bars.second_series, 0);
+  f.panels[0].series[0].x_err.clear();
+  ASSERT_TRUE(WriteFigure(f, TempPath("no_xerr.png")).ok());
+  EXPECT_NE(ReadFile(TempPath("xerr.png")), ReadFile(TempPath("no_xerr.png")));
+}
+
 TEST(WriteFigureTest, RejectsBadSizes) {
   Figure f = ThreePanelFigure();
   f.width_px = 0;

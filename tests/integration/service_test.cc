@@ -509,3 +509,34 @@ TEST_F(ServiceTest, GracefulServerRestartLosesNothing) {
 
 }  // namespace
 }  // namespace tapsim
+
+namespace tapsim {
+namespace {
+
+// `tapsim reproduce --server`: the sweeps go to a lab server and its
+// workers, tagged for the dashboard; the report says which server; the same
+// command again reuses the run.
+TEST_F(ServiceTest, ReproduceSendsItsSweepsToTheServer) {
+  StartServer();
+  StartWorker("w1");
+  StartWorker("w2");
+  const std::string out = dir_ + "/lab-fig6";
+  const std::vector<std::string> args = {"reproduce", "--scale", "quick", "--only", "fig6",
+                                         "--out", out};
+  const ProcessResult first = Cli(args, 300);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_THAT(first.err, ::testing::HasSubstr("1 new run, 0 reused"));
+  EXPECT_THAT(first.out, ::testing::HasSubstr("arch-size-3d-low"));
+  const std::string json = ReadText(out + "/report.json");
+  EXPECT_THAT(json, ::testing::HasSubstr(absl::StrCat("\"server\": \"", address_, "\"")));
+  EXPECT_FALSE(ReadText(out + "/fig6.png").empty());
+  const ProcessResult listed = Cli({"list", "--tag", "report:lab-fig6", "--format", "csv"});
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_THAT(listed.out, ::testing::HasSubstr("tapsim reproduce (quick): model A, Figs. 3, 6, 7"));
+  const ProcessResult again = Cli(args, 60);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_THAT(again.err, ::testing::HasSubstr("0 new runs, 1 reused"));
+}
+
+}  // namespace
+}  // namespace tapsim
