@@ -566,6 +566,18 @@ std::vector<QuotedRow> QuotedRows(const PaperValues& paper, const ReproduceInput
   return rows;
 }
 
+namespace {
+
+// The bed alone, for the caption inside a figure (the page's has the taps too).
+std::string ShortBed(const sim::SweepSpec& spec) {
+  const bool spheres = spec.container.dim == 3;
+  return absl::StrCat(spec.particles, spheres ? " spheres" : " disks", ", W = ",
+                      Num(spec.container.width), spheres ? absl::StrCat(" x ", Num(spec.container.depth)) : "",
+                      " d");
+}
+
+}  // namespace
+
 std::string DescribeBed(const sim::SweepSpec& spec) {
   const bool spheres = spec.container.dim == 3;
   std::string bed = absl::StrCat(spec.particles, spheres ? " spheres" : " disks", ", W = ",
@@ -585,7 +597,7 @@ std::vector<ReportFigure> ReportFigures(const PaperValues& paper, const Reproduc
     rf.figure.x_label = AxisLabel(pf.x);
     PlotPanel panel;
     panel.y_label = pf.y;
-    std::vector<std::string> beds;
+    std::vector<std::string> beds, short_beds;
     const bool fig1 = pf.x == "Gamma";
     for (const PaperSeries& ps : pf.series) {
       const ModelResult* m = FindModel(input, ps.model);
@@ -605,11 +617,13 @@ std::vector<ReportFigure> ReportFigures(const PaperValues& paper, const Reproduc
       panel.series.push_back(std::move(s));
       if (fig1) AddFitLines(*m, panel);
       beds.push_back(absl::StrCat(ps.model, ": ", DescribeBed(m->spec)));
+      short_beds.push_back(absl::StrCat(ps.model, ": ", ShortBed(m->spec)));
     }
     if (panel.series.empty()) continue;
     const std::string bars = fig1 ? "error bars: standard deviation over the taps"
                                   : "error bars: standard error of the mean";
-    rf.figure.caption = absl::StrCat(absl::StrJoin(beds, "; "), "; ", bars);
+    rf.figure.caption = absl::StrCat(absl::StrJoin(short_beds, "; "),
+                                     fig1 ? "; bars: SD over the taps" : "; bars: standard error");
     rf.caption = absl::StrCat("Fig. ", pf.number, ". ", pf.caption, " Ours (", input.scale,
                               " scale): ", absl::StrJoin(beds, "; "), "; ", bars, ".");
     rf.figure.panels.push_back(std::move(panel));
