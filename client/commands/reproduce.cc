@@ -100,9 +100,15 @@ absl::Status FollowAll(v1::TapSim::StubInterface& stub, std::vector<Submitted>& 
     done += s.run.taps_done();
   }
   const bool tty = isatty(STDERR_FILENO) != 0;
+  // The bar counts what is left, so its rate and ETA are this call's own.
+  if (!quiet && done > 0 && done < total) {
+    absl::FPrintF(stderr, "tapsim reproduce: %d of %d taps done before; continuing\n", done,
+                  total);
+  }
+  const int64_t before = done;
   // Nothing left to run (every run reused, finished): no bar.
-  Progress progress(std::max<int64_t>(total, 1), "taps", stderr, tty, !quiet && done < total);
-  progress.Advance(done);
+  Progress progress(std::max<int64_t>(total - before, 1), "taps", stderr, tty,
+                    !quiet && done < total);
   while (true) {
     bool all_final = true;
     int64_t now_done = 0;
