@@ -7,6 +7,7 @@
 // its minimum inside the range with both ends above it. Then the same
 // command again submits nothing new and finishes in seconds.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -122,23 +123,32 @@ TEST(ReproduceQuickTest, WholeReportThenResumesWithNothingNew) {
     EXPECT_FALSE(Field(run, "code_version").string_value().empty()) << model;
     EXPECT_THAT(md, HasSubstr(Field(run, "spec_hash").string_value()));
     EXPECT_THAT(html, HasSubstr(Field(run, "spec_hash").string_value()));
-    // The shape that holds at this size: a minimum inside the range, with
-    // phi above it at both ends, for B, C2 and D.
+    // The shape that holds at this size, for B, C2 and D: phi's minimum
+    // lies inside the range, the gentlest taps stand above it by more than
+    // 3 combined standard errors (reproduce/check-shape.awk's rule), and so
+    // do the strongest for B and D; C2's rise at 150 disks is within its
+    // noise (README, "The paper at once"), so only its minimum's place and
+    // its fall are asserted.
     if (model != "B" && model != "C2" && model != "D") continue;
-    std::vector<double> phi;
+    std::vector<double> phi, err;
     for (const Value& p : Field(run, "points").list_value().values()) {
       phi.push_back(Field(p.struct_value(), "phi").number_value());
+      err.push_back(Field(p.struct_value(), "phi_err").number_value());
     }
     ASSERT_GE(phi.size(), 4u) << model;
-    size_t lowest = 0;
+    size_t m = 0;
     for (size_t i = 1; i < phi.size(); ++i) {
-      if (phi[i] < phi[lowest]) lowest = i;
+      if (phi[i] < phi[m]) m = i;
     }
-    EXPECT_GT(lowest, 0u) << model << ": phi is lowest at the gentlest taps";
-    EXPECT_LT(lowest, phi.size() - 1) << model << ": phi is lowest at the strongest taps";
-    EXPECT_GT(phi.front(), phi[lowest]) << model;
-    EXPECT_GT(phi.back(), phi[lowest]) << model;
+    const size_t last = phi.size() - 1;
+    EXPECT_GT(m, 0u) << model << ": phi is lowest at the gentlest taps";
+    EXPECT_LT(m, last) << model << ": phi is lowest at the strongest taps";
+    EXPECT_GT(phi.front() - phi[m], 3 * std::hypot(err.front(), err[m])) << model << ": no fall";
+    if (model != "C2") {
+      EXPECT_GT(phi.back() - phi[m], 3 * std::hypot(err.back(), err[m])) << model << ": no rise";
+    }
   }
+  EXPECT_THAT(md, HasSubstr("## Shapes"));
 
   // Again: every run reused, nothing submitted, done in seconds.
   const auto start = std::chrono::steady_clock::now();
