@@ -4,14 +4,17 @@
 // PDF by their magic bytes), every quoted number of report/paper_values.json
 // in report.md and report.json, the provenance of every run. At this size it
 // asserts the shapes, not the paper's values: phi(epsilon) of B, C2 and D has
-// its minimum inside the range with both ends above it. Then the same
-// command again submits nothing new and finishes in seconds.
+// its minimum inside the range with both ends above it. A Ctrl-C in the
+// first call exits 130 and the next call continues the runs; once done, the
+// same command again submits nothing new and finishes in seconds.
+#include <csignal>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/match.h"
@@ -20,6 +23,7 @@
 #include "google/protobuf/struct.pb.h"
 #include "google/protobuf/util/json_util.h"
 #include "gtest/gtest.h"
+#include "tests/testing/child_process.h"
 #include "tests/testing/subprocess.h"
 
 namespace tapsim {
@@ -70,9 +74,23 @@ TEST(ReproduceQuickTest, WholeReportThenResumesWithNothingNew) {
   const testing::ScopedTempDir temp("reproduce_quick");
   const std::string out = temp.path() + "/rep";
 
+  // Ctrl-C once the sweeps run: exit 130, the runs kept.
+  {
+    auto child = testing::ChildProcess::Start(Reproduce(temp.path()), temp.path() + "/first");
+    ASSERT_NE(child, nullptr);
+    for (int i = 0; i < 600 && !absl::StrContains(child->err(), "progress:"); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    ASSERT_TRUE(child->Signal(SIGINT));
+    EXPECT_EQ(child->Wait(120), 130) << child->err();
+    EXPECT_THAT(child->err(), HasSubstr("5 new runs, 0 reused"));
+    EXPECT_THAT(child->err(), HasSubstr("the same command again continues them"));
+  }
+  // The same command continues them to the end and writes the report.
   const ProcessResult first = RunProcess(Reproduce(temp.path()), 600);
   ASSERT_EQ(first.exit_code, 0) << first.err;
-  EXPECT_THAT(first.err, HasSubstr("5 new runs, 0 reused"));
+  EXPECT_THAT(first.err, HasSubstr("0 new runs, 5 reused"));
 
   // Every figure, in three formats, by magic bytes.
   for (int n = 1; n <= 7; ++n) {
