@@ -53,8 +53,8 @@ struct PaperValues {
 };
 
 // The tolerance kinds ParsePaperValues accepts.
-inline constexpr std::string_view kQuotedKinds[] = {
-    "absolute", "ordering", "range", "positive", "same-point", "different-point"};
+inline constexpr std::string_view kQuotedKinds[] = {"absolute", "ordering",   "range",
+                                                    "positive", "same-point", "different-point"};
 
 // Parses paper_values.json. INVALID_ARGUMENT naming the entry when the JSON
 // is malformed, a field is missing or a kind is unknown.

@@ -174,11 +174,11 @@ class RowMaker {
     const ModelResult* m = Need(row, model);
     if (m == nullptr) return row;
     const ReproducePoint& p = m->points.back();
-    Absolute(q, half ? p.phi_half : p.phi, half ? p.phi_half_err : p.phi_err,
-             absl::StrCat("model ", model, "'s ", half ? "half-width-window phi" : "phi",
-                          " at its largest epsilon, ", Num(p.epsilon), " (", DescribeBed(m->spec),
-                          ")"),
-             row);
+    Absolute(
+        q, half ? p.phi_half : p.phi, half ? p.phi_half_err : p.phi_err,
+        absl::StrCat("model ", model, "'s ", half ? "half-width-window phi" : "phi",
+                     " at its largest epsilon, ", Num(p.epsilon), " (", DescribeBed(m->spec), ")"),
+        row);
     return row;
   }
 
@@ -399,9 +399,9 @@ class RowMaker {
     row.error = absl::StrCat(apart, " grid point", apart == 1 ? "" : "s", " apart");
     row.verdict = same ? (apart <= q.tolerance_points ? "agree" : "disagree")
                        : (apart > 0 ? "agree" : "disagree");
-    row.why = absl::StrCat("model ", model, "'s most arches at epsilon ",
-                           Num(m->points[peak].epsilon, 3), ", its smallest phi at ",
-                           Num(m->points[low].epsilon, 3));
+    row.why =
+        absl::StrCat("model ", model, "'s most arches at epsilon ", Num(m->points[peak].epsilon, 3),
+                     ", its smallest phi at ", Num(m->points[low].epsilon, 3));
     if (same) {
       absl::StrAppend(&row.why, "; agree within ", q.tolerance_points, " grid point(s)");
     }
@@ -571,20 +571,20 @@ namespace {
 // The bed alone, for the caption inside a figure (the page's has the taps too).
 std::string ShortBed(const sim::SweepSpec& spec) {
   const bool spheres = spec.container.dim == 3;
-  return absl::StrCat(spec.particles, spheres ? " spheres" : " disks", ", W = ",
-                      Num(spec.container.width), spheres ? absl::StrCat(" x ", Num(spec.container.depth)) : "",
-                      " d");
+  return absl::StrCat(spec.particles, spheres ? " spheres" : " disks",
+                      ", W = ", Num(spec.container.width),
+                      spheres ? absl::StrCat(" x ", Num(spec.container.depth)) : "", " d");
 }
 
 }  // namespace
 
 std::string DescribeBed(const sim::SweepSpec& spec) {
   const bool spheres = spec.container.dim == 3;
-  std::string bed = absl::StrCat(spec.particles, spheres ? " spheres" : " disks", ", W = ",
-                                 Num(spec.container.width));
+  std::string bed = absl::StrCat(spec.particles, spheres ? " spheres" : " disks",
+                                 ", W = ", Num(spec.container.width));
   if (spheres) absl::StrAppend(&bed, " x ", Num(spec.container.depth));
-  absl::StrAppend(&bed, " d, ", sim::BoundaryName(spec.container.boundary), ", ",
-                  spec.equilibrate, " + ", spec.average, " taps");
+  absl::StrAppend(&bed, " d, ", sim::BoundaryName(spec.container.boundary), ", ", spec.equilibrate,
+                  " + ", spec.average, " taps");
   return bed;
 }
 

@@ -84,8 +84,8 @@ TEST(ReproduceMathsTest, AbsoluteVerdictAllowsTwoSigma) {
 }
 
 TEST(ReproduceMathsTest, MinimumThenRise) {
-  ShapeCheck c = CheckMinimumThenRise({0.82, 0.80, 0.78, 0.79, 0.80}, {0.001, 0.001, 0.001,
-                                                                      0.001, 0.001});
+  ShapeCheck c =
+      CheckMinimumThenRise({0.82, 0.80, 0.78, 0.79, 0.80}, {0.001, 0.001, 0.001, 0.001, 0.001});
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.minimum, 2);
   // A minimum at the end is no minimum-then-rise.
@@ -189,8 +189,8 @@ TEST(ReproduceReportTest, DisagreementsSayByHowMuch) {
   absl::StatusOr<PaperValues> paper = EmbeddedPaperValues();
   ASSERT_TRUE(paper.ok());
   ReproduceInput in;
-  in.models.push_back(Model("A", {0.5, 1, 2, 3, 4}, {0.62, 0.60, 0.57, 0.575, 0.59}, {},
-                            {5, 8, 12, 10, 8}));
+  in.models.push_back(
+      Model("A", {0.5, 1, 2, 3, 4}, {0.62, 0.60, 0.57, 0.575, 0.59}, {}, {5, 8, 12, 10, 8}));
   in.models.push_back(Model("C3", {0.5, 1, 2, 3, 4}, {0.63, 0.61, 0.56, 0.57, 0.58}));
   const std::vector<QuotedRow> rows = QuotedRows(*paper, in);
   // A's largest phi 0.62 vs 0.6 +- 0.015: off by 0.02.

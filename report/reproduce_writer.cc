@@ -55,16 +55,15 @@ std::string Seconds(double s) {
 }
 
 std::string HtmlEscape(const std::string& s) {
-  return absl::StrReplaceAll(
-      s, {{"&", "&amp;"}, {"<", "&lt;"}, {">", "&gt;"}, {"\"", "&quot;"}});
+  return absl::StrReplaceAll(s, {{"&", "&amp;"}, {"<", "&lt;"}, {">", "&gt;"}, {"\"", "&quot;"}});
 }
 
 std::string MdCell(const std::string& s) { return absl::StrReplaceAll(s, {{"|", "\\|"}}); }
 
 std::string ProvenanceLine(const ModelResult& m) {
-  return absl::StrCat(m.run.run, " (model ", m.model, ", preset ", m.preset,
-                      ", spec hash ", m.run.spec_hash.substr(0, 16), ", seed ", m.run.seed,
-                      ", ", m.run.code_version, ", ", Seconds(m.run.wall_seconds), ")");
+  return absl::StrCat(m.run.run, " (model ", m.model, ", preset ", m.preset, ", spec hash ",
+                      m.run.spec_hash.substr(0, 16), ", seed ", m.run.seed, ", ",
+                      m.run.code_version, ", ", Seconds(m.run.wall_seconds), ")");
 }
 
 std::vector<const ModelResult*> ModelsOf(const ReproduceReport& r, const std::string& fig) {
@@ -82,8 +81,8 @@ std::vector<const ModelResult*> ModelsOf(const ReproduceReport& r, const std::st
 std::string ShapeLines(const ReproduceReport& r) {
   std::string out = absl::StrCat(
       "phi(epsilon) falls to a minimum inside the range and rises again when both ends stand "
-      "above the minimum by more than ", kShapeSigmas,
-      " combined standard errors (as reproduce/check-shape.awk):\n\n");
+      "above the minimum by more than ",
+      kShapeSigmas, " combined standard errors (as reproduce/check-shape.awk):\n\n");
   for (const ModelResult& m : r.input.models) {
     std::vector<double> phi, err;
     for (const ReproducePoint& p : m.points) {
@@ -92,8 +91,7 @@ std::string ShapeLines(const ReproduceReport& r) {
     }
     const ShapeCheck c = CheckMinimumThenRise(phi, err);
     if (c.minimum < 0) continue;
-    absl::StrAppendFormat(&out,
-                          "- model %s: minimum phi %.4f at epsilon %.3g; %s, %s, %s: %s\n",
+    absl::StrAppendFormat(&out, "- model %s: minimum phi %.4f at epsilon %.3g; %s, %s, %s: %s\n",
                           m.model, phi[c.minimum], m.points[c.minimum].epsilon,
                           c.interior ? "inside the range" : "at an end of the range",
                           c.falls ? "falls to it" : "no significant fall",
@@ -190,10 +188,10 @@ std::string ReportJson(const ReproduceReport& report) {
 
 std::string ReportMarkdown(const PaperValues& paper, const ReproduceReport& report) {
   const ReproduceInput& in = report.input;
-  std::string md = absl::StrCat("# The paper reproduced: ", in.name, "\n\n", paper.source,
-                                ", reproduced by `tapsim reproduce --scale ", in.scale, "` (",
-                                in.code_version, ", server: ", in.server, ", created ",
-                                in.created, ").\n\n");
+  std::string md =
+      absl::StrCat("# The paper reproduced: ", in.name, "\n\n", paper.source,
+                   ", reproduced by `tapsim reproduce --scale ", in.scale, "` (", in.code_version,
+                   ", server: ", in.server, ", created ", in.created, ").\n\n");
   absl::StrAppend(&md, "## Quoted numbers\n\n", kRules, "\n\n",
                   "| id | figure | what | paper | ours | error | verdict | why |\n",
                   "|---|---|---|---|---|---|---|---|\n");
@@ -214,8 +212,9 @@ std::string ReportMarkdown(const PaperValues& paper, const ReproduceReport& repo
     }
     absl::StrAppend(&md, "\n");
   }
-  absl::StrAppend(&md, "## Runs\n\n| run | model | preset | spec hash | seed | code version | "
-                       "wall time | figures |\n|---|---|---|---|---|---|---|---|\n");
+  absl::StrAppend(&md,
+                  "## Runs\n\n| run | model | preset | spec hash | seed | code version | "
+                  "wall time | figures |\n|---|---|---|---|---|---|---|---|\n");
   for (const ModelResult& m : in.models) {
     absl::StrAppend(&md, "| ", m.run.run, " | ", m.model, " | ", m.preset, " | ", m.run.spec_hash,
                     " | ", m.run.seed, " | ", m.run.code_version, " | ",
@@ -229,14 +228,16 @@ std::string ReportHtml(const PaperValues& paper, const ReproduceReport& report,
   const ReproduceInput& in = report.input;
   std::string h = absl::StrCat(
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>",
-      HtmlEscape(in.name), ": the paper reproduced</title>\n<style>\n"
+      HtmlEscape(in.name),
+      ": the paper reproduced</title>\n<style>\n"
       "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\n"
       "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #ccc;padding:3px 6px;"
       "vertical-align:top}\n.agree{background:#e3f5e1}.disagree{background:#fbe3e0}"
       ".na{color:#777}\nfigure{margin:2em 0}img{max-width:100%}figcaption{font-size:90%}\n"
-      "</style></head><body>\n<h1>The paper reproduced: ", HtmlEscape(in.name), "</h1>\n<p>",
-      HtmlEscape(paper.source), "; <code>tapsim reproduce --scale ", HtmlEscape(in.scale),
-      "</code>, ", HtmlEscape(in.code_version), ", server ", HtmlEscape(in.server), ", created ",
+      "</style></head><body>\n<h1>The paper reproduced: ",
+      HtmlEscape(in.name), "</h1>\n<p>", HtmlEscape(paper.source),
+      "; <code>tapsim reproduce --scale ", HtmlEscape(in.scale), "</code>, ",
+      HtmlEscape(in.code_version), ", server ", HtmlEscape(in.server), ", created ",
       HtmlEscape(in.created), ".</p>\n<h2>Quoted numbers</h2>\n<p>", HtmlEscape(kRules),
       "</p>\n<table><tr><th>id</th><th>figure</th><th>what</th><th>paper</th><th>ours</th>"
       "<th>error</th><th>verdict</th><th>why</th></tr>\n");
@@ -269,9 +270,10 @@ std::string ReportHtml(const PaperValues& paper, const ReproduceReport& report,
     }
     absl::StrAppend(&h, "</ul></figcaption></figure>\n");
   }
-  absl::StrAppend(&h, "<h2>Runs</h2>\n<table><tr><th>run</th><th>model</th><th>preset</th>"
-                      "<th>spec hash</th><th>seed</th><th>code version</th><th>wall time</th>"
-                      "<th>figures</th></tr>\n");
+  absl::StrAppend(&h,
+                  "<h2>Runs</h2>\n<table><tr><th>run</th><th>model</th><th>preset</th>"
+                  "<th>spec hash</th><th>seed</th><th>code version</th><th>wall time</th>"
+                  "<th>figures</th></tr>\n");
   for (const ModelResult& m : in.models) {
     absl::StrAppend(&h, "<tr><td>", HtmlEscape(m.run.run), "</td><td>", HtmlEscape(m.model),
                     "</td><td>", HtmlEscape(m.preset), "</td><td><code>",

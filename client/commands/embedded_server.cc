@@ -9,7 +9,8 @@
 namespace tapsim::client {
 
 int EmbeddedWorkerCount(int workers) {
-  return workers > 0 ? workers : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return workers > 0 ? workers
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
 absl::StatusOr<EmbeddedServer> StartEmbeddedServer(const std::string& db, int workers) {

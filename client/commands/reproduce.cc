@@ -102,8 +102,7 @@ absl::Status FollowAll(v1::TapSim::StubInterface& stub, std::vector<Submitted>& 
   const bool tty = isatty(STDERR_FILENO) != 0;
   // The bar counts what is left, so its rate and ETA are this call's own.
   if (!quiet && done > 0 && done < total) {
-    absl::FPrintF(stderr, "tapsim reproduce: %d of %d taps done before; continuing\n", done,
-                  total);
+    absl::FPrintF(stderr, "tapsim reproduce: %d of %d taps done before; continuing\n", done, total);
   }
   const int64_t before = done;
   // Nothing left to run (every run reused, finished): no bar.
@@ -219,8 +218,8 @@ std::string RowsTable(const std::vector<report::QuotedRow>& rows, const std::str
   }
   auto line = [&](const std::string& a, const std::string& f, const std::string& b,
                   const std::string& c, const std::string& d, const std::string& e) {
-    absl::StrAppend(&out, absl::StrFormat("%-*s  %-6s  %-*s  %-*s  %-*s  %s\n", w_id, a, f,
-                                          w_paper, b, w_ours, c, w_err, d, e));
+    absl::StrAppend(&out, absl::StrFormat("%-*s  %-6s  %-*s  %-*s  %-*s  %s\n", w_id, a, f, w_paper,
+                                          b, w_ours, c, w_err, d, e));
   };
   line("id", "figure", "paper", "ours", "error", "verdict");
   for (const auto& r : rows) line(r.id, r.figure, r.paper, r.ours, r.error, r.verdict);
@@ -287,13 +286,13 @@ int Reproduce(const ReproduceOptions& o, const std::vector<PlannedRun>& plan,
     agree += r.verdict == "agree";
     disagree += r.verdict == "disagree";
   }
-  std::fputs(o.format == "json" ? report::ReportJson(rep).c_str()
-                                : RowsTable(rep.rows, o.format).c_str(),
-             stdout);
-  Say(o, absl::StrCat("wrote ", out, "/index.html, report.md, report.json and ",
-                      rep.figures.size(), " figures (png, svg, pdf); ", rep.rows.size(),
-                      " quoted numbers: ", agree, " agree, ", disagree, " disagree, ",
-                      rep.rows.size() - agree - disagree, " n/a"));
+  std::fputs(
+      o.format == "json" ? report::ReportJson(rep).c_str() : RowsTable(rep.rows, o.format).c_str(),
+      stdout);
+  Say(o, absl::StrCat("wrote ", out, "/index.html, report.md, report.json and ", rep.figures.size(),
+                      " figures (png, svg, pdf); ", rep.rows.size(), " quoted numbers: ", agree,
+                      " agree, ", disagree, " disagree, ", rep.rows.size() - agree - disagree,
+                      " n/a"));
   return kExitOk;
 }
 
@@ -335,8 +334,8 @@ int ReproduceCommand(const ReproduceOptions& o) {
     }
   } else {
     const int workers = EmbeddedWorkerCount(o.workers);
-    Say(o, absl::StrCat("scale ", o.scale, ", ", plan->size(), " sweeps, ", workers,
-                        " worker slot", workers == 1 ? "" : "s", ", database ", o.db));
+    Say(o, absl::StrCat("scale ", o.scale, ", ", plan->size(), " sweeps, ", workers, " worker slot",
+                        workers == 1 ? "" : "s", ", database ", o.db));
     absl::StatusOr<EmbeddedServer> embedded = StartEmbeddedServer(o.db, workers);
     if (!embedded.ok()) {
       code = Fail(std::string(embedded.status().message()));

@@ -24,8 +24,8 @@ struct ModelRow {
 };
 
 SpecFlags Flags(std::string particles, std::string width, std::string depth,
-                std::string intensities, bool gamma, std::string equilibrate,
-                std::string average, std::string every) {
+                std::string intensities, bool gamma, std::string equilibrate, std::string average,
+                std::string every) {
   SpecFlags f;
   f.particles = std::move(particles);
   f.width = std::move(width);
@@ -43,19 +43,29 @@ SpecFlags Flags(std::string particles, std::string width, std::string depth,
 // minutes of two cores (README, "Reproducing the paper").
 const std::vector<ModelRow>& Rows() {
   static const auto* const kRows = new std::vector<ModelRow>{
-      {"A", "paper-A", {"fig3", "fig6", "fig7"},
+      {"A",
+       "paper-A",
+       {"fig3", "fig6", "fig7"},
        Flags("150", "4", "4", "0.5,1,2,3,4", false, "10", "20", "2"),
        Flags("400", "5", "5", "0.5,1,1.5,2,2.5,3,4", false, "60", "120", "4")},
-      {"B", "paper-B", {"fig2", "fig4", "fig5"},
+      {"B",
+       "paper-B",
+       {"fig2", "fig4", "fig5"},
        Flags("300", "", "", "0.3,0.6,1,2,3", false, "40", "100", "1"),
        Flags("500", "", "", "0.1,0.25,0.5,0.75,1,1.5,2,2.5,3", false, "100", "300", "2")},
-      {"C2", "paper-C2", {"fig2"},
+      {"C2",
+       "paper-C2",
+       {"fig2"},
        Flags("150", "", "", "0.1,0.3,0.5,1,2,3", false, "20", "40", ""),
        Flags("300", "", "", "0.1,0.2,0.3,0.5,0.75,1,1.25,1.5,2,2.5,3", false, "20", "100", "")},
-      {"C3", "paper-C3", {"fig3"},
+      {"C3",
+       "paper-C3",
+       {"fig3"},
        Flags("50", "3", "3", "0.5,1,2,3,4", false, "5", "10", ""),
        Flags("400", "5", "5", "0.5,1,1.5,2,2.5,3,3.5,4", false, "20", "40", "2")},
-      {"D", "paper-D", {"fig1", "fig2", "fig4", "fig5"},
+      {"D",
+       "paper-D",
+       {"fig1", "fig2", "fig4", "fig5"},
        Flags("100", "", "", "2,4,8,12", true, "3", "12", "1"),
        Flags("200", "", "", "2,4,6,8,10,15,20", true, "10", "30", "1")},
   };
@@ -121,8 +131,7 @@ absl::StatusOr<std::vector<PlannedRun>> PlanReproduce(absl::string_view scale,
   if (absl::Status st = CheckReportName(name); !st.ok()) return st;
   uint64_t seed_value = 0;
   if (!seed.empty() && !absl::SimpleAtoi(seed, &seed_value)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--seed: '", seed, "' is not an integer >= 0"));
+    return absl::InvalidArgumentError(absl::StrCat("--seed: '", seed, "' is not an integer >= 0"));
   }
   absl::StatusOr<std::vector<std::string>> wanted = ParseOnlyFigures(only);
   if (!wanted.ok()) return wanted.status();

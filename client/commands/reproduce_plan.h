@@ -25,10 +25,10 @@ inline constexpr char kReproduceScales[] = "quick, reduced or paper";
 inline constexpr char kReproduceDefaultSeed[] = "2008";
 
 struct PlannedRun {
-  std::string model;   // "A", "B", "C2", "C3", "D": the paper's names
-  std::string preset;  // "paper-B"
+  std::string model;                 // "A", "B", "C2", "C3", "D": the paper's names
+  std::string preset;                // "paper-B"
   std::vector<std::string> figures;  // "fig2", "fig4", "fig5"
-  SpecFlags flags;     // the spec, label and tags as `tapsim submit` takes them
+  SpecFlags flags;                   // the spec, label and tags as `tapsim submit` takes them
 };
 
 // The runs for `scale`, named `name`, with `seed` (digits; empty: the

@@ -7,9 +7,9 @@
 // its minimum inside the range with both ends above it. A Ctrl-C in the
 // first call exits 130 and the next call continues the runs; once done, the
 // same command again submits nothing new and finishes in seconds.
-#include <csignal>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -66,8 +66,8 @@ std::vector<std::string> QuotedIds() {
 }
 
 std::vector<std::string> Reproduce(const std::string& dir) {
-  return {TAPSIM_BINARY, "reproduce", "--scale", "quick",  "--db", dir + "/quick.db",
-          "--out",       dir + "/rep", "--workers", "2"};
+  return {TAPSIM_BINARY,     "reproduce", "--scale",    "quick",     "--db",
+          dir + "/quick.db", "--out",     dir + "/rep", "--workers", "2"};
 }
 
 TEST(ReproduceQuickTest, WholeReportThenResumesWithNothingNew) {
@@ -181,11 +181,12 @@ TEST(ReproduceQuickTest, WholeReportThenResumesWithNothingNew) {
 
 TEST(ReproduceQuickTest, BadInputSubmitsNothing) {
   const testing::ScopedTempDir temp("reproduce_bad");
-  for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"--scale", "huge"}, {"--only", "fig9"}, {"--name", "a b"},
-        {"--format", "yaml"}}) {
-    std::vector<std::string> args = {TAPSIM_BINARY, "reproduce", "--db",
-                                     temp.path() + "/bad.db", "--out", temp.path() + "/rep"};
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--scale", "huge"},
+                                              {"--only", "fig9"},
+                                              {"--name", "a b"},
+                                              {"--format", "yaml"}}) {
+    std::vector<std::string> args = {TAPSIM_BINARY,           "reproduce", "--db",
+                                     temp.path() + "/bad.db", "--out",     temp.path() + "/rep"};
     args.insert(args.end(), bad.begin(), bad.end());
     const ProcessResult r = RunProcess(args, 60);
     EXPECT_EQ(r.exit_code, 2) << bad[0] << ": " << r.err;

@@ -21,8 +21,7 @@ struct HeadOnCollision {
 // +-approach_speed / 2, with `params` but g = 0. INVALID_ARGUMENT for
 // parameters DemEngine refuses; FAILED_PRECONDITION if the contact never
 // forms or does not end within 100000 steps.
-absl::StatusOr<HeadOnCollision> CollideHeadOn(const DemParams& params,
-                                              double approach_speed = 1.0);
+absl::StatusOr<HeadOnCollision> CollideHeadOn(const DemParams& params, double approach_speed = 1.0);
 
 }  // namespace tapsim::sim::granular_dynamics
 
