@@ -241,7 +241,7 @@ constexpr char kSmallJson[] = R"({
   "equilibrate": 2, "average": 4, "every": 2, "seed": "42",
   "protocol": "INDEPENDENT", "params": {"step_xy": 0.02}, "label": "golden"
 })";
-constexpr char kGoldenHash[] = "662e174b51120465dc54cc8b3881700e977cce5b8bbbc5e17b339cb06868a63d";
+constexpr char kGoldenHash[] = "f159534b0c30be05015888663b6d4e5b4ec18c1a67d99bbf4e5f6dd73553e287";
 
 TEST(ProtoConvertTest, GoldenHashFromJson) {
   absl::StatusOr<pb::SweepSpec> proto = SpecFromJson(kSmallJson);

@@ -14,9 +14,13 @@ const std::vector<ParamDef>& ModelParamDefs(ModelKind model) {
        "step_xy]"},
       {"step_z", 0.01, 1e-6, 0.5, false, "d",
        "range of the vertical trial displacement: dz uniform in [-step_z, 0]"},
-      {"window", 100, 1, 100000, true, "sweeps",
+      // (3000, 0.003): fewer than 9 accepted moves in 3000 sweeps, for every
+      // particle. Chosen by bench/model-c-stopping (bench/README.md): the
+      // cheapest setting whose phi agrees with the strictest one measured at
+      // paper size; version 1 had (100, 0.01), "not one move in 100 sweeps".
+      {"window", 3000, 1, 100000, true, "sweeps",
        "sweeps over which each particle's acceptance ratio is measured"},
-      {"threshold", 0.01, 1e-6, 1, false, "",
+      {"threshold", 0.003, 1e-6, 1, false, "",
        "deposition ends when every particle's acceptance ratio over the window is below this"},
       {"max_sweeps", 1e6, 1, 1e9, true, "sweeps",
        "cap on sweeps per deposition; a capped deposition is reported (capped column)"},
@@ -70,9 +74,10 @@ int ModelVersion(ModelKind model) {
   switch (model) {
     case ModelKind::kA:
     case ModelKind::kB:
-    case ModelKind::kC:
     case ModelKind::kD:
       return 1;
+    case ModelKind::kC:
+      return 2;  // 2: the stopping rule's defaults (3000, 0.003), issue 19
     default:
       return 0;
   }

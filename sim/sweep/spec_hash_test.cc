@@ -29,13 +29,13 @@ TEST(SpecHashTest, CanonicalTextIsPinned) {
             "intensities=0.1,0.5,2\n"
             "intensity_kind=epsilon\n"
             "model=C\n"
-            "model_version=1\n"
+            "model_version=2\n"
             "param.column_phi=0.2\n"
             "param.max_sweeps=1e+06\n"
             "param.step_xy=0.02\n"
             "param.step_z=0.01\n"
-            "param.threshold=0.01\n"
-            "param.window=100\n"
+            "param.threshold=0.003\n"
+            "param.window=3000\n"
             "particles=30\n"
             "protocol=independent\n"
             "seed=42\n"
@@ -43,7 +43,7 @@ TEST(SpecHashTest, CanonicalTextIsPinned) {
 }
 
 TEST(SpecHashTest, GoldenHash) {
-  EXPECT_EQ(SpecHash(Small()), "662e174b51120465dc54cc8b3881700e977cce5b8bbbc5e17b339cb06868a63d");
+  EXPECT_EQ(SpecHash(Small()), "f159534b0c30be05015888663b6d4e5b4ec18c1a67d99bbf4e5f6dd73553e287");
 }
 
 TEST(SpecHashTest, IsLowercaseHexSha256) {
@@ -66,7 +66,7 @@ TEST(SpecHashTest, ParamOrderDoesNotMatter) {
 TEST(SpecHashTest, ExplicitDefaultHashesLikeOmitted) {
   SweepSpec omitted = Small(), explicit_default = Small();
   omitted.params.clear();
-  explicit_default.params = {{"window", 100}, {"threshold", 0.01}, {"column_phi", 0.2}};
+  explicit_default.params = {{"window", 3000}, {"threshold", 0.003}, {"column_phi", 0.2}};
   EXPECT_EQ(SpecHash(omitted), SpecHash(explicit_default));
 }
 

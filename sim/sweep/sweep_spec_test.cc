@@ -74,7 +74,7 @@ TEST(SweepSpecTest, PointsTasksAndIntensities) {
   s.intensity_kind = IntensityKind::kExpansion;
   s.intensities = {5.0};
   EXPECT_DOUBLE_EQ(PointAt(s, 0).epsilon, 2.0);
-  EXPECT_EQ(Param(s, "window"), 100);
+  EXPECT_EQ(Param(s, "window"), 3000);
   s.params["window"] = 50;
   EXPECT_EQ(Param(s, "window"), 50);
 }

@@ -24,8 +24,8 @@ namespace tapsim::sim {
 struct McParams {
   double step_xy = 0.01;
   double step_z = 0.01;
-  int window = 100;
-  double threshold = 0.01;
+  int window = 3000;        // the spec's defaults (sim/models/model_params.cc)
+  double threshold = 0.003;
   int64_t max_sweeps = 1000000;
 };
 
