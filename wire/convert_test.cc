@@ -255,7 +255,7 @@ TEST(ProtoConvertTest, HashIgnoresFieldOrderAndDefaultsGivenExplicitly) {
   // Fields and params in another order, snake_case names, seed as a number,
   // and two model C parameters given at their defaults.
   constexpr char kShuffled[] = R"({
-    "params": {"window": 100, "step_xy": 0.02, "threshold": 0.01},
+    "params": {"window": 3000, "step_xy": 0.02, "threshold": 0.003},
     "seed": 42, "every": 2, "average": 4, "equilibrate": 2,
     "intensities": [0.1, 0.5, 2], "intensity_kind": "EPSILON", "protocol": "INDEPENDENT",
     "boundary": "WALLS", "width": 6.5, "particles": 30, "dim": 2, "model": "C",

@@ -5,6 +5,7 @@
 
 #include "gtest/gtest.h"
 #include "sim/analysis/packing_fraction.h"
+#include "sim/models/model_params.h"
 #include "sim/models/monte_carlo/monte_carlo_model.h"
 #include "sim/sweep/task_run.h"
 #include "sim/testing/small_specs.h"
@@ -48,7 +49,10 @@ void CheckTaps(const SweepSpec& spec, double phi_lo, double phi_hi, double close
   for (uint32_t tap = 1; tap <= 4; ++tap) {
     ASSERT_TRUE(model.Tap(tap % 2 ? 1.25 : 5.0, tap).ok());
     EXPECT_FALSE(model.last_stats().capped);
-    EXPECT_LT(model.last_stats().max_recent_accepted, 1);
+    // The rule: fewer than k = ceil(threshold x window) accepted moves in
+    // the window, for every particle.
+    EXPECT_LT(model.last_stats().max_recent_accepted,
+              std::ceil(Param(spec, "threshold") * Param(spec, "window") - 1e-9));
     EXPECT_GE(MinGap(model.bed()), 0.0);
     const Observation o = model.Observe();
     EXPECT_GT(o.phi, phi_lo) << "tap " << tap;
