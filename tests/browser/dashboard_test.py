@@ -374,27 +374,21 @@ def run_test(a, tmp, procs, chromium):
     return checks.passed
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--server-bin', required=True)
-    ap.add_argument('--worker-bin', required=True)
-    ap.add_argument('--cli-bin', required=True)
-    ap.add_argument('--out', required=True, help='folder for the screenshots')
-    ap.add_argument('--chromium', default=shutil.which('chromium') or '',
-                    help='the browser (default: chromium on PATH)')
-    a = ap.parse_args()
+def run_browser_test(a, binaries, test, prefix):
+    """Runs test(a, tmp, procs, chromium) -> checks passed in a new temporary
+    folder, stopping every process it started: exit 0 pass, 1 fail, 77 skip
+    (no chromium). Shared by the browser tests."""
     if not a.chromium or not os.access(a.chromium, os.X_OK):
         print('SKIPPED: chromium not installed (apt-get install chromium)', flush=True)
         return SKIP
-    for b in (a.server_bin, a.worker_bin, a.cli_bin):
+    for b in binaries:
         if not os.access(b, os.X_OK):
             log(f'FAILED: {b} is not an executable')
             return 1
-
-    tmp = tempfile.mkdtemp(prefix='tapsim-browser-')
+    tmp = tempfile.mkdtemp(prefix=prefix)
     procs = Processes(tmp)
     try:
-        passed = run_test(a, tmp, procs, a.chromium)
+        passed = test(a, tmp, procs, a.chromium)
         log(f'PASSED ({passed} checks)')
         print(f'{passed} passed, 0 failed', flush=True)
         return 0
@@ -407,6 +401,19 @@ def main():
     finally:
         procs.stop_all()
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--server-bin', required=True)
+    ap.add_argument('--worker-bin', required=True)
+    ap.add_argument('--cli-bin', required=True)
+    ap.add_argument('--out', required=True, help='folder for the screenshots')
+    ap.add_argument('--chromium', default=shutil.which('chromium') or '',
+                    help='the browser (default: chromium on PATH)')
+    a = ap.parse_args()
+    return run_browser_test(a, (a.server_bin, a.worker_bin, a.cli_bin), run_test,
+                            'tapsim-browser-')
 
 
 if __name__ == '__main__':

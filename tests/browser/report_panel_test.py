@@ -32,11 +32,10 @@ import os
 import shutil
 import subprocess
 import sys
-import tempfile
 import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dashboard_test import (SKIP, Checks, Failure, Processes, Rest, check_png,  # noqa: E402
+from dashboard_test import (Checks, Failure, Rest, check_png, run_browser_test,  # noqa: E402
                             chromium_run, log, wait_port_file)
 
 TAGS = ['report:demo', 'fig2', 'fig5']
@@ -238,29 +237,7 @@ def main():
     ap.add_argument('--chromium', default=shutil.which('chromium') or '',
                     help='the browser (default: chromium on PATH)')
     a = ap.parse_args()
-    if not a.chromium or not os.access(a.chromium, os.X_OK):
-        print('SKIPPED: chromium not installed (apt-get install chromium)', flush=True)
-        return SKIP
-    for b in (a.server_bin, a.cli_bin):
-        if not os.access(b, os.X_OK):
-            log(f'FAILED: {b} is not an executable')
-            return 1
-    tmp = tempfile.mkdtemp(prefix='tapsim-report-panel-')
-    procs = Processes(tmp)
-    try:
-        passed = run_test(a, tmp, procs, a.chromium)
-        log(f'PASSED ({passed} checks)')
-        print(f'{passed} passed, 0 failed', flush=True)
-        return 0
-    except (Failure, OSError, subprocess.SubprocessError, KeyError, ValueError) as e:
-        log(f'FAILED: {e}')
-        for name, _ in procs.procs:
-            log(f'--- last lines of {name}.log ---\n{procs.tail(name)}')
-        print('0 passed, 1 failed', flush=True)
-        return 1
-    finally:
-        procs.stop_all()
-        shutil.rmtree(tmp, ignore_errors=True)
+    return run_browser_test(a, (a.server_bin, a.cli_bin), run_test, 'tapsim-report-panel-')
 
 
 if __name__ == '__main__':
