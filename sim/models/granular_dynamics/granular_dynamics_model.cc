@@ -76,9 +76,21 @@ const std::vector<ParamDef>& GranularDynamicsParamDefs() {
   return *kDefs;
 }
 
+granular_dynamics::DemParams DemParamsOf(const SweepSpec& spec) {
+  granular_dynamics::DemParams p;
+  p.mu = Param(spec, "mu");
+  p.k_n = Param(spec, "k_n");
+  p.gamma_n = Param(spec, "gamma_n");
+  p.k_s = Param(spec, "k_s");
+  p.gamma_s = Param(spec, "gamma_s");
+  p.dt = Param(spec, "dt");
+  return p;
+}
+
 GranularDynamicsModel::GranularDynamicsModel(const SweepSpec& spec, int task)
     : container_(spec.container),
       particles_(spec.particles),
+      params_(DemParamsOf(spec)),
       omega_(Param(spec, "omega")),
       max_steps_(static_cast<int64_t>(Param(spec, "max_steps_per_tap"))),
       rest_ke_(Param(spec, "rest_ke")),
@@ -87,14 +99,7 @@ GranularDynamicsModel::GranularDynamicsModel(const SweepSpec& spec, int task)
       seed_(spec.seed),
       task_(static_cast<uint32_t>(task)),
       supports_(Supports::Unsupported(spec.particles, 2)),
-      geometric_(Supports::Unsupported(spec.particles, 2)) {
-  params_.mu = Param(spec, "mu");
-  params_.k_n = Param(spec, "k_n");
-  params_.gamma_n = Param(spec, "gamma_n");
-  params_.k_s = Param(spec, "k_s");
-  params_.gamma_s = Param(spec, "gamma_s");
-  params_.dt = Param(spec, "dt");
-}
+      geometric_(Supports::Unsupported(spec.particles, 2)) {}
 
 absl::Status GranularDynamicsModel::CheckSettings() const {
   if (container_.dim != 2 || container_.periodic_x()) {

@@ -45,6 +45,10 @@ namespace tapsim::sim {
 // Model D's parameters (for ModelParamDefs(ModelKind::kD)).
 const std::vector<ParamDef>& GranularDynamicsParamDefs();
 
+// The contact law and time step a model D spec gives the DEM engine (its
+// mu, k_n, gamma_n, k_s, gamma_s and dt).
+granular_dynamics::DemParams DemParamsOf(const SweepSpec& spec);
+
 class GranularDynamicsModel final : public TappingModel {
  public:
   GranularDynamicsModel(const SweepSpec& spec, int task);
