@@ -11,6 +11,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "sim/geometry/container.h"
+#include "sim/models/granular_dynamics/granular_dynamics_model.h"
 #include "sim/models/granular_dynamics/restitution.h"
 
 namespace tapsim::report {
@@ -28,6 +29,16 @@ std::vector<double> Column(const ModelResult& m, double ReproducePoint::*field) 
   std::vector<double> out;
   for (const ReproducePoint& p : m.points) out.push_back(p.*field);
   return out;
+}
+
+// A - 1 against Gamma^2 through the origin over model D's points (Fig. 1).
+SlopeFit ExpansionFit(const ModelResult& d) {
+  std::vector<double> g2, a1;
+  for (const ReproducePoint& p : d.points) {
+    g2.push_back(p.gamma * p.gamma);
+    a1.push_back(p.expansion - 1);
+  }
+  return FitSlopeThroughOrigin(g2, a1);
 }
 
 // Half the distance to the nearer neighbour of grid point i: how well a
@@ -135,12 +146,7 @@ class RowMaker {
   QuotedRow FitSlope(const QuotedNumber& q, QuotedRow row) const {
     const ModelResult* d = Need(row, "D");
     if (d == nullptr) return row;
-    std::vector<double> g2, a1;
-    for (const ReproducePoint& p : d->points) {
-      g2.push_back(p.gamma * p.gamma);
-      a1.push_back(p.expansion - 1);
-    }
-    const SlopeFit fit = FitSlopeThroughOrigin(g2, a1);
+    const SlopeFit fit = ExpansionFit(*d);
     Absolute(q, fit.slope, fit.err,
              absl::StrCat("least squares of A - 1 = s Gamma^2 through the origin over ", fit.points,
                           " points (mean A of each point's taps); error from the residuals"),
@@ -442,14 +448,11 @@ double ReproducePoint::*YErrField(const std::string& axis) {
 
 // The paper's fit and ours, as lines over D's Gamma range.
 void AddFitLines(const ModelResult& d, PlotPanel& panel) {
-  std::vector<double> g2, a1;
   double g_max = 0;
   for (const ReproducePoint& p : d.points) {
-    g2.push_back(p.gamma * p.gamma);
-    a1.push_back(p.expansion - 1);
     if (Finite(p.gamma)) g_max = std::max(g_max, p.gamma);
   }
-  const SlopeFit ours = FitSlopeThroughOrigin(g2, a1);
+  const SlopeFit ours = ExpansionFit(d);
   for (int k = 0; k < 2; ++k) {
     const double s = k == 0 ? sim::kModelDExpansionFit : ours.slope;
     if (!Finite(s)) continue;
@@ -539,15 +542,8 @@ double Interpolate(const std::vector<double>& x, const std::vector<double>& y, d
 }
 
 absl::StatusOr<double> ModelDRestitution(const sim::SweepSpec& spec) {
-  sim::granular_dynamics::DemParams p;
-  p.mu = sim::Param(spec, "mu");
-  p.k_n = sim::Param(spec, "k_n");
-  p.gamma_n = sim::Param(spec, "gamma_n");
-  p.k_s = sim::Param(spec, "k_s");
-  p.gamma_s = sim::Param(spec, "gamma_s");
-  p.dt = sim::Param(spec, "dt");
   absl::StatusOr<sim::granular_dynamics::HeadOnCollision> c =
-      sim::granular_dynamics::CollideHeadOn(p);
+      sim::granular_dynamics::CollideHeadOn(sim::DemParamsOf(spec));
   if (!c.ok()) return c.status();
   return c->restitution;
 }
@@ -579,13 +575,8 @@ std::string ShortBed(const sim::SweepSpec& spec) {
 }  // namespace
 
 std::string DescribeBed(const sim::SweepSpec& spec) {
-  const bool spheres = spec.container.dim == 3;
-  std::string bed = absl::StrCat(spec.particles, spheres ? " spheres" : " disks",
-                                 ", W = ", Num(spec.container.width));
-  if (spheres) absl::StrAppend(&bed, " x ", Num(spec.container.depth));
-  absl::StrAppend(&bed, " d, ", sim::BoundaryName(spec.container.boundary), ", ", spec.equilibrate,
-                  " + ", spec.average, " taps");
-  return bed;
+  return absl::StrCat(ShortBed(spec), ", ", sim::BoundaryName(spec.container.boundary), ", ",
+                      spec.equilibrate, " + ", spec.average, " taps");
 }
 
 std::vector<ReportFigure> ReportFigures(const PaperValues& paper, const ReproduceInput& input) {
