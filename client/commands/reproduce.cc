@@ -20,7 +20,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "client/commands/embedded_server.h"
@@ -30,6 +29,7 @@
 #include "client/commands/status.h"
 #include "client/commands/submit.h"
 #include "client/output/progress.h"
+#include "client/output/run_format.h"
 #include "report/paper_values.h"
 #include "report/reproduce_report.h"
 #include "report/reproduce_writer.h"
@@ -85,11 +85,6 @@ struct Submitted {
   v1::Run run;
 };
 
-bool Final(const v1::Run& run) {
-  return run.state() == v1::Run::SUCCEEDED || run.state() == v1::Run::FAILED ||
-         run.state() == v1::Run::CANCELLED;
-}
-
 // Follows every run to its end with one progress bar over all their taps.
 // UNKNOWN on Ctrl-C (g_interrupted set), the server's error otherwise.
 absl::Status FollowAll(v1::TapSim::StubInterface& stub, std::vector<Submitted>& runs,
@@ -112,12 +107,12 @@ absl::Status FollowAll(v1::TapSim::StubInterface& stub, std::vector<Submitted>& 
     bool all_final = true;
     int64_t now_done = 0;
     for (Submitted& s : runs) {
-      if (!Final(s.run)) {
+      if (!IsFinal(s.run.state())) {
         absl::StatusOr<v1::Run> fresh = GetRun(stub, s.run.name(), call);
         if (!fresh.ok()) return fresh.status();
         s.run = *std::move(fresh);
       }
-      all_final = all_final && Final(s.run);
+      all_final = all_final && IsFinal(s.run.state());
       now_done += s.run.state() == v1::Run::SUCCEEDED ? s.run.taps_total() : s.run.taps_done();
     }
     if (now_done > done) progress.Advance(now_done - done);
@@ -191,11 +186,6 @@ report::ModelResult ToModelResult(const PlannedRun& plan, const FetchedResults& 
     return by_gamma ? a.gamma < b.gamma : a.epsilon < b.epsilon;
   });
   return m;
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  return absl::StrCat("\"", absl::StrReplaceAll(s, {{"\"", "\"\""}}), "\"");
 }
 
 std::string RowsTable(const std::vector<report::QuotedRow>& rows, const std::string& format) {
