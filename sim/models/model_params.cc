@@ -73,6 +73,7 @@ bool ModelAvailable(ModelKind model) {
 int ModelVersion(ModelKind model) {
   switch (model) {
     case ModelKind::kA:
+      return 2;  // 2: order 1 and 2000 Metropolis sweeps by default, issue 18
     case ModelKind::kB:
     case ModelKind::kD:
       return 1;

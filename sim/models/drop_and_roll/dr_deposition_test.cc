@@ -328,7 +328,7 @@ TEST(HybridModelTest, EveryTapGivesAValidDepositWithArches) {
     const absl::Status valid = CheckDeposit3D(m.bed(), *m.supports(), kBudget);
     ASSERT_TRUE(valid.ok()) << "tap " << tap << ": " << valid;
     EXPECT_FALSE(m.last_stats().capped);
-    EXPECT_EQ(m.last_compaction().trials, 80 * 200);
+    EXPECT_EQ(m.last_compaction().trials, 80 * Param(SmallA(), "mc_sweeps"));
   }
   const Observation o = m.Observe();
   EXPECT_TRUE(o.has_arches);
@@ -386,7 +386,9 @@ TEST(HybridModelTest, InSequenceEveryTapIsValidAndACheckpointContinuesBitIdentic
     ASSERT_TRUE(c.Tap(5, 3).ok());
     EXPECT_EQ(a.SaveState(), c.SaveState());
     // The order is part of the model: the random-step bed differs.
-    HybridModel d(SmallA(), 0);
+    SweepSpec random_steps = SmallA();
+    random_steps.params["order"] = 0;
+    HybridModel d(random_steps, 0);
     ASSERT_TRUE(d.Prepare().ok());
     ASSERT_TRUE(d.Tap(2, 1).ok());
     ASSERT_TRUE(d.Tap(5, 2).ok());
@@ -471,12 +473,15 @@ uint64_t Fingerprint(const Bed& bed, const Supports& sup) {
 
 // paper-A's box and parameters with fewer spheres: a deposit, two taps at
 // epsilon 2 (A = 5) and one at epsilon 0.5, pinned bit for bit (recorded
-// from main at c8700a3, before the free-fall certificates of issue 19).
+// from main at c8700a3, before the free-fall certificates of issue 19, with
+// model A version 1's 200 Metropolis sweeps, given here so that the pin
+// holds the algorithm, not the default).
 uint64_t PinnedRun(double order, std::vector<int64_t>& moves) {
   SweepSpec spec = *Preset("paper-A");
   spec.particles = 300;
   spec.seed = 19;
   spec.params["order"] = order;
+  spec.params["mc_sweeps"] = 200;
   HybridModel m(spec, 2);
   EXPECT_TRUE(m.Prepare().ok());
   moves.push_back(m.last_stats().moves);
@@ -532,14 +537,14 @@ TEST(DrDepositionTest, CertifiedFreeFallsGiveTheBitsOfTheFullScan) {
 
 TEST(HybridModelTest, ModelAIsAvailableWithTheDocumentedDefaults) {
   EXPECT_TRUE(ModelAvailable(ModelKind::kA));
-  EXPECT_EQ(ModelVersion(ModelKind::kA), 1);
+  EXPECT_EQ(ModelVersion(ModelKind::kA), 2);
   const SweepSpec spec = SmallA();
   EXPECT_EQ(Param(spec, "mc_delta"), 0.1);
   EXPECT_EQ(Param(spec, "mc_temperature"), 0.05);
-  EXPECT_EQ(Param(spec, "mc_sweeps"), 200);
+  EXPECT_EQ(Param(spec, "mc_sweeps"), 2000);
   EXPECT_EQ(Param(spec, "delta"), 0.01);
   EXPECT_EQ(Param(spec, "column_phi"), 0.2);
-  EXPECT_EQ(Param(spec, "order"), 0);
+  EXPECT_EQ(Param(spec, "order"), 1);
   SweepSpec third = spec;
   third.params["order"] = 2;
   EXPECT_TRUE(Validate(third).ok()) << Validate(third);

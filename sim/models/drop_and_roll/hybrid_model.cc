@@ -15,9 +15,13 @@ constexpr double kRadius = 0.5;  // monodisperse, d = 1
 }  // namespace
 
 const std::vector<ParamDef>& HybridParamDefs() {
-  // MODELS.md, "Model A": the Metropolis defaults are Barker and Mehta's
-  // (Delta = 0.1 d, T = 0.05 m g d, 200 sweeps). The drop-and-roll step is
-  // not in the paper; 0.01 d is model B's (the same "short steps" dynamics).
+  // MODELS.md, "Model A": Delta = 0.1 d and T = 0.05 m g d are Barker and
+  // Mehta's. The order and the Metropolis length are the paper's open
+  // choices, decided by reproduce/model-a-variants.sh's score at the paper's
+  // 1000 spheres (issue 18): order 1 with 2000 sweeps passed 5 of 9 criteria,
+  // the old default (order 0, 200 sweeps; model A version 1) 4. The
+  // drop-and-roll step is not in the paper; 0.01 d is model B's (the same
+  // "short steps" dynamics).
   static const auto* const kDefs = new std::vector<ParamDef>{
       {"delta", 0.01, 1e-4, 0.5, false, "d",
        "drop-and-roll step: a sphere with no support falls by delta, one with one or two "
@@ -26,12 +30,13 @@ const std::vector<ParamDef>& HybridParamDefs() {
        "half-side of the cube of Metropolis trial displacements after each expansion"},
       {"mc_temperature", 0.05, 1e-6, 100, false, "mgd",
        "temperature of the Metropolis compaction in the field U = sum m g z"},
-      {"mc_sweeps", 200, 0, 1e6, true, "sweeps",
-       "Metropolis sweeps after each expansion (every sphere once per sweep)"},
+      {"mc_sweeps", 2000, 0, 1e6, true, "sweeps",
+       "Metropolis sweeps after each expansion (every sphere once per sweep); 2000 scored "
+       "best with order 1 at the paper's size (README, \"Model A's choices\")"},
       {"max_moves_per_sphere", 1e6, 1, 1e12, false, "moves",
        "cap on drop-and-roll moves per deposition, per sphere; a capped deposition is "
        "reported (capped column)"},
-      {"order", 0, 0, 2, true, "",
+      {"order", 1, 0, 2, true, "",
        "drop-and-roll order: 0 = one step of a random unstable sphere at a time, all falling "
        "together; 1 = the lowest unstable sphere rolls until it is stable, then the next; "
        "2 = a random unstable sphere rolls until it is stable, then the next draw "
