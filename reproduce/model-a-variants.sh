@@ -14,8 +14,14 @@
 # The protocol: PARTICLES spheres (default 400) in WIDTH x WIDTH (default 5),
 # epsilon 0.5 to 4 in steps of 0.5, 20 + 40 taps measured every 2nd, seed
 # 2008; model C3 with the same bed and protocol gives the minimum criterion
-# c3. The paper's size is PARTICLES=1000 WIDTH=7 (for the finalists:
-# VARIANTS="o2-s1000 o0-s2000", say).
+# c3. The paper's size is PARTICLES=1000 WIDTH=7, for the finalists:
+# VARIANTS="o0-s200 o0-s1000 o1-s2000" (measured: 77 min of wall time on two
+# workers beside other runs, 58 of them C3's). Scored so (issue 18),
+# criteria passed out of 9:
+#   400 spheres:  o0-s200 3, o0-s1000 5, o0-s2000 3, o1-s200 2, o1-s1000 1,
+#                 o1-s2000 4, o2-s200 4, o2-s1000 3, o2-s2000 3
+#   1000 spheres: o0-s200 4, o0-s1000 4, o1-s2000 5 (model A version 2's
+#                 default: order 1, 2000 sweeps; the README says why)
 #
 # Output: reproduce/out/model-a-variants-N/ holds each variant's summary CSV
 # and packings; the script prints the score table (markdown) and the wedge
