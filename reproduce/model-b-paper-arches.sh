@@ -9,7 +9,9 @@
 # Epsilon 3, 2, then 1.2 down to 0.2 in steps of 0.1, on the annealing
 # protocol (one bed walks down, each point starting from the last one's final
 # state), 50 + 200 taps a point measured every 2nd (the paper: 100 + 1000).
-# One task: one core, about an hour with issue 19's faster falls. PROTOCOL=
+# One task: one core, more than an hour even with issue 19's faster falls
+# (measured: about 6.4 CPU s a tap at epsilon 3, so 27 CPU min for that
+# point alone; the whole sweep may take 1.5-2 h). PROTOCOL=
 # independent runs every point from a fresh deposit instead (both cores).
 #
 # The run is kept in reproduce/out/reproduce.db: the same command again
