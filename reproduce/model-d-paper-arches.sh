@@ -5,7 +5,8 @@
 # 200-disk sweep (model-d-disks.sh) has them flat within about one sigma.
 #
 # Gamma 2 to 20 (10 points), 20 + 100 taps a point, every tap measured (the
-# paper: 100 + 400). Independent points: about half an hour on two cores.
+# paper: 100 + 400). Independent points: measured (issue 18) about 4.6 CPU s
+# a tap, some 90 CPU min in all, so about 45 min on two free cores.
 #
 # The run is kept in reproduce/out/reproduce.db: the same command again
 # continues it from its checkpoints where it stopped, or shows it at once
