@@ -11,7 +11,8 @@
 # state), 50 + 200 taps a point measured every 2nd (the paper: 100 + 1000).
 # One task: one core, more than an hour even with issue 19's faster falls
 # (measured: about 6.4 CPU s a tap at epsilon 3, so 27 CPU min for that
-# point alone; the whole sweep may take 1.5-2 h). PROTOCOL=
+# point alone, and 0.29 taps a second at 1.2-1.1: the whole sweep is about
+# 3-3.5 h of one core). PROTOCOL=
 # independent runs every point from a fresh deposit instead (both cores).
 #
 # The run is kept in reproduce/out/reproduce.db: the same command again
